@@ -1,0 +1,114 @@
+//! An ORCA agent: its state and its avoidance parameters.
+
+use crate::{OrcaError, Vec2};
+
+/// How one agent avoids others. The defaults are the humans' of the hrlnav spec
+/// (RVO2's own example values, but `radius` 0.3 and `max_speed` 1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AgentParams {
+    /// Only agents whose centres are closer than this are considered (metres).
+    pub neighbor_dist: f64,
+    /// At most this many of the closest agents within `neighbor_dist` are considered.
+    pub max_neighbors: usize,
+    /// How far ahead (seconds) collisions with other agents are avoided.
+    pub time_horizon: f64,
+    /// How far ahead (seconds) collisions with obstacles are avoided.
+    pub time_horizon_obst: f64,
+    /// Disc radius (metres).
+    pub radius: f64,
+    /// Upper bound on the new velocity's norm (metres per second).
+    pub max_speed: f64,
+    /// Share of a pairwise avoidance this agent takes on: RVO2 hard-codes 0.5 (both
+    /// agents meet half-way); 1.0 suits an agent the others do not react to.
+    pub responsibility: f64,
+}
+
+impl Default for AgentParams {
+    fn default() -> Self {
+        AgentParams {
+            neighbor_dist: 10.0,
+            max_neighbors: 10,
+            time_horizon: 5.0,
+            time_horizon_obst: 5.0,
+            radius: 0.3,
+            max_speed: 1.0,
+            responsibility: 0.5,
+        }
+    }
+}
+
+impl AgentParams {
+    /// Checks every field's domain.
+    ///
+    /// # Returns
+    /// The first field out of its domain as [`OrcaError::InvalidParameter`].
+    pub fn validate(&self) -> Result<(), OrcaError> {
+        non_negative("neighbor_dist", self.neighbor_dist)?;
+        positive("time_horizon", self.time_horizon)?;
+        positive("time_horizon_obst", self.time_horizon_obst)?;
+        non_negative("radius", self.radius)?;
+        non_negative("max_speed", self.max_speed)?;
+        if !(self.responsibility > 0.0 && self.responsibility <= 1.0) {
+            return Err(OrcaError::InvalidParameter {
+                name: "responsibility",
+                value: self.responsibility,
+                expected: "in (0, 1]",
+            });
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), OrcaError> {
+    if value > 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(OrcaError::InvalidParameter { name, value, expected: "finite and > 0" })
+    }
+}
+
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<(), OrcaError> {
+    if value >= 0.0 && value.is_finite() {
+        Ok(())
+    } else {
+        Err(OrcaError::InvalidParameter { name, value, expected: "finite and >= 0" })
+    }
+}
+
+/// One disc-shaped agent.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Agent {
+    /// Centre (metres).
+    pub position: Vec2,
+    /// Current velocity (metres per second).
+    pub velocity: Vec2,
+    /// The velocity it would take with nobody around.
+    pub pref_velocity: Vec2,
+    /// Whether other agents take this one into account. An invisible agent still avoids
+    /// the visible ones: this models a robot that the crowd does not react to.
+    pub visible: bool,
+    /// Avoidance parameters.
+    pub params: AgentParams,
+}
+
+impl Agent {
+    /// A visible agent at rest at `position` with the given parameters.
+    pub fn new(position: Vec2, params: AgentParams) -> Self {
+        Agent { position, velocity: Vec2::zeros(), pref_velocity: Vec2::zeros(), visible: true, params }
+    }
+
+    /// Checks the parameters and that every vector is finite.
+    pub fn validate(&self, index: usize) -> Result<(), OrcaError> {
+        self.params.validate()?;
+        for (name, v) in [
+            ("position", self.position),
+            ("velocity", self.velocity),
+            ("pref_velocity", self.pref_velocity),
+        ] {
+            if !(v.x.is_finite() && v.y.is_finite()) {
+                return Err(OrcaError::NonFiniteVector { name, index });
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,193 @@
+//! Which agents an agent considers: RVO2's rule, with ties broken by index.
+//!
+//! An agent considers the `max_neighbors` visible agents closest to it whose centres
+//! lie strictly within `neighbor_dist`, ordered by increasing distance. RVO2 orders equal
+//! distances by its tree's visiting order; here the order is `(distance², index)`, a
+//! total order, so the result does not depend on how the search visits candidates and
+//! the kd-tree gives exactly what brute force gives.
+
+use crate::{Agent, Vec2};
+
+/// The chosen neighbours of one agent: `(distance², index)` pairs, closest first.
+#[derive(Debug, Clone, Default)]
+pub struct AgentNeighbors {
+    items: Vec<(f64, usize)>,
+    capacity: usize,
+    range_sq: f64,
+}
+
+impl AgentNeighbors {
+    fn reset(&mut self, capacity: usize, range_sq: f64) {
+        self.items.clear();
+        self.capacity = capacity;
+        self.range_sq = range_sq;
+    }
+
+    /// The chosen neighbours, closest first.
+    pub fn as_slice(&self) -> &[(f64, usize)] {
+        &self.items
+    }
+
+    fn is_full(&self) -> bool {
+        self.items.len() >= self.capacity
+    }
+
+    /// Whether anything at squared distance `dist_sq` could still be taken. Equality
+    /// passes once full, since a tie may still win on index.
+    fn may_take(&self, dist_sq: f64) -> bool {
+        match self.items.last() {
+            Some(&(worst, _)) if self.is_full() => dist_sq <= worst,
+            _ => self.capacity > 0 && dist_sq < self.range_sq,
+        }
+    }
+
+    fn offer(&mut self, dist_sq: f64, index: usize) {
+        if self.capacity == 0 || dist_sq >= self.range_sq {
+            return;
+        }
+        let key = (dist_sq, index);
+        if self.is_full() {
+            match self.items.last() {
+                Some(&worst) if key < worst => {
+                    let _ = self.items.pop();
+                }
+                _ => return,
+            }
+        }
+        let at = self.items.partition_point(|&e| e < key);
+        self.items.insert(at, key);
+    }
+}
+
+/// Fills `out` with agent `me`'s neighbours by checking every agent.
+pub fn brute_force_neighbors(agents: &[Agent], me: usize, out: &mut AgentNeighbors) {
+    let agent = &agents[me];
+    out.reset(agent.params.max_neighbors, agent.params.neighbor_dist * agent.params.neighbor_dist);
+    for (j, other) in agents.iter().enumerate() {
+        if j != me && other.visible {
+            out.offer((agent.position - other.position).norm_squared(), j);
+        }
+    }
+}
+
+/// Maximum agents in a leaf, as RVO2.
+const MAX_LEAF_SIZE: usize = 10;
+
+#[derive(Debug, Clone, Copy, Default)]
+struct TreeNode {
+    begin: usize,
+    end: usize,
+    left: usize,
+    right: usize,
+    min: [f64; 2],
+    max: [f64; 2],
+}
+
+/// A kd-tree over the visible agents' positions, rebuilt every step.
+///
+/// # Performance
+/// Building is `O(N log N)`; a query visits `O(log N + max_neighbors)` nodes for
+/// spread-out crowds, which keeps N = 2000 fast where brute force is quadratic.
+#[derive(Debug, Clone, Default)]
+pub struct KdTree {
+    order: Vec<usize>,
+    points: Vec<Vec2>,
+    nodes: Vec<TreeNode>,
+}
+
+impl KdTree {
+    /// An empty tree.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Rebuilds the tree over `agents` (only the visible ones are indexed).
+    pub fn build(&mut self, agents: &[Agent]) {
+        self.order.clear();
+        self.order.extend(agents.iter().enumerate().filter(|(_, a)| a.visible).map(|(i, _)| i));
+        self.points.clear();
+        self.points.extend(agents.iter().map(|a| a.position));
+        self.nodes.clear();
+        if !self.order.is_empty() {
+            self.nodes.resize(2 * self.order.len() - 1, TreeNode::default());
+            self.build_node(0, self.order.len(), 0);
+        }
+    }
+
+    fn build_node(&mut self, begin: usize, end: usize, node: usize) {
+        let mut min = [f64::INFINITY; 2];
+        let mut max = [f64::NEG_INFINITY; 2];
+        for &i in &self.order[begin..end] {
+            let p = self.points[i];
+            for axis in 0..2 {
+                min[axis] = min[axis].min(p[axis]);
+                max[axis] = max[axis].max(p[axis]);
+            }
+        }
+        self.nodes[node] = TreeNode { begin, end, left: 0, right: 0, min, max };
+        if end - begin <= MAX_LEAF_SIZE {
+            return;
+        }
+        let axis = if max[0] - min[0] > max[1] - min[1] { 0 } else { 1 };
+        let split = 0.5 * (max[axis] + min[axis]);
+        // Hoare-style partition: [begin, mid) below the split value, [mid, end) at or above.
+        let (mut lo, mut hi) = (begin, end);
+        while lo < hi {
+            if self.points[self.order[lo]][axis] < split {
+                lo += 1;
+            } else {
+                hi -= 1;
+                self.order.swap(lo, hi);
+            }
+        }
+        // All agents at one point: split off one so the recursion ends.
+        let mid = if lo == begin { begin + 1 } else { lo };
+        let left = node + 1;
+        let right = node + 2 * (mid - begin);
+        self.nodes[node].left = left;
+        self.nodes[node].right = right;
+        self.build_node(begin, mid, left);
+        self.build_node(mid, end, right);
+    }
+
+    /// Fills `out` with agent `me`'s neighbours; equal to [`brute_force_neighbors`].
+    pub fn neighbors(&self, agents: &[Agent], me: usize, out: &mut AgentNeighbors) {
+        let agent = &agents[me];
+        out.reset(agent.params.max_neighbors, agent.params.neighbor_dist * agent.params.neighbor_dist);
+        if !self.nodes.is_empty() && out.capacity > 0 {
+            self.query(0, me, agent.position, out);
+        }
+    }
+
+    fn box_distance_sq(&self, node: usize, p: Vec2) -> f64 {
+        let n = &self.nodes[node];
+        let mut d = 0.0;
+        for axis in 0..2 {
+            let below = (n.min[axis] - p[axis]).max(0.0);
+            let above = (p[axis] - n.max[axis]).max(0.0);
+            d += below * below + above * above;
+        }
+        d
+    }
+
+    fn query(&self, node: usize, me: usize, p: Vec2, out: &mut AgentNeighbors) {
+        let n = self.nodes[node];
+        if n.end - n.begin <= MAX_LEAF_SIZE {
+            for &j in &self.order[n.begin..n.end] {
+                if j != me {
+                    out.offer((p - self.points[j]).norm_squared(), j);
+                }
+            }
+            return;
+        }
+        let dl = self.box_distance_sq(n.left, p);
+        let dr = self.box_distance_sq(n.right, p);
+        let (near, d_near, far, d_far) = if dl < dr { (n.left, dl, n.right, dr) } else { (n.right, dr, n.left, dl) };
+        if out.may_take(d_near) {
+            self.query(near, me, p, out);
+            if out.may_take(d_far) {
+                self.query(far, me, p, out);
+            }
+        }
+    }
+}

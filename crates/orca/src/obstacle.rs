@@ -1,0 +1,250 @@
+//! Static polygon obstacles, processed as RVO2 processes them.
+//!
+//! RVO2 stores each polygon as a ring of vertices (edge `i` runs from vertex `i` to its
+//! `next`), marks vertices convex or not, and builds a binary space partition of the
+//! edges in which an edge that straddles a split line is cut in two, adding a vertex.
+//! The cut edges and the tree's visiting order decide which obstacle ORCA lines an
+//! agent gets and in what order, so this module reproduces the partition exactly.
+
+use crate::geometry::{det, left_of};
+use crate::{OrcaError, Vec2, EPSILON};
+
+/// One obstacle vertex and the edge that leaves it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleVertex {
+    /// The vertex.
+    pub point: Vec2,
+    /// Unit direction of the edge from this vertex to `next`.
+    pub direction: Vec2,
+    /// Index of the next vertex along the polygon.
+    pub next: usize,
+    /// Index of the previous vertex along the polygon.
+    pub previous: usize,
+    /// Whether the polygon is convex at this vertex (always true for a 2-vertex segment
+    /// and for vertices added by the partition).
+    pub convex: bool,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Node {
+    vertex: usize,
+    left: Option<usize>,
+    right: Option<usize>,
+}
+
+/// A processed set of obstacles: vertices (including those added by splitting) and the
+/// partition tree used to find an agent's obstacle neighbours.
+#[derive(Debug, Clone, Default)]
+pub struct ObstacleSet {
+    vertices: Vec<ObstacleVertex>,
+    nodes: Vec<Node>,
+    root: Option<usize>,
+    /// Whether polygons were added since the tree was last built.
+    pending: bool,
+}
+
+impl ObstacleSet {
+    /// An empty set.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds a polygon (vertices counter-clockwise; agents stay outside) or, with two
+    /// vertices, a segment. Call [`ObstacleSet::process`] before use.
+    ///
+    /// # Returns
+    /// The index of the polygon's first vertex.
+    pub fn add_polygon(&mut self, vertices: &[Vec2]) -> Result<usize, OrcaError> {
+        if vertices.len() < 2 {
+            return Err(OrcaError::TooFewVertices { count: vertices.len() });
+        }
+        for (index, v) in vertices.iter().enumerate() {
+            if !(v.x.is_finite() && v.y.is_finite()) {
+                return Err(OrcaError::NonFiniteVector { name: "obstacle vertex", index });
+            }
+        }
+        let n = vertices.len();
+        for i in 0..n {
+            if vertices[i] == vertices[(i + 1) % n] {
+                return Err(OrcaError::DegenerateEdge { index: i });
+            }
+        }
+        let first = self.vertices.len();
+        for i in 0..n {
+            let prev = vertices[(i + n - 1) % n];
+            let next = vertices[(i + 1) % n];
+            let convex = n == 2 || left_of(prev, vertices[i], next) >= 0.0;
+            self.vertices.push(ObstacleVertex {
+                point: vertices[i],
+                direction: (next - vertices[i]).normalize(),
+                next: first + (i + 1) % n,
+                previous: first + (i + n - 1) % n,
+                convex,
+            });
+        }
+        self.pending = true;
+        Ok(first)
+    }
+
+    /// Builds the partition tree (splitting straddling edges), as RVO2's
+    /// `processObstacles`. Idempotent while no polygon is added.
+    pub fn process(&mut self) {
+        if !self.pending {
+            return;
+        }
+        // RVO2 rebuilds from every vertex, including those a previous build added.
+        self.nodes.clear();
+        let all: Vec<usize> = (0..self.vertices.len()).collect();
+        self.root = self.build(&all);
+        self.pending = false;
+    }
+
+    /// Whether polygons were added since the last [`ObstacleSet::process`].
+    pub fn needs_processing(&self) -> bool {
+        self.pending
+    }
+
+    /// All vertices, including those added by splitting.
+    pub fn vertices(&self) -> &[ObstacleVertex] {
+        &self.vertices
+    }
+
+    /// Whether no processed obstacle exists (agents then get no obstacle lines).
+    pub fn is_empty(&self) -> bool {
+        self.root.is_none()
+    }
+
+    fn build(&mut self, edges: &[usize]) -> Option<usize> {
+        if edges.is_empty() {
+            return None;
+        }
+        // Pick the edge whose line splits the others most evenly, RVO2's rule with its
+        // early exit (which affects the choice only through ties).
+        let mut optimal = 0;
+        let (mut min_left, mut min_right) = (edges.len(), edges.len());
+        for (i, &ei) in edges.iter().enumerate() {
+            let (i1, i2) = (self.vertices[ei].point, self.vertices[self.vertices[ei].next].point);
+            let (mut left, mut right) = (0usize, 0usize);
+            for (j, &ej) in edges.iter().enumerate() {
+                if i == j {
+                    continue;
+                }
+                let j1 = self.vertices[ej].point;
+                let j2 = self.vertices[self.vertices[ej].next].point;
+                let l1 = left_of(i1, i2, j1);
+                let l2 = left_of(i1, i2, j2);
+                if l1 >= -EPSILON && l2 >= -EPSILON {
+                    left += 1;
+                } else if l1 <= EPSILON && l2 <= EPSILON {
+                    right += 1;
+                } else {
+                    left += 1;
+                    right += 1;
+                }
+                if (left.max(right), left.min(right)) >= (min_left.max(min_right), min_left.min(min_right)) {
+                    break;
+                }
+            }
+            if (left.max(right), left.min(right)) < (min_left.max(min_right), min_left.min(min_right)) {
+                min_left = left;
+                min_right = right;
+                optimal = i;
+            }
+        }
+
+        let split = edges[optimal];
+        let (i1, i2) = (self.vertices[split].point, self.vertices[self.vertices[split].next].point);
+        let mut left_edges = Vec::with_capacity(min_left);
+        let mut right_edges = Vec::with_capacity(min_right);
+        for (j, &ej) in edges.iter().enumerate() {
+            if j == optimal {
+                continue;
+            }
+            let j2_index = self.vertices[ej].next;
+            let j1 = self.vertices[ej].point;
+            let j2 = self.vertices[j2_index].point;
+            let l1 = left_of(i1, i2, j1);
+            let l2 = left_of(i1, i2, j2);
+            if l1 >= -EPSILON && l2 >= -EPSILON {
+                left_edges.push(ej);
+            } else if l1 <= EPSILON && l2 <= EPSILON {
+                right_edges.push(ej);
+            } else {
+                // Edge j straddles the split line: cut it where it crosses.
+                let t = det(i2 - i1, j1 - i1) / det(i2 - i1, j1 - j2);
+                let new_index = self.vertices.len();
+                self.vertices.push(ObstacleVertex {
+                    point: j1 + t * (j2 - j1),
+                    direction: self.vertices[ej].direction,
+                    next: j2_index,
+                    previous: ej,
+                    convex: true,
+                });
+                self.vertices[ej].next = new_index;
+                self.vertices[j2_index].previous = new_index;
+                if l1 > 0.0 {
+                    left_edges.push(ej);
+                    right_edges.push(new_index);
+                } else {
+                    right_edges.push(ej);
+                    left_edges.push(new_index);
+                }
+            }
+        }
+        let node = self.nodes.len();
+        self.nodes.push(Node { vertex: split, left: None, right: None });
+        let left = self.build(&left_edges);
+        let right = self.build(&right_edges);
+        self.nodes[node].left = left;
+        self.nodes[node].right = right;
+        Some(node)
+    }
+
+    /// The obstacle edges (by first vertex) within `sqrt(range_sq)` of `position` whose
+    /// outside faces it, closest first, in RVO2's order; written into `out`. As in RVO2,
+    /// polygons added since the last [`ObstacleSet::process`] are not seen.
+    pub fn neighbors(&self, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
+        out.clear();
+        self.query(self.root, position, range_sq, out);
+    }
+
+    fn query(&self, node: Option<usize>, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
+        let Some(node) = node.map(|n| self.nodes[n]) else { return };
+        let v1 = self.vertices[node.vertex];
+        let p1 = v1.point;
+        let p2 = self.vertices[v1.next].point;
+        let agent_left_of_line = left_of(p1, p2, position);
+        let (near, far) = if agent_left_of_line >= 0.0 { (node.left, node.right) } else { (node.right, node.left) };
+        self.query(near, position, range_sq, out);
+        let dist_sq_line = agent_left_of_line * agent_left_of_line / (p2 - p1).norm_squared();
+        if dist_sq_line < range_sq {
+            if agent_left_of_line < 0.0 {
+                // The agent is on the edge's outer (right) side.
+                let dist_sq = segment_distance_sq(p1, p2, position);
+                if dist_sq < range_sq {
+                    insert_sorted(out, (dist_sq, node.vertex));
+                }
+            }
+            self.query(far, position, range_sq, out);
+        }
+    }
+}
+
+/// Squared distance from `p` to the segment `a`-`b`, computed as RVO2 does.
+fn segment_distance_sq(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+    let ab = b - a;
+    let r = (p - a).dot(&ab) / ab.norm_squared();
+    if r < 0.0 {
+        (p - a).norm_squared()
+    } else if r > 1.0 {
+        (p - b).norm_squared()
+    } else {
+        (p - (a + r * ab)).norm_squared()
+    }
+}
+
+/// Inserts after every entry with a distance not greater, as RVO2's insertion sort.
+fn insert_sorted(out: &mut Vec<(f64, usize)>, item: (f64, usize)) {
+    let at = out.partition_point(|e| e.0 <= item.0);
+    out.insert(at, item);
+}
