@@ -28,8 +28,8 @@ fn set_prefs(sim: &mut Simulator, goals: &[Vec2]) {
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("orca_circle_step");
     for &n in &[5usize, 50, 500, 2000] {
-        group.throughput(Throughput::Elements(n as u64));
-        group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
+        let _ = group.throughput(Throughput::Elements(n as u64));
+        let _ = group.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
             let (mut sim, goals) = circle(n);
             // Walk part-way in so the crowd is interacting, not just starting.
             for _ in 0..20 {

@@ -127,7 +127,8 @@ pub fn linear_program3(
         // lines onto it.
         scratch.clear();
         scratch.extend_from_slice(&lines[..num_obst_lines]);
-        for line_j in &lines[num_obst_lines..i] {
+        // Empty when the failing line is itself an obstacle line (i < num_obst_lines).
+        for line_j in lines.get(num_obst_lines..i).unwrap_or(&[]) {
             let determinant = det(line_i.direction, line_j.direction);
             let point = if determinant.abs() <= EPSILON {
                 if line_i.direction.dot(&line_j.direction) > 0.0 {

@@ -101,6 +101,11 @@ impl Simulator {
         &self.obstacles
     }
 
+    /// The parameters of agents added without their own.
+    pub fn defaults(&self) -> AgentParams {
+        self.defaults
+    }
+
     /// Seconds per step.
     pub fn time_step(&self) -> f64 {
         self.time_step

@@ -80,3 +80,15 @@ fn program3_keeps_obstacle_lines_hard() {
     linear_program3(&lines, 1, fail, 1.0, &mut v, &mut scratch);
     assert!(v.x <= -0.5 + 1e-9, "{v:?}");
 }
+
+#[test]
+fn program3_copes_with_a_failure_among_the_obstacle_lines() {
+    // Two contradictory obstacle lines and one agent line: program 2 fails at line 1,
+    // inside the obstacle block. Program 3 must not panic and must stay in the disc.
+    let lines = [line(-0.5, 0.0, 0.0, 1.0), line(0.5, 0.0, 0.0, -1.0), line(0.0, 0.2, -1.0, 0.0)];
+    let (fail, mut v) = linear_program2(&lines, 1.0, Vec2::new(0.9, 0.9), false);
+    assert_eq!(fail, 1);
+    let mut scratch = Vec::new();
+    linear_program3(&lines, 2, fail, 1.0, &mut v, &mut scratch);
+    assert!(v.x.is_finite() && v.y.is_finite() && v.norm() <= 1.0 + 1e-12, "{v:?}");
+}

@@ -1,0 +1,121 @@
+//! The one error type of the crate. Every variant names the input that was wrong, so a
+//! binding can turn it into a `ValueError` that tells the user what to fix.
+
+use std::fmt;
+
+/// A rejected input: which field, which value, and what would have been accepted.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimError {
+    /// A configuration field is out of its domain (NaN, negative, zero, ...).
+    InvalidField {
+        /// The field's name, as in [`crate::SceneConfig`].
+        field: &'static str,
+        /// The rejected value, printed.
+        value: String,
+        /// What would have been accepted.
+        expected: &'static str,
+    },
+    /// A scene name that is none of `squeeze`, `circle`, `square`, `concentric`.
+    UnknownScene {
+        /// The name given.
+        name: String,
+    },
+    /// A stream name that is none of `train`, `val`, `test`.
+    UnknownStream {
+        /// The name given.
+        name: String,
+    },
+    /// A configuration field name that does not exist.
+    UnknownField {
+        /// The name given.
+        name: String,
+    },
+    /// Rejection sampling could not place every agent with the required separation.
+    TooDense {
+        /// The field to lower (always `humans`) or whose neighbours to change (`size`,
+        /// `separation_margin`).
+        field: &'static str,
+        /// How many agents (robot included) were placed before giving up.
+        placed: usize,
+        /// How many agents (robot included) were asked for.
+        requested: usize,
+        /// Tries spent on the agent that could not be placed (`max_tries`).
+        tries: usize,
+    },
+    /// A per-step input (action, sub-goal, target) has a NaN or infinite component.
+    NonFiniteInput {
+        /// Which input (`action`, `subgoal`, `target`).
+        field: &'static str,
+        /// The environment it belongs to (0 for a single world).
+        env: usize,
+    },
+    /// A flat buffer has the wrong number of elements.
+    BufferLength {
+        /// Which buffer (`actions`, `laser`, `vector`, ...).
+        field: &'static str,
+        /// The length required.
+        expected: usize,
+        /// The length given.
+        got: usize,
+    },
+    /// An environment index past the batch size.
+    EnvIndex {
+        /// The requested index.
+        index: usize,
+        /// How many environments there are.
+        count: usize,
+    },
+    /// [`crate::World::step`] was called after the episode ended; reset it first.
+    EpisodeOver,
+}
+
+impl SimError {
+    /// The name of the offending field or input, where there is one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            SimError::InvalidField { field, .. }
+            | SimError::TooDense { field, .. }
+            | SimError::NonFiniteInput { field, .. }
+            | SimError::BufferLength { field, .. } => Some(field),
+            SimError::UnknownScene { .. } => Some("scene"),
+            SimError::UnknownStream { .. } => Some("stream"),
+            SimError::UnknownField { name } => Some(name),
+            SimError::EnvIndex { .. } => Some("env"),
+            SimError::EpisodeOver => None,
+        }
+    }
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SimError::InvalidField { field, value, expected } => {
+                write!(f, "{field} must be {expected}, got {value}")
+            }
+            SimError::UnknownScene { name } => {
+                write!(f, "scene: unknown name {name:?}; expected one of squeeze, circle, square, concentric")
+            }
+            SimError::UnknownStream { name } => {
+                write!(f, "stream: unknown name {name:?}; expected one of train, val, test")
+            }
+            SimError::UnknownField { name } => write!(f, "unknown config field {name:?}"),
+            SimError::TooDense { field, placed, requested, tries } => write!(
+                f,
+                "{field}: too dense, placed {placed} of {requested} agents, the next failed {tries} tries; \
+                 lower humans or raise size (or lower separation_margin)"
+            ),
+            SimError::NonFiniteInput { field, env } => {
+                write!(f, "{field} of env {env} must be finite (no NaN or inf)")
+            }
+            SimError::BufferLength { field, expected, got } => {
+                write!(f, "{field} must have {expected} elements, got {got}")
+            }
+            SimError::EnvIndex { index, count } => {
+                write!(f, "env index {index} out of range: there are {count} envs")
+            }
+            SimError::EpisodeOver => write!(f, "the episode has ended: reset the world before stepping"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}

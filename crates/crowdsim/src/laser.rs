@@ -1,0 +1,274 @@
+//! A 360-beam laser against discs, exact and culled.
+//!
+//! Beam `k` leaves the origin at `k` degrees counter-clockwise from local `+y`, i.e.
+//! along `(-sin k°, cos k°)`. A beam reads the distance to the first disc it meets, or
+//! the range when it meets none within the range; from inside a disc every beam reads 0.
+
+use crate::Vec2;
+
+/// Beams per scan, one per degree.
+pub const BEAMS: usize = 360;
+
+/// Beam directions in the local frame, `[x, y] = [-sin k°, cos k°]`.
+///
+/// Computed at compile time from Taylor series on the first octant and exact
+/// symmetries, so the table does not depend on the platform's `sin`/`cos`.
+pub static BEAM_DIRECTIONS: [[f64; 2]; BEAMS] = beam_table();
+
+/// `sin` and `cos` of `m` degrees for `m` in `0..=45`, by Horner on the Taylor series
+/// (truncation error below 1e-19 at 45°).
+const fn sin_cos_first_octant(m: usize) -> (f64, f64) {
+    let x = m as f64 * (std::f64::consts::PI / 180.0);
+    let x2 = x * x;
+    let s = x
+        * (1.0
+            - x2 / 6.0
+                * (1.0
+                    - x2 / 20.0
+                        * (1.0
+                            - x2 / 42.0
+                                * (1.0
+                                    - x2 / 72.0
+                                        * (1.0 - x2 / 110.0 * (1.0 - x2 / 156.0 * (1.0 - x2 / 210.0 * (1.0 - x2 / 272.0))))))));
+    let c = 1.0
+        - x2 / 2.0
+            * (1.0
+                - x2 / 12.0
+                    * (1.0
+                        - x2 / 30.0
+                            * (1.0
+                                - x2 / 56.0
+                                    * (1.0 - x2 / 90.0 * (1.0 - x2 / 132.0 * (1.0 - x2 / 182.0 * (1.0 - x2 / 240.0)))))));
+    (s, c)
+}
+
+const fn beam_table() -> [[f64; 2]; BEAMS] {
+    let mut table = [[0.0; 2]; BEAMS];
+    let mut k = 0;
+    while k < BEAMS {
+        let m = k % 90;
+        let (s, c) = if m <= 45 {
+            sin_cos_first_octant(m)
+        } else {
+            let (s, c) = sin_cos_first_octant(90 - m);
+            (c, s)
+        };
+        // Rotate by whole quarter turns, which is exact.
+        let (s, c) = match k / 90 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        };
+        table[k] = [-s, c];
+        k += 1;
+    }
+    table
+}
+
+/// The beam angle (degrees, in `(-180, 180]`) of the local point `(x, y)`, accurate to
+/// about 1e-4 degree.
+///
+/// # Performance
+/// A rational approximation instead of `atan2`; culling only needs the angle to within
+/// a fraction of a beam, since the exact ray test decides every candidate beam.
+#[inline]
+fn beam_angle_deg(x: f64, y: f64) -> f64 {
+    // Angle from +y counter-clockwise: atan2(-x, y).
+    let (sy, sx) = (-x, y);
+    let ax = sx.abs();
+    let ay = sy.abs();
+    let (lo, hi) = if ax > ay { (ay, ax) } else { (ax, ay) };
+    if hi == 0.0 {
+        return 0.0;
+    }
+    let a = lo / hi;
+    // atan(a) on [0, 1], error below 1e-5 rad (Abramowitz & Stegun 4.4.47).
+    let s = a * a;
+    let mut r = a * (0.999_866 + s * (-0.330_299_5 + s * (0.180_141 + s * (-0.085_133 + s * 0.020_835_1))));
+    if ay > ax {
+        r = std::f64::consts::FRAC_PI_2 - r;
+    }
+    if sx < 0.0 {
+        r = std::f64::consts::PI - r;
+    }
+    if sy < 0.0 {
+        r = -r;
+    }
+    r.to_degrees()
+}
+
+/// An upper bound (degrees) on `asin(z)`, given `z2 = z^2` in `[0, 1)`, tight for the
+/// small `z` of discs a few radii away.
+///
+/// For `z <= 1/2`: the series `asin z = z + z^3/6 + 3z^5/40 + ...` has every
+/// coefficient after the first at most `1/6`, so `asin z <= z + z^3 / (6 (1 - z^2))`
+/// (0.25 degree loose at `z = 1/2`, 2e-4 degree at `z = 0.1`). Nearer discs use `asin`.
+#[inline]
+fn half_width_deg(z2: f64) -> f64 {
+    let z = z2.sqrt();
+    let rad = if z2 <= 0.25 { z + z * z2 / (6.0 * (1.0 - z2)) } else { z.min(1.0).asin() };
+    rad.to_degrees()
+}
+
+/// Casts all [`BEAMS`] beams from the origin against equal discs and writes the ranges.
+///
+/// # Arguments
+/// * `centres` - disc centres in the local frame.
+/// * `radius` - the discs' radius.
+/// * `range` - the laser's maximum range; a beam that meets nothing reads this.
+/// * `out` - [`BEAMS`] readings, overwritten.
+///
+/// # Performance
+/// Each disc tests only the beams within its angular half-width `asin(r / d)` of its
+/// bearing (plus 1e-3 degree of slack), so the cost follows the number of beams
+/// the discs cover, not `BEAMS * discs`. Discs beyond the range cost one square root.
+/// The hit distance is `b - sqrt(b² - d² + r²)` with `b` the centre's projection on
+/// the beam, computed in `f64` and rounded once to `f32`.
+pub fn scan(centres: impl IntoIterator<Item = Vec2>, radius: f64, range: f64, out: &mut [f32]) {
+    let out = &mut out[..BEAMS];
+    out.fill(range as f32);
+    let r2 = radius * radius;
+    // A disc whose nearest point is at or beyond the range cannot lower a reading.
+    let reach_sq = (range + radius) * (range + radius);
+    for c in centres {
+        let (x, y) = (c.x, c.y);
+        let d2 = x * x + y * y;
+        if d2 <= r2 {
+            // The origin is inside this disc: every beam starts in it.
+            out.fill(0.0);
+            return;
+        }
+        if d2 >= reach_sq {
+            continue;
+        }
+        let bearing = beam_angle_deg(x, y);
+        let half = half_width_deg(r2 / d2);
+        // Beams strictly outside the cone miss; `half_width_deg` bounds from above and
+        // the slack covers the bearing's error, so no covered beam is skipped (and an
+        // extra beam tested only costs time: its exact test misses).
+        let lo = ceil_i64(bearing - half - ANGLE_SLACK_DEG);
+        let hi = floor_i64(bearing + half + ANGLE_SLACK_DEG);
+        if hi < lo {
+            continue;
+        }
+        let gap = d2 - r2;
+        let first = lo.rem_euclid(BEAMS as i64) as usize;
+        let count = (hi - lo + 1) as usize;
+        let end = first + count;
+        if end <= BEAMS {
+            cast_run(x, y, gap, first, end, out);
+        } else {
+            cast_run(x, y, gap, first, BEAMS, out);
+            cast_run(x, y, gap, 0, end - BEAMS, out);
+        }
+    }
+}
+
+/// Extra angle (degrees) added to each side of a disc's cone, beyond the approximation
+/// error bounds, so rounding in the bearing never drops a beam.
+const ANGLE_SLACK_DEG: f64 = 1e-3;
+
+/// Beam `k`'s direction's x component, structure-of-arrays for the vectorised run.
+static BEAM_X: [f64; BEAMS] = column(0);
+/// Beam `k`'s direction's y component.
+static BEAM_Y: [f64; BEAMS] = column(1);
+
+const fn column(c: usize) -> [f64; BEAMS] {
+    let mut out = [0.0; BEAMS];
+    let mut k = 0;
+    while k < BEAMS {
+        out[k] = BEAM_DIRECTIONS[k][c];
+        k += 1;
+    }
+    out
+}
+
+/// `floor` for the small finite values of bearings, without a libm call (baseline
+/// x86-64 has no rounding instruction).
+#[inline]
+fn floor_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) > v {
+        t - 1
+    } else {
+        t
+    }
+}
+
+/// `ceil`, as [`floor_i64`].
+#[inline]
+fn ceil_i64(v: f64) -> i64 {
+    let t = v as i64;
+    if (t as f64) < v {
+        t + 1
+    } else {
+        t
+    }
+}
+
+/// Exact hits of the disc at local `(x, y)` (with `gap = d² - r²`) on beams
+/// `first..end`, kept where nearer than the reading. Branch-free so it vectorises.
+#[inline]
+fn cast_run(x: f64, y: f64, gap: f64, first: usize, end: usize, out: &mut [f32]) {
+    let dirs = BEAM_X[first..end].iter().zip(&BEAM_Y[first..end]);
+    for ((dx, dy), o) in dirs.zip(&mut out[first..end]) {
+        let b = x * dx + y * dy;
+        let disc = b * b - gap;
+        // A miss (disc < 0) gives NaN, which every comparison rejects; a disc behind
+        // (b <= 0) gives t <= 0, rejected too. `b - sqrt` cancels only when t itself is
+        // tiny: its absolute error stays near ulp(b), far below f32's resolution.
+        let t = b - disc.sqrt();
+        let hit = t > 0.0 && (t as f32) < *o;
+        *o = if hit { t as f32 } else { *o };
+    }
+}
+
+/// The same readings as [`scan`] by testing every beam against every disc: the
+/// reference that culling must match bit for bit.
+pub fn scan_unculled(centres: impl IntoIterator<Item = Vec2>, radius: f64, range: f64, out: &mut [f32]) {
+    let out = &mut out[..BEAMS];
+    out.fill(range as f32);
+    let r2 = radius * radius;
+    for c in centres {
+        let (x, y) = (c.x, c.y);
+        let d2 = x * x + y * y;
+        if d2 <= r2 {
+            out.fill(0.0);
+            return;
+        }
+        cast_run(x, y, d2 - r2, 0, BEAMS, out);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beam_table_matches_libm_closely() {
+        for (k, [x, y]) in BEAM_DIRECTIONS.iter().enumerate() {
+            let a = (k as f64).to_radians();
+            assert!((x + a.sin()).abs() < 1e-15, "beam {k}");
+            assert!((y - a.cos()).abs() < 1e-15, "beam {k}");
+        }
+    }
+
+    #[test]
+    fn approximate_angles_are_within_a_hundredth_of_a_degree() {
+        for i in 0..10_000 {
+            let t = i as f64 * 0.000_628_3;
+            let (x, y) = (-(t.sin()) * 2.0, t.cos() * 2.0);
+            let exact = (-x).atan2(y).to_degrees();
+            let approx = beam_angle_deg(x, y);
+            let diff = (exact - approx + 540.0).rem_euclid(360.0) - 180.0;
+            assert!(diff.abs() < 1e-2, "{t}: {exact} vs {approx}");
+        }
+        for i in 0..1000 {
+            let z = i as f64 / 1000.0;
+            let h = half_width_deg(z * z);
+            let exact = z.asin().to_degrees();
+            assert!(h >= exact - 1e-12 && h < exact + 0.3, "{z}: {h} vs {exact}");
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Starts and goals of the four scenes (SPEC section 2), drawn from the scenario's
+//! generator by bounded rejection sampling.
+
+use crate::rng::SimRng;
+use crate::{SceneConfig, SceneKind, SimError, Vec2};
+
+/// Where everybody starts and is going.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    /// Robot start.
+    pub robot_start: Vec2,
+    /// Robot goal.
+    pub robot_goal: Vec2,
+    /// Human starts, in world index order.
+    pub human_starts: Vec<Vec2>,
+    /// Human goals, same order.
+    pub human_goals: Vec<Vec2>,
+}
+
+/// Draws the layout of `config`'s scene.
+///
+/// Draw order (part of the determinism contract): the robot first, then each human in
+/// index order (concentric: inner humans, then outer). Circle rule for a human on a
+/// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
+/// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,
+/// `goal = -start`. Square rule: `start.x, start.y, goal.x, goal.y` each
+/// `uniform(-size/2, size/2)`. A candidate is rejected while its start is closer than
+/// `r_i + r_j + separation_margin` to an earlier start, or its goal to an earlier goal
+/// (the robot's square draw is also rejected while start and goal are closer than
+/// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails.
+///
+/// # Errors
+/// [`SimError::TooDense`] when some agent cannot be placed.
+pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimError> {
+    let mut placer = Placer {
+        config,
+        starts: Vec::with_capacity(config.humans + 1),
+        goals: Vec::with_capacity(config.humans + 1),
+        radii: Vec::with_capacity(config.humans + 1),
+    };
+    let half = 0.5 * config.size;
+    match config.scene {
+        SceneKind::Squeeze | SceneKind::Circle => {
+            placer.robot_on_circle(rng, half);
+            for _ in 0..config.humans {
+                placer.human_on_circle(rng, half)?;
+            }
+        }
+        SceneKind::Square => {
+            placer.robot_in_square(rng, half)?;
+            for _ in 0..config.humans {
+                placer.human_in_square(rng, half)?;
+            }
+        }
+        SceneKind::Concentric => {
+            // The robot crosses the outer circle (diameter 2 * size).
+            placer.robot_on_circle(rng, config.size);
+            let inner = config.effective_inner_humans();
+            for i in 0..config.humans {
+                placer.human_on_circle(rng, if i < inner { half } else { config.size })?;
+            }
+        }
+    }
+    let Placer { mut starts, mut goals, .. } = placer;
+    let human_starts = starts.split_off(1);
+    let human_goals = goals.split_off(1);
+    Ok(Layout { robot_start: starts[0], robot_goal: goals[0], human_starts, human_goals })
+}
+
+struct Placer<'a> {
+    config: &'a SceneConfig,
+    starts: Vec<Vec2>,
+    goals: Vec<Vec2>,
+    radii: Vec<f64>,
+}
+
+impl Placer<'_> {
+    fn fits(&self, start: Vec2, goal: Vec2, radius: f64) -> bool {
+        let margin = self.config.separation_margin;
+        self.starts.iter().zip(&self.goals).zip(&self.radii).all(|((s, g), r)| {
+            let min = radius + r + margin;
+            let min_sq = min * min;
+            (start - s).norm_squared() >= min_sq && (goal - g).norm_squared() >= min_sq
+        })
+    }
+
+    fn accept(&mut self, start: Vec2, goal: Vec2, radius: f64) {
+        self.starts.push(start);
+        self.goals.push(goal);
+        self.radii.push(radius);
+    }
+
+    fn too_dense(&self) -> SimError {
+        SimError::TooDense {
+            field: "humans",
+            placed: self.starts.len(),
+            requested: self.config.humans + 1,
+            tries: self.config.max_tries,
+        }
+    }
+
+    /// The robot is first, so nothing can reject it: exactly on the circle, goal at the antipode.
+    fn robot_on_circle(&mut self, rng: &mut SimRng, rho: f64) {
+        let start = rho * rng.unit_vector();
+        self.accept(start, -start, self.config.robot_radius);
+    }
+
+    fn robot_in_square(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
+        let min_travel = self.config.effective_min_robot_travel();
+        for _ in 0..self.config.max_tries {
+            let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
+            let goal = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
+            if (goal - start).norm() >= min_travel {
+                self.accept(start, goal, self.config.robot_radius);
+                return Ok(());
+            }
+        }
+        Err(SimError::TooDense { field: "min_robot_travel", placed: 0, requested: 1, tries: self.config.max_tries })
+    }
+
+    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64) -> Result<(), SimError> {
+        let noise = self.config.start_noise;
+        let radius = self.config.human_radius;
+        for _ in 0..self.config.max_tries {
+            let u = rng.unit_vector();
+            let nx = rng.uniform(-noise, noise);
+            let ny = rng.uniform(-noise, noise);
+            let start = rho * u + Vec2::new(nx, ny);
+            let goal = -start;
+            if self.fits(start, goal, radius) {
+                self.accept(start, goal, radius);
+                return Ok(());
+            }
+        }
+        Err(self.too_dense())
+    }
+
+    fn human_in_square(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
+        let radius = self.config.human_radius;
+        for _ in 0..self.config.max_tries {
+            let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
+            let goal = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
+            if self.fits(start, goal, radius) {
+                self.accept(start, goal, radius);
+                return Ok(());
+            }
+        }
+        Err(self.too_dense())
+    }
+}

@@ -1,0 +1,435 @@
+//! One episode world: a robot and its crowd, stepped, observed and scored.
+
+use orca::{compute_new_velocities, Agent, ObstacleSet, Workspace};
+
+use crate::frame::LocalFrame;
+use crate::metrics::{EpisodeMetrics, Outcome};
+use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
+use crate::reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
+use crate::rng::Fnv1a64;
+use crate::scene::generate;
+use crate::{Scenario, SceneConfig, SimError, Stream, Vec2};
+
+/// What one step produced.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepResult {
+    /// The low-level reward toward the sub-goal that was active during the step.
+    pub reward: f64,
+    /// The episode's state after the step.
+    pub outcome: Outcome,
+    /// Smallest robot-human surface distance after the step (infinite without humans).
+    pub d_min: f64,
+    /// The option that ended with this step, if one did.
+    pub option: Option<OptionSummary>,
+}
+
+/// A robot and N humans in one episode.
+///
+/// Index 0 of the ORCA agents is the robot, humans follow in layout order. A step:
+/// 1. the action (a world-frame velocity) is clipped to `robot_v_pref` and becomes the
+///    robot's preferred velocity; each human prefers `human_v_pref` toward its goal, or
+///    rest once within `human_radius` of it;
+/// 2. ORCA computes every new velocity from the same snapshot (the robot is invisible
+///    to the humans unless `robot_visible`); without `orca_protection` the robot's
+///    executed velocity is the clipped action itself;
+/// 3. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
+///    direction if that is non-zero;
+/// 4. the episode ends on the first of collision (centre distance below the radii's
+///    sum), success (robot centre within `robot_radius` of its goal), timeout
+///    (`steps * dt >= time_limit`), checked in that order.
+///
+/// The sub-goal (initially the final goal) stays fixed in world coordinates until
+/// [`World::set_subgoal`]; options run back to back (see [`World::set_subgoal`]).
+#[derive(Debug, Clone)]
+pub struct World {
+    config: SceneConfig,
+    scenario: Scenario,
+    max_steps: u32,
+    agents: Vec<Agent>,
+    human_goals: Vec<Vec2>,
+    robot_goal: Vec2,
+    heading: Vec2,
+    subgoal: Vec2,
+    option: OptionTracker,
+    option_active: bool,
+    last_option: Option<OptionSummary>,
+    metrics: EpisodeMetrics,
+    d_min: f64,
+    history: History,
+    obstacles: ObstacleSet,
+    workspace: Workspace,
+    new_velocities: Vec<Vec2>,
+}
+
+impl World {
+    /// A world at the start of scenario `(config's scene, size, humans, stream, seed)`.
+    ///
+    /// # Errors
+    /// Any [`SceneConfig::validate`] error, or [`SimError::TooDense`].
+    pub fn new(config: SceneConfig, stream: Stream, seed: u64) -> Result<Self, SimError> {
+        config.validate()?;
+        let scenario = Scenario::new(&config, stream, seed);
+        let mut world = World {
+            max_steps: config.max_steps(),
+            scenario,
+            agents: Vec::with_capacity(config.humans + 1),
+            human_goals: Vec::with_capacity(config.humans),
+            robot_goal: Vec2::zeros(),
+            heading: Vec2::new(0.0, 1.0),
+            subgoal: Vec2::zeros(),
+            option: OptionTracker::new(Vec2::zeros(), Vec2::zeros()),
+            option_active: false,
+            last_option: None,
+            metrics: EpisodeMetrics::default(),
+            d_min: f64::INFINITY,
+            history: History::default(),
+            obstacles: ObstacleSet::new(),
+            workspace: Workspace::new(),
+            new_velocities: Vec::with_capacity(config.humans + 1),
+            config,
+        };
+        world.reset_scenario(stream, seed)?;
+        Ok(world)
+    }
+
+    /// Starts the episode of `seed` in the current stream.
+    ///
+    /// # Errors
+    /// [`SimError::TooDense`] (the config was validated already).
+    pub fn reset(&mut self, seed: u64) -> Result<(), SimError> {
+        self.reset_scenario(self.scenario.stream, seed)
+    }
+
+    /// Starts the episode of `(stream, seed)`. The layout's generator is derived from
+    /// the scenario name alone ([`Scenario::rng`]), so the world's history never matters.
+    ///
+    /// # Errors
+    /// [`SimError::TooDense`].
+    pub fn reset_scenario(&mut self, stream: Stream, seed: u64) -> Result<(), SimError> {
+        let scenario = Scenario::new(&self.config, stream, seed);
+        let layout = generate(&self.config, &mut scenario.rng())?;
+        self.scenario = scenario;
+        let human = self.config.human_params();
+        self.agents.clear();
+        self.agents.push(Agent {
+            visible: self.config.robot_visible,
+            ..Agent::new(layout.robot_start, self.config.robot_params())
+        });
+        self.agents.extend(layout.human_starts.iter().map(|&p| Agent::new(p, human)));
+        self.human_goals.clear();
+        self.human_goals.extend_from_slice(&layout.human_goals);
+        self.robot_goal = layout.robot_goal;
+        let to_goal = layout.robot_goal - layout.robot_start;
+        let n = to_goal.norm();
+        self.heading = if n > 0.0 { to_goal / n } else { Vec2::new(0.0, 1.0) };
+        self.subgoal = layout.robot_goal;
+        self.option = OptionTracker::new(layout.robot_start, self.subgoal);
+        self.option_active = false;
+        self.last_option = None;
+        self.metrics = EpisodeMetrics::default();
+        self.history.reset(layout.human_starts.iter().copied());
+        self.d_min = self.surface_distance();
+        Ok(())
+    }
+
+    /// Advances one step (see the type's documentation for the order of events).
+    ///
+    /// # Arguments
+    /// * `action` - the robot's preferred velocity (world frame, m/s), clipped to norm
+    ///   `robot_v_pref`.
+    ///
+    /// # Errors
+    /// [`SimError::NonFiniteInput`] for a NaN or infinite action,
+    /// [`SimError::EpisodeOver`] once the episode has ended.
+    ///
+    /// # Performance
+    /// Allocation-free once warm: ORCA's workspace, the history ring and the velocity
+    /// buffer are reused.
+    pub fn step(&mut self, action: Vec2) -> Result<StepResult, SimError> {
+        if !(action.x.is_finite() && action.y.is_finite()) {
+            return Err(SimError::NonFiniteInput { field: "action", env: 0 });
+        }
+        if self.metrics.outcome.is_done() {
+            return Err(SimError::EpisodeOver);
+        }
+        Ok(self.step_unchecked(action))
+    }
+
+    pub(crate) fn step_unchecked(&mut self, action: Vec2) -> StepResult {
+        let cfg = &self.config;
+        let dt = cfg.dt;
+        let prev = self.agents[0].position;
+        if !self.option_active {
+            self.option = OptionTracker::new(prev, self.subgoal);
+            self.option_active = true;
+        }
+
+        let pref = clip(action, cfg.robot_v_pref);
+        self.agents[0].pref_velocity = pref;
+        let (human_radius, human_v_pref) = (cfg.human_radius, cfg.human_v_pref);
+        for (agent, goal) in self.agents[1..].iter_mut().zip(&self.human_goals) {
+            let d = goal - agent.position;
+            let n = d.norm();
+            agent.pref_velocity = if n < human_radius { Vec2::zeros() } else { d * (human_v_pref / n) };
+        }
+        compute_new_velocities(&self.agents, &self.obstacles, dt, &mut self.workspace, &mut self.new_velocities);
+        if !cfg.orca_protection {
+            self.new_velocities[0] = pref;
+        }
+        for (agent, &v) in self.agents.iter_mut().zip(&self.new_velocities) {
+            agent.velocity = v;
+            agent.position += v * dt;
+        }
+        let robot = self.agents[0];
+        let speed_sq = robot.velocity.norm_squared();
+        if speed_sq > 0.0 {
+            self.heading = robot.velocity / speed_sq.sqrt();
+        }
+        self.history.push(self.agents[1..].iter().map(|a| a.position));
+
+        self.d_min = self.surface_distance();
+        let collided = self.d_min < 0.0;
+        let steps = self.metrics.steps + 1;
+        let outcome = if collided {
+            Outcome::Collision
+        } else if (robot.position - self.robot_goal).norm() < cfg.robot_radius {
+            Outcome::Success
+        } else if steps >= self.max_steps {
+            Outcome::Timeout
+        } else {
+            Outcome::Running
+        };
+        let reward = low_level_reward(cfg, collided, self.d_min, prev, robot.position, self.subgoal);
+        let moved = (robot.position - prev).norm();
+        self.metrics.record(f64::from(steps) * dt, speed_sq, moved, self.d_min, cfg.discomfort_dist);
+        self.metrics.outcome = outcome;
+
+        self.option.record(cfg, prev, robot.position, self.d_min);
+        let end = if collided {
+            Some(OptionEnd::Collision)
+        } else if (robot.position - self.option.subgoal()).norm() < cfg.robot_radius {
+            Some(OptionEnd::ReachedSubgoal)
+        } else if self.option.steps() as usize >= cfg.option_steps {
+            Some(OptionEnd::StepLimit)
+        } else if outcome.is_done() {
+            Some(OptionEnd::EpisodeEnd)
+        } else {
+            None
+        };
+        let option = end.map(|end| self.option.summarize(cfg, robot.position, self.robot_goal, end));
+        if option.is_some() {
+            self.option_active = false;
+            self.last_option = option;
+        }
+        StepResult { reward, outcome, d_min: self.d_min, option }
+    }
+
+    /// Smallest robot-human surface distance now (infinite without humans).
+    fn surface_distance(&self) -> f64 {
+        let robot = &self.agents[0];
+        let mut best_sq = f64::INFINITY;
+        for h in &self.agents[1..] {
+            best_sq = best_sq.min((h.position - robot.position).norm_squared());
+        }
+        best_sq.sqrt() - self.config.robot_radius - self.config.human_radius
+    }
+
+    /// Fixes the sub-goal (world coordinates) and starts a new option from the current
+    /// position; a running option is abandoned without a summary.
+    ///
+    /// Options run back to back: when one ends (sub-goal reached, collision,
+    /// `option_steps` steps, episode end), its summary is returned by that step and kept
+    /// in [`World::last_option`]; the next step starts a new option toward whatever
+    /// sub-goal is set by then, the old one if the caller set none.
+    ///
+    /// # Errors
+    /// [`SimError::NonFiniteInput`] for a NaN or infinite point.
+    pub fn set_subgoal(&mut self, point: Vec2) -> Result<(), SimError> {
+        if !(point.x.is_finite() && point.y.is_finite()) {
+            return Err(SimError::NonFiniteInput { field: "subgoal", env: 0 });
+        }
+        self.subgoal = point;
+        self.option = OptionTracker::new(self.agents[0].position, point);
+        self.option_active = true;
+        Ok(())
+    }
+
+    /// Sets the sub-goal from the high level's output: an offset in the high-level frame
+    /// (`+y` toward the final goal), clamped to the disc of radius
+    /// `option_steps * dt * robot_v_pref` (5 m).
+    ///
+    /// # Returns
+    /// The sub-goal in world coordinates.
+    ///
+    /// # Errors
+    /// [`SimError::NonFiniteInput`] for a NaN or infinite offset.
+    pub fn set_subgoal_offset(&mut self, offset: Vec2) -> Result<Vec2, SimError> {
+        if !(offset.x.is_finite() && offset.y.is_finite()) {
+            return Err(SimError::NonFiniteInput { field: "subgoal", env: 0 });
+        }
+        let point = self.high_level_frame().point_to_world(clamp_offset(offset, self.subgoal_radius()));
+        self.set_subgoal(point)?;
+        Ok(point)
+    }
+
+    /// Radius of the disc sub-goal offsets are clamped to: `option_steps * dt * robot_v_pref`.
+    pub fn subgoal_radius(&self) -> f64 {
+        self.config.option_steps as f64 * self.config.dt * self.config.robot_v_pref
+    }
+
+    /// The frame at the robot with `+y` toward `target` (the heading if they coincide).
+    pub fn frame_toward(&self, target: Vec2) -> LocalFrame {
+        LocalFrame::toward(self.agents[0].position, target, self.heading)
+    }
+
+    /// The high level's frame: `+y` toward the final goal.
+    pub fn high_level_frame(&self) -> LocalFrame {
+        self.frame_toward(self.robot_goal)
+    }
+
+    /// The low level's frame: `+y` toward the sub-goal.
+    pub fn low_level_frame(&self) -> LocalFrame {
+        self.frame_toward(self.subgoal)
+    }
+
+    /// Writes the observation in the frame toward `target` (SPEC section 3).
+    ///
+    /// # Arguments
+    /// * `laser` - at least [`LASER_LEN`] floats (channel-major `9 x 360`).
+    /// * `vector` - at least [`VECTOR_LEN`] floats.
+    ///
+    /// # Errors
+    /// [`SimError::BufferLength`] for short buffers, [`SimError::NonFiniteInput`] for a
+    /// NaN target.
+    pub fn observe(&self, target: Vec2, laser: &mut [f32], vector: &mut [f32]) -> Result<(), SimError> {
+        if laser.len() < LASER_LEN {
+            return Err(SimError::BufferLength { field: "laser", expected: LASER_LEN, got: laser.len() });
+        }
+        if vector.len() < VECTOR_LEN {
+            return Err(SimError::BufferLength { field: "vector", expected: VECTOR_LEN, got: vector.len() });
+        }
+        if !(target.x.is_finite() && target.y.is_finite()) {
+            return Err(SimError::NonFiniteInput { field: "target", env: 0 });
+        }
+        self.observe_unchecked(target, laser, vector);
+        Ok(())
+    }
+
+    pub(crate) fn observe_unchecked(&self, target: Vec2, laser: &mut [f32], vector: &mut [f32]) {
+        let input = ObservationInput {
+            frame: self.frame_toward(target),
+            target,
+            robot_velocity: self.agents[0].velocity,
+            goal: self.robot_goal,
+            history: &self.history,
+            humans: &self.agents[1..],
+            human_radius: self.config.human_radius,
+            dt: self.config.dt,
+            laser_range: self.config.laser_range,
+        };
+        render(&input, laser, vector);
+    }
+
+    /// FNV-1a 64 ([`Fnv1a64`]) over, in order: `steps` as `u64`, then the `f64` bit
+    /// patterns of robot position x, y, velocity x, y, then of each human's position
+    /// x, y, velocity x, y. Goals are fixed by the layout and not included.
+    pub fn state_digest(&self) -> u64 {
+        let mut h = Fnv1a64::new();
+        h.write_u64(u64::from(self.metrics.steps));
+        for a in &self.agents {
+            h.write_f64(a.position.x);
+            h.write_f64(a.position.y);
+            h.write_f64(a.velocity.x);
+            h.write_f64(a.velocity.y);
+        }
+        h.finish()
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &SceneConfig {
+        &self.config
+    }
+    /// The current episode's scenario name.
+    pub fn scenario(&self) -> Scenario {
+        self.scenario
+    }
+    /// The robot's ORCA agent (position, executed velocity, last preferred velocity).
+    pub fn robot(&self) -> &Agent {
+        &self.agents[0]
+    }
+    /// Robot centre (world).
+    pub fn robot_position(&self) -> Vec2 {
+        self.agents[0].position
+    }
+    /// Robot executed velocity (world).
+    pub fn robot_velocity(&self) -> Vec2 {
+        self.agents[0].velocity
+    }
+    /// Robot final goal (world).
+    pub fn robot_goal(&self) -> Vec2 {
+        self.robot_goal
+    }
+    /// Unit heading: direction of the last non-zero velocity, initially toward the goal.
+    pub fn heading(&self) -> Vec2 {
+        self.heading
+    }
+    /// The heading as an angle `theta` (radians, `atan2(y, x)`); for display, not dynamics.
+    pub fn theta(&self) -> f64 {
+        self.heading.y.atan2(self.heading.x)
+    }
+    /// The current sub-goal (world).
+    pub fn subgoal(&self) -> Vec2 {
+        self.subgoal
+    }
+    /// The humans' ORCA agents, in index order.
+    pub fn humans(&self) -> &[Agent] {
+        &self.agents[1..]
+    }
+    /// The humans' goals, same order.
+    pub fn human_goals(&self) -> &[Vec2] {
+        &self.human_goals
+    }
+    /// Simulated seconds since the episode began.
+    pub fn time(&self) -> f64 {
+        self.metrics.time
+    }
+    /// Steps since the episode began.
+    pub fn steps(&self) -> u32 {
+        self.metrics.steps
+    }
+    /// Steps after which the episode times out.
+    pub fn max_steps(&self) -> u32 {
+        self.max_steps
+    }
+    /// The episode's state.
+    pub fn outcome(&self) -> Outcome {
+        self.metrics.outcome
+    }
+    /// The episode's metrics so far.
+    pub fn metrics(&self) -> &EpisodeMetrics {
+        &self.metrics
+    }
+    /// Current smallest robot-human surface distance.
+    pub fn d_min(&self) -> f64 {
+        self.d_min
+    }
+    /// The running option's steps so far, if one runs.
+    pub fn option_steps(&self) -> Option<u32> {
+        self.option_active.then(|| self.option.steps())
+    }
+    /// The last option to end in this episode.
+    pub fn last_option(&self) -> Option<&OptionSummary> {
+        self.last_option.as_ref()
+    }
+}
+
+/// `v`, scaled down to norm `max` if longer.
+#[inline]
+fn clip(v: Vec2, max: f64) -> Vec2 {
+    let n_sq = v.norm_squared();
+    if n_sq > max * max {
+        v * (max / n_sq.sqrt())
+    } else {
+        v
+    }
+}

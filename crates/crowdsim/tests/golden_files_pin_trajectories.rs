@@ -1,0 +1,152 @@
+//! The golden files in `tests/golden/` pin scenario layouts and trajectories bit for bit.
+//! `cargo test` checks them; `HRLNAV_BLESS=1 cargo test -p crowdsim --test
+//! golden_files_pin_trajectories` rewrites them (a deliberate, visible change).
+
+use std::path::PathBuf;
+
+use crowdsim::{Outcome, SceneConfig, SceneKind, Stream, Vec2, World};
+use serde_json::{json, Value};
+
+/// Steps taken after the initial state (fewer if the episode ends first).
+const STEPS: u32 = 40;
+const FORMAT: &str = "hrlnav-crowdsim-golden-v1";
+const FILE: &str = "crowdsim_scenarios.json";
+
+fn golden_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden").join(FILE)
+}
+
+/// The fixed action rule: the vector from the robot to its final goal (the world clips
+/// it to `robot_v_pref`).
+fn action(world: &World) -> Vec2 {
+    world.robot_goal() - world.robot_position()
+}
+
+fn hex(x: u64) -> String {
+    format!("{x:016x}")
+}
+
+fn xy(v: Vec2) -> Value {
+    json!([v.x, v.y])
+}
+
+/// One golden case: scene, config overrides, stream, seed.
+type Case = (SceneKind, Vec<(&'static str, Value)>, Stream, u64);
+
+/// Every case: each scene in each stream at seeds 0, 1, 499, plus three variants.
+fn cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    for scene in SceneKind::ALL {
+        for stream in Stream::ALL {
+            for seed in [0u64, 1, 499] {
+                out.push((scene, vec![], stream, seed));
+            }
+        }
+    }
+    out.push((SceneKind::Circle, vec![("robot_visible", json!(true))], Stream::Test, 3));
+    out.push((SceneKind::Squeeze, vec![("orca_protection", json!(false))], Stream::Test, 5));
+    out.push((SceneKind::Circle, vec![("size", json!(16.0)), ("humans", json!(8))], Stream::Val, 2));
+    out
+}
+
+fn apply(config: &mut SceneConfig, overrides: &[(&str, Value)]) {
+    for (field, value) in overrides {
+        match value {
+            Value::Bool(b) => config.set(field, *b).unwrap(),
+            Value::Number(n) => config.set(field, n.as_f64().unwrap()).unwrap(),
+            other => panic!("unsupported override {other}"),
+        }
+    }
+}
+
+fn case_value(scene: SceneKind, overrides: &[(&str, Value)], stream: Stream, seed: u64) -> Value {
+    let mut config = SceneConfig::for_scene(scene);
+    apply(&mut config, overrides);
+    let mut world = World::new(config, stream, seed).unwrap();
+    let initial = json!({
+        "robot": { "position": xy(world.robot_position()), "goal": xy(world.robot_goal()) },
+        "humans": world
+            .humans()
+            .iter()
+            .zip(world.human_goals())
+            .map(|(h, g)| json!({ "position": xy(h.position), "goal": xy(*g) }))
+            .collect::<Vec<_>>(),
+        "digest": hex(world.state_digest()),
+    });
+    while world.steps() < STEPS && world.outcome() == Outcome::Running {
+        let _ = world.step(action(&world)).unwrap();
+    }
+    let m = world.metrics();
+    json!({
+        "name": world.scenario().to_string(),
+        "scenario": {
+            "scene": scene.name(),
+            "size": world.config().size,
+            "humans": world.config().humans,
+            "stream": stream.name(),
+            "seed": seed,
+        },
+        "overrides": overrides.iter().map(|(k, v)| (k.to_string(), v.clone())).collect::<serde_json::Map<_, _>>(),
+        "scenario_key": hex(world.scenario().key()),
+        "initial": initial,
+        "after": {
+            "steps": world.steps(),
+            "outcome": world.outcome().name(),
+            "digest": hex(world.state_digest()),
+            "robot_position": xy(world.robot_position()),
+            "energy": m.energy,
+            "path_length": m.path_length,
+        },
+    })
+}
+
+fn expected() -> Value {
+    json!({
+        "format": FORMAT,
+        "steps": STEPS,
+        "action_rule": "robot preferred velocity = robot_goal - robot_position, clipped to robot_v_pref",
+        "cases": cases().iter().map(|(s, o, st, seed)| case_value(*s, o, *st, *seed)).collect::<Vec<_>>(),
+    })
+}
+
+#[test]
+fn golden_scenarios_match_bit_for_bit() {
+    let expected = expected();
+    let path = golden_path();
+    if std::env::var("HRLNAV_BLESS").is_ok_and(|v| v == "1") {
+        let text = serde_json::to_string_pretty(&expected).unwrap() + "\n";
+        std::fs::write(&path, text).unwrap();
+        eprintln!("blessed {}", path.display());
+        return;
+    }
+    let text = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}; run with HRLNAV_BLESS=1 to create it", path.display()));
+    let stored: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(stored["format"], expected["format"]);
+    assert_eq!(stored["steps"], expected["steps"]);
+    let (stored_cases, expected_cases) = (stored["cases"].as_array().unwrap(), expected["cases"].as_array().unwrap());
+    assert_eq!(stored_cases.len(), expected_cases.len(), "number of cases");
+    for (s, e) in stored_cases.iter().zip(expected_cases) {
+        let name = &e["name"];
+        for key in ["scenario", "overrides", "scenario_key", "initial", "after"] {
+            assert_eq!(s[key], e[key], "case {name}: {key} differs from the golden file");
+        }
+    }
+}
+
+#[test]
+fn golden_file_covers_every_scene_and_stream() {
+    let text = std::fs::read_to_string(golden_path()).unwrap();
+    let stored: Value = serde_json::from_str(&text).unwrap();
+    let cases = stored["cases"].as_array().unwrap();
+    for scene in SceneKind::ALL {
+        for stream in Stream::ALL {
+            assert!(
+                cases.iter().any(|c| c["scenario"]["scene"] == scene.name() && c["scenario"]["stream"] == stream.name()),
+                "{scene}/{stream} missing"
+            );
+        }
+    }
+    // Trajectories must actually move: a digest that never changes pins nothing.
+    assert!(cases.iter().all(|c| c["initial"]["digest"] != c["after"]["digest"]));
+}

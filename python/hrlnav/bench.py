@@ -1,0 +1,121 @@
+"""Throughput benchmarks that print their numbers: ``python -m hrlnav.bench orca``.
+
+Speed claims are checked here, never in timed unit tests: the machines are shared, so
+each benchmark times its peers in the same run and reports the ratio.
+
+``orca``: whole circle crossings with N agents (N = 5, 50, 500, 2000), hrlnav's
+``Simulator.step`` against RVO2's ``do_step`` through the pyrvo wheel, same scene, same
+parameters, single thread. Prints agent-steps per second for both and their ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+from hrlnav.orca import Simulator
+
+ORCA_PARAMS = dict(neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, time_horizon_obst=5.0, radius=0.3, max_speed=1.0)
+TIME_STEP = 0.25
+
+
+def circle_scene(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Starts on a circle with 1 m of arc per agent (at least 4 m radius) and goals at
+    the antipodes, so the whole crowd meets in the middle."""
+    radius = max(n / (2 * math.pi), 4.0)
+    angles = 2 * math.pi * np.arange(n) / n
+    starts = radius * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    return starts, -starts
+
+
+def preferred_velocities(positions: np.ndarray, goals: np.ndarray) -> np.ndarray:
+    """1 m/s toward the goal, slowing inside the last metre."""
+    to_goal = goals - positions
+    dist = np.linalg.norm(to_goal, axis=1, keepdims=True)
+    return np.where(dist > 1.0, to_goal / np.maximum(dist, 1e-12), to_goal)
+
+
+class _Hrlnav:
+    def __init__(self, starts: np.ndarray):
+        self.sim = Simulator(TIME_STEP, **ORCA_PARAMS)
+        for p in starts:
+            self.sim.add_agent(p)
+
+    def positions(self) -> np.ndarray:
+        return self.sim.positions()
+
+    def set_prefs(self, prefs: np.ndarray) -> None:
+        self.sim.set_pref_velocities(prefs)
+
+    def step(self) -> None:
+        self.sim.step()
+
+
+class _Rvo2:
+    def __init__(self, starts: np.ndarray):
+        import pyrvo
+
+        p = ORCA_PARAMS
+        self.sim = pyrvo.RVOSimulator(TIME_STEP, p["neighbor_dist"], p["max_neighbors"], p["time_horizon"],
+                                      p["time_horizon_obst"], p["radius"], p["max_speed"])
+        for s in starts:
+            self.sim.add_agent(tuple(s))
+
+    def positions(self) -> np.ndarray:
+        return np.array([self.sim.get_agent_position(i).to_tuple() for i in range(self.sim.get_num_agents())])
+
+    def set_prefs(self, prefs: np.ndarray) -> None:
+        for i, v in enumerate(prefs):
+            self.sim.set_agent_pref_velocity(i, (float(v[0]), float(v[1])))
+
+    def step(self) -> None:
+        self.sim.do_step()
+
+
+def agent_steps_per_second(make, n: int, min_seconds: float) -> float:
+    """Runs whole crossings (to 1.5x the diameter's walking time) until ``step`` alone
+    has taken ``min_seconds``. Setting preferred velocities and reading positions is not
+    timed: pyrvo needs a Python call per agent for those, which would swamp RVO2."""
+    starts, goals = circle_scene(n)
+    steps_per_crossing = int(1.5 * 2 * np.linalg.norm(starts[0]) / ORCA_PARAMS["max_speed"] / TIME_STEP)
+    timed, steps = 0.0, 0
+    while timed < min_seconds:
+        sim = make(starts)
+        for _ in range(steps_per_crossing):
+            sim.set_prefs(preferred_velocities(sim.positions(), goals))
+            t0 = time.perf_counter()
+            sim.step()
+            timed += time.perf_counter() - t0
+            steps += 1
+    return n * steps / timed
+
+
+def bench_orca(sizes: list[int], min_seconds: float) -> list[dict]:
+    """Returns one row per N and prints the table."""
+    print(f"ORCA circle crossing, dt={TIME_STEP}, one thread, >= {min_seconds:.1f} s per cell")
+    print(f"{'N':>6} {'hrlnav agent-steps/s':>22} {'RVO2 (pyrvo) agent-steps/s':>28} {'ratio':>7}")
+    rows = []
+    for n in sizes:
+        ours = agent_steps_per_second(_Hrlnav, n, min_seconds)
+        theirs = agent_steps_per_second(_Rvo2, n, min_seconds)
+        rows.append(dict(n=n, hrlnav=ours, rvo2=theirs, ratio=ours / theirs))
+        print(f"{n:>6} {ours:>22,.0f} {theirs:>28,.0f} {ours / theirs:>6.2f}x", flush=True)
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m hrlnav.bench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="which", required=True)
+    orca = sub.add_parser("orca", help="hrlnav ORCA vs RVO2 (pyrvo), agent-steps/s")
+    orca.add_argument("--sizes", type=int, nargs="+", default=[5, 50, 500, 2000])
+    orca.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
+    args = parser.parse_args(argv)
+    if args.which == "orca":
+        bench_orca(args.sizes, args.seconds)
+
+
+if __name__ == "__main__":
+    main()
