@@ -49,7 +49,14 @@ pub enum Target {
 /// and leaves the world as it ended (so its metrics and state can be read). The next
 /// [`Batch::step`] ignores that env's action, resets it to the next seed, and returns
 /// the new episode's first observation with reward 0, both flags false and event
-/// [`EVENT_RESET`].
+/// [`EVENT_RESET`]. A new episode's sub-goal is its final goal (the mono-layer setting);
+/// a hierarchical caller sets one where `events == EVENT_RESET` or `option_done`. A
+/// sub-goal set on an env whose episode has ended is dropped by its reset.
+///
+/// # For a binding
+/// Every buffer is one contiguous `Vec`, so a binding can expose it as a numpy array of
+/// the documented shape (a view or one `memcpy`) and take actions as a flat `f32`
+/// array: no per-env calls cross the language boundary.
 ///
 /// # Seeds
 /// Env `i` starts at seed `first_seed + i`; every reset takes the next unused seed

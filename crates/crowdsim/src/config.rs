@@ -99,8 +99,11 @@ impl From<bool> for ConfigValue {
 ///
 /// Build it with [`SceneConfig::new`] (SPEC's defaults for a scene), change fields,
 /// then [`SceneConfig::validate`] (worlds and batches validate again on creation).
+///
+/// The serde form lists every field (no field defaults to another scene's value by
+/// accident); for overrides on top of a scene's defaults use [`SceneConfig::set`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(deny_unknown_fields)]
 pub struct SceneConfig {
     /// Which scene lays out starts and goals.
     pub scene: SceneKind,

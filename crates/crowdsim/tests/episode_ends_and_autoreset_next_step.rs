@@ -118,3 +118,12 @@ fn setting_subgoals_rerenders_the_low_level_frame() {
     batch.write_human_states(&mut humans).unwrap();
     assert_eq!(humans[0], batch.worlds()[0].humans()[0].position.x);
 }
+
+#[test]
+fn a_batch_without_humans_steps_and_observes_open_space() {
+    let mut batch = Batch::new(empty_square(), Stream::Train, 0, 3).unwrap();
+    batch.step(&[1.0; 6]).unwrap();
+    assert!(batch.laser().iter().all(|&r| r == 6.0));
+    let mut humans: Vec<f64> = vec![];
+    batch.write_human_states(&mut humans).unwrap();
+}

@@ -85,3 +85,15 @@ fn stepping_a_finished_episode_is_an_error() {
     let _ = world.step(Vec2::zeros()).unwrap();
     assert_eq!(world.step(Vec2::zeros()).unwrap_err(), SimError::EpisodeOver);
 }
+
+#[test]
+fn config_json_round_trips_and_unknown_json_fields_are_named() {
+    let mut c = SceneConfig::new("concentric").unwrap();
+    c.robot_visible = true;
+    let text = serde_json::to_string(&c).unwrap();
+    let back: SceneConfig = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, c);
+    let bad = text.replacen("\"size\"", "\"sise\"", 1);
+    let e = serde_json::from_str::<SceneConfig>(&bad).unwrap_err();
+    assert!(e.to_string().contains("sise"), "{e}");
+}

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use crowdsim::{Outcome, SceneConfig, SceneKind, Stream, Vec2, World};
+use crowdsim::{Fnv1a64, Outcome, SceneConfig, SceneKind, Stream, Vec2, World, LASER_LEN, VECTOR_LEN};
 use serde_json::{json, Value};
 
 /// Steps taken after the initial state (fewer if the episode ends first).
@@ -24,6 +24,18 @@ fn action(world: &World) -> Vec2 {
 
 fn hex(x: u64) -> String {
     format!("{x:016x}")
+}
+
+/// FNV-1a 64 over the little-endian `f32` bit patterns of the low-level observation:
+/// the 9 x 360 laser (channel-major), then the 5-number vector.
+fn observation_digest(world: &World) -> String {
+    let (mut laser, mut vector) = (vec![0.0f32; LASER_LEN], [0.0f32; VECTOR_LEN]);
+    world.observe(world.subgoal(), &mut laser, &mut vector).unwrap();
+    let mut h = Fnv1a64::new();
+    for x in laser.iter().chain(&vector) {
+        h.write(&x.to_bits().to_le_bytes());
+    }
+    hex(h.finish())
 }
 
 fn xy(v: Vec2) -> Value {
@@ -72,6 +84,7 @@ fn case_value(scene: SceneKind, overrides: &[(&str, Value)], stream: Stream, see
             .map(|(h, g)| json!({ "position": xy(h.position), "goal": xy(*g) }))
             .collect::<Vec<_>>(),
         "digest": hex(world.state_digest()),
+        "observation_digest": observation_digest(&world),
     });
     while world.steps() < STEPS && world.outcome() == Outcome::Running {
         let _ = world.step(action(&world)).unwrap();
@@ -93,6 +106,7 @@ fn case_value(scene: SceneKind, overrides: &[(&str, Value)], stream: Stream, see
             "steps": world.steps(),
             "outcome": world.outcome().name(),
             "digest": hex(world.state_digest()),
+            "observation_digest": observation_digest(&world),
             "robot_position": xy(world.robot_position()),
             "energy": m.energy,
             "path_length": m.path_length,

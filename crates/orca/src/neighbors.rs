@@ -41,21 +41,28 @@ impl AgentNeighbors {
         }
     }
 
+    #[inline]
     fn offer(&mut self, dist_sq: f64, index: usize) {
-        if self.capacity == 0 || dist_sq >= self.range_sq {
+        if dist_sq >= self.range_sq {
             return;
         }
         let key = (dist_sq, index);
-        if self.is_full() {
-            match self.items.last() {
-                Some(&worst) if key < worst => {
-                    let _ = self.items.pop();
-                }
+        let len = self.items.len();
+        if len >= self.capacity {
+            match self.items.last_mut() {
+                // Replace the worst, then sift the newcomer down into place.
+                Some(worst) if key < *worst => *worst = key,
                 _ => return,
             }
+        } else {
+            self.items.push(key);
         }
-        let at = self.items.partition_point(|&e| e < key);
-        self.items.insert(at, key);
+        let mut i = self.items.len() - 1;
+        while i > 0 && key < self.items[i - 1] {
+            self.items[i] = self.items[i - 1];
+            i -= 1;
+        }
+        self.items[i] = key;
     }
 }
 
@@ -92,6 +99,8 @@ struct TreeNode {
 pub struct KdTree {
     order: Vec<usize>,
     points: Vec<Vec2>,
+    /// `(position, index)` in tree order, so a leaf's agents sit side by side in memory.
+    leaves: Vec<(Vec2, usize)>,
     nodes: Vec<TreeNode>,
 }
 
@@ -112,6 +121,8 @@ impl KdTree {
             self.nodes.resize(2 * self.order.len() - 1, TreeNode::default());
             self.build_node(0, self.order.len(), 0);
         }
+        self.leaves.clear();
+        self.leaves.extend(self.order.iter().map(|&i| (self.points[i], i)));
     }
 
     fn build_node(&mut self, begin: usize, end: usize, node: usize) {
@@ -173,9 +184,9 @@ impl KdTree {
     fn query(&self, node: usize, me: usize, p: Vec2, out: &mut AgentNeighbors) {
         let n = self.nodes[node];
         if n.end - n.begin <= MAX_LEAF_SIZE {
-            for &j in &self.order[n.begin..n.end] {
+            for &(q, j) in &self.leaves[n.begin..n.end] {
                 if j != me {
-                    out.offer((p - self.points[j]).norm_squared(), j);
+                    out.offer((p - q).norm_squared(), j);
                 }
             }
             return;
