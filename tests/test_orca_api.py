@@ -97,7 +97,7 @@ def test_obstacles_keep_agents_out():
     "call, fragment",
     [
         (lambda s: s.set_pref_velocities([[1.0, 0.0]]), "pref_velocities must have shape (2, 2)"),
-        (lambda s: s.set_pref_velocities(np.zeros((2, 3))), "got [2, 3]"),
+        (lambda s: s.set_pref_velocities(np.zeros((2, 3))), "got (2, 3)"),
         (lambda s: s.set_positions([[np.nan, 0.0], [0.0, 0.0]]), "positions must be finite"),
         (lambda s: s.set_velocities([[np.inf, 0.0], [0.0, 0.0]]), "velocities must be finite"),
         (lambda s: s.set_pref_velocities([["a", "b"], ["c", "d"]]), "pref_velocities must be an array of numbers"),

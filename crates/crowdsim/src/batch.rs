@@ -141,10 +141,24 @@ impl Batch {
     /// # Performance
     /// Allocation-free once warm; one world at a time, single-threaded.
     pub fn step(&mut self, actions: &[f32]) -> Result<(), SimError> {
+        let (mut laser, mut vector) = (std::mem::take(&mut self.laser), std::mem::take(&mut self.vector));
+        let result = self.step_into(actions, &mut laser, &mut vector);
+        (self.laser, self.vector) = (laser, vector);
+        result
+    }
+
+    /// As [`Batch::step`], but the observations go to the caller's buffers (`B x 9 x 360`
+    /// and `B x 5`) and the batch's own [`Batch::laser`] and [`Batch::vector`] are left
+    /// alone: a binding renders straight into the arrays it hands out, with no copy.
+    ///
+    /// # Errors
+    /// As [`Batch::step`], and [`SimError::BufferLength`] for a buffer of the wrong size.
+    pub fn step_into(&mut self, actions: &[f32], laser: &mut [f32], vector: &mut [f32]) -> Result<(), SimError> {
         let b = self.len();
         if actions.len() != 2 * b {
             return Err(SimError::BufferLength { field: "actions", expected: 2 * b, got: actions.len() });
         }
+        self.check_obs_buffers(laser, vector, None)?;
         if let Some(env) = actions.chunks_exact(2).position(|a| !(a[0].is_finite() && a[1].is_finite())) {
             return Err(SimError::NonFiniteInput { field: "action", env });
         }
@@ -153,13 +167,7 @@ impl Batch {
             if self.needs_reset[i] {
                 let seed = self.next_seed;
                 self.next_seed += 1;
-                self.worlds[i].reset(seed)?;
-                self.seeds[i] = seed;
-                self.needs_reset[i] = false;
-                self.rewards[i] = 0.0;
-                self.terminated[i] = false;
-                self.truncated[i] = false;
-                self.events[i] = EVENT_RESET;
+                self.restart_env(i, seed)?;
             } else {
                 let action = Vec2::new(f64::from(actions[2 * i]), f64::from(actions[2 * i + 1]));
                 let r = self.worlds[i].step_unchecked(action);
@@ -179,8 +187,46 @@ impl Batch {
                     self.option_lengths[i] = o.steps;
                 }
             }
+            let w = &self.worlds[i];
+            w.observe_unchecked(
+                w.subgoal(),
+                &mut laser[i * LASER_LEN..(i + 1) * LASER_LEN],
+                &mut vector[i * VECTOR_LEN..(i + 1) * VECTOR_LEN],
+            );
+        }
+        Ok(())
+    }
+
+    /// Resets env `i` to `seed` and clears its step outputs (event [`EVENT_RESET`]);
+    /// the observation is the caller's to write.
+    fn restart_env(&mut self, i: usize, seed: u64) -> Result<(), SimError> {
+        self.worlds[i].reset(seed)?;
+        self.seeds[i] = seed;
+        self.needs_reset[i] = false;
+        self.rewards[i] = 0.0;
+        self.terminated[i] = false;
+        self.truncated[i] = false;
+        self.events[i] = EVENT_RESET;
+        self.option_done[i] = false;
+        Ok(())
+    }
+
+    /// Restarts every env: env `i` at `seeds[i]`, and the autoreset schedule continues
+    /// after the largest of them. With `seeds` `first..first + B`, the batch is as new.
+    ///
+    /// # Errors
+    /// [`SimError::BufferLength`] (`seeds`), [`SimError::TooDense`]; on error some envs
+    /// may have been reset: reset again.
+    pub fn reset(&mut self, seeds: &[u64]) -> Result<(), SimError> {
+        let b = self.len();
+        if seeds.len() != b {
+            return Err(SimError::BufferLength { field: "seeds", expected: b, got: seeds.len() });
+        }
+        for (i, &seed) in seeds.iter().enumerate() {
+            self.restart_env(i, seed)?;
             self.write_observation(i);
         }
+        self.next_seed = seeds.iter().max().map_or(0, |&m| m + 1);
         Ok(())
     }
 
@@ -302,6 +348,21 @@ impl Batch {
         Ok(())
     }
 
+    /// Turns `B x 2` velocities given in each env's low-level frame (the frame its
+    /// observation is in) into world-frame actions for [`Batch::step`], in place. For
+    /// policies that see only local observations: the world orientation is not in them.
+    ///
+    /// # Errors
+    /// [`SimError::BufferLength`].
+    pub fn local_to_world(&self, actions: &mut [f32]) -> Result<(), SimError> {
+        self.check_pairs("actions", actions.len(), None)?;
+        for (w, a) in self.worlds.iter().zip(actions.chunks_exact_mut(2)) {
+            let v = w.low_level_frame().vector_to_world(Vec2::new(f64::from(a[0]), f64::from(a[1])));
+            a.copy_from_slice(&[v.x as f32, v.y as f32]);
+        }
+        Ok(())
+    }
+
     fn check_pairs(&self, field: &'static str, len: usize, mask: Option<&[bool]>) -> Result<(), SimError> {
         let b = self.len();
         if len != 2 * b {
@@ -416,15 +477,10 @@ impl Batch {
     /// [`SimError::EnvIndex`], [`SimError::TooDense`].
     pub fn reset_env(&mut self, env: usize, seed: u64) -> Result<(), SimError> {
         let count = self.len();
-        let w = self.worlds.get_mut(env).ok_or(SimError::EnvIndex { index: env, count })?;
-        w.reset(seed)?;
-        self.seeds[env] = seed;
-        self.needs_reset[env] = false;
-        self.rewards[env] = 0.0;
-        self.terminated[env] = false;
-        self.truncated[env] = false;
-        self.events[env] = EVENT_RESET;
-        self.option_done[env] = false;
+        if env >= count {
+            return Err(SimError::EnvIndex { index: env, count });
+        }
+        self.restart_env(env, seed)?;
         self.write_observation(env);
         Ok(())
     }

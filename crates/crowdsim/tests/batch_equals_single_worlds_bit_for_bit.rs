@@ -92,3 +92,51 @@ fn a_world_does_not_depend_on_its_batch_position_or_size() {
     assert_eq!(small.worlds()[0].state_digest(), big.worlds()[10].state_digest());
     assert_eq!(small.laser(), &big.laser()[10 * LASER_LEN..11 * LASER_LEN]);
 }
+
+#[test]
+fn step_into_caller_buffers_equals_step_into_own_buffers() {
+    let config = SceneConfig::new("circle").unwrap();
+    let mut own = Batch::new(config.clone(), Stream::Train, 5, 8).unwrap();
+    let mut theirs = Batch::new(config, Stream::Train, 5, 8).unwrap();
+    let (mut laser, mut vector) = (vec![0.0f32; 8 * LASER_LEN], vec![0.0f32; 8 * VECTOR_LEN]);
+    for step in 0..120 {
+        let actions: Vec<f32> = (0..16).map(|k| ((k * 5 + step) % 7) as f32 * 0.3 - 0.9).collect();
+        own.step(&actions).unwrap();
+        theirs.step_into(&actions, &mut laser, &mut vector).unwrap();
+        assert_eq!(own.laser(), &laser[..], "step {step}");
+        assert_eq!(own.vector(), &vector[..], "step {step}");
+        assert_eq!(own.events(), theirs.events());
+        assert_eq!(own.seeds(), theirs.seeds());
+    }
+    let err = theirs.step_into(&[0.0; 16], &mut laser[1..], &mut vector).unwrap_err();
+    assert_eq!(err.field(), Some("laser"));
+}
+
+#[test]
+fn reset_with_the_first_seeds_makes_the_batch_as_new() {
+    let config = SceneConfig::new("square").unwrap();
+    let mut used = Batch::new(config.clone(), Stream::Test, 100, 4).unwrap();
+    for _ in 0..150 {
+        used.step(&[1.0f32, 0.2].repeat(4)).unwrap();
+    }
+    assert!(used.next_seed() > 104, "some episodes ended and reset");
+    used.reset(&[100, 101, 102, 103]).unwrap();
+    let fresh = Batch::new(config, Stream::Test, 100, 4).unwrap();
+    assert_eq!(used.next_seed(), fresh.next_seed());
+    assert_eq!(used.laser(), fresh.laser());
+    for (a, b) in used.worlds().iter().zip(fresh.worlds()) {
+        assert_eq!(a.state_digest(), b.state_digest());
+    }
+    assert_eq!(used.reset(&[1, 2]).unwrap_err().field(), Some("seeds"));
+}
+
+#[test]
+fn a_local_forward_action_points_at_the_subgoal() {
+    let batch = Batch::new(SceneConfig::new("circle").unwrap(), Stream::Train, 0, 3).unwrap();
+    let mut actions = [0.0f32, 1.0].repeat(3);
+    batch.local_to_world(&mut actions).unwrap();
+    for (w, a) in batch.worlds().iter().zip(actions.chunks_exact(2)) {
+        let toward = (w.subgoal() - w.robot_position()).normalize();
+        assert!((f64::from(a[0]) - toward.x).abs() < 1e-6 && (f64::from(a[1]) - toward.y).abs() < 1e-6);
+    }
+}

@@ -3,7 +3,8 @@
 
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use orca::Vec2;
-use pyo3::exceptions::PyValueError;
+use crowdsim::SimError;
+use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 /// Reads `obj` (any array-like) as float64 points of shape `(rows, 2)`.
@@ -19,7 +20,7 @@ pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) ->
         None => "(N, 2)".to_string(),
     };
     if shape.len() != 2 || shape[1] != 2 || rows.is_some_and(|n| n != shape[0]) {
-        return Err(PyValueError::new_err(format!("{name} must have shape {want}, got {shape:?}")));
+        return Err(PyValueError::new_err(format!("{name} must have shape {want}, got {}", shape_tuple(&shape))));
     }
     let array = array.cast_into::<PyArray2<f64>>().map_err(|_| shape_error(name, &want))?;
     let view = array.readonly();
@@ -33,7 +34,7 @@ pub(crate) fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec2> {
     let array = float_array(obj, name)?;
     let shape = array.shape().to_vec();
     if shape != [2] {
-        return Err(PyValueError::new_err(format!("{name} must have shape (2,), got {shape:?}")));
+        return Err(PyValueError::new_err(format!("{name} must have shape (2,), got {}", shape_tuple(&shape))));
     }
     let array = array.cast_into::<PyArray1<f64>>().map_err(|_| shape_error(name, "(2,)"))?;
     let view = array.readonly();
@@ -47,7 +48,7 @@ pub(crate) fn scalars(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyResu
     let array = float_array(obj, name)?;
     let shape = array.shape().to_vec();
     if shape != [rows] {
-        return Err(PyValueError::new_err(format!("{name} must have shape ({rows},), got {shape:?}")));
+        return Err(PyValueError::new_err(format!("{name} must have shape ({rows},), got {}", shape_tuple(&shape))));
     }
     let array = array.cast_into::<PyArray1<f64>>().map_err(|_| shape_error(name, "(N,)"))?;
     let view = array.readonly();
@@ -90,4 +91,91 @@ fn finite(values: &[f64], name: &str) -> PyResult<()> {
             values[i]
         ))),
     }
+}
+
+/// A simulator error as a Python exception: an env index out of range is an
+/// `IndexError`, everything else (bad values, unknown names, impossible density) a
+/// `ValueError`; the message names the field.
+pub(crate) fn sim_error(e: SimError) -> PyErr {
+    match e {
+        SimError::EnvIndex { .. } => PyIndexError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// The array's dtype kind character (`'f'` float, `'i'` int, `'b'` bool, ...) and name.
+fn dtype_of(array: &Bound<'_, PyAny>) -> PyResult<(char, String)> {
+    let dtype = array.getattr("dtype")?;
+    Ok((dtype.getattr("kind")?.extract()?, dtype.getattr("name")?.extract()?))
+}
+
+/// `numpy.asarray(obj)`, keeping the dtype, for checks before conversion.
+fn as_array<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    obj.py().import("numpy")?.call_method1("asarray", (obj,))
+}
+
+/// Reads float pairs of shape `(rows, 2)` into `out` as float32. Float arrays of any
+/// precision are accepted; anything else (ints, bools, objects) is a `TypeError`, since
+/// a velocity given as integers is more likely a bug than a wish.
+pub(crate) fn f32_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: usize, out: &mut Vec<f32>) -> PyResult<()> {
+    let array = match obj.cast::<PyArray2<f32>>() {
+        Ok(a) => a.clone(),
+        Err(_) => {
+            let array = as_array(obj)?;
+            let (kind, dtype) = dtype_of(&array)?;
+            if kind != 'f' {
+                return Err(PyTypeError::new_err(format!("{name} must be a float32 array of shape ({rows}, 2), got dtype {dtype}")));
+            }
+            array.call_method1("astype", ("float32",))?.cast_into::<PyArray2<f32>>().map_err(|_| {
+                PyValueError::new_err(format!("{name} must have shape ({rows}, 2), got {}", shape_text(&array)))
+            })?
+        }
+    };
+    let shape = array.shape().to_vec();
+    if shape != [rows, 2] {
+        return Err(PyValueError::new_err(format!("{name} must have shape ({rows}, 2), got {}", shape_tuple(&shape))));
+    }
+    out.clear();
+    match array.readonly().as_slice() {
+        Ok(flat) => out.extend_from_slice(flat),
+        Err(_) => out.extend(array.readonly().as_array().iter().copied()),
+    }
+    Ok(())
+}
+
+/// Reads float pairs of shape `(rows, 2)` as float64 (positions are kept exact).
+pub(crate) fn f64_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyResult<Vec<f64>> {
+    let array = as_array(obj)?;
+    let (kind, dtype) = dtype_of(&array)?;
+    if kind != 'f' && kind != 'i' && kind != 'u' {
+        return Err(PyTypeError::new_err(format!("{name} must be a float array of shape ({rows}, 2), got dtype {dtype}")));
+    }
+    Ok(points(&array, name, Some(rows))?.into_iter().flat_map(|p| [p.x, p.y]).collect())
+}
+
+/// Reads a boolean mask of shape `(rows,)`.
+pub(crate) fn bool_mask(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyResult<Vec<bool>> {
+    let array = as_array(obj)?;
+    let (kind, dtype) = dtype_of(&array)?;
+    if kind != 'b' {
+        return Err(PyTypeError::new_err(format!("{name} must be a bool array of shape ({rows},), got dtype {dtype}")));
+    }
+    let array = array.cast_into::<PyArray1<bool>>().map_err(|_| {
+        PyValueError::new_err(format!("{name} must have shape ({rows},)"))
+    })?;
+    if array.len() != rows {
+        return Err(PyValueError::new_err(format!("{name} must have shape ({rows},), got ({},)", array.len())));
+    }
+    Ok(array.readonly().as_array().iter().copied().collect())
+}
+
+fn shape_tuple(shape: &[usize]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+fn shape_text(array: &Bound<'_, PyAny>) -> String {
+    array.getattr("shape").and_then(|s| s.str().map(|s| s.to_string())).unwrap_or_else(|_| "?".into())
 }

@@ -2,13 +2,14 @@
 //!
 //! This layer only converts: numpy arrays to Rust slices and back, Rust errors to
 //! `ValueError`. Every rule lives in the `orca` and `crowdsim` crates. Each file mirrors
-//! one Python submodule (`orca.rs` backs `hrlnav.orca`), and `python/hrlnav/_sim.pyi`
+//! one Python submodule (`orca.rs` backs `hrlnav.orca`, `batch.rs` backs `hrlnav.sim`), and `python/hrlnav/_sim.pyi`
 //! states the same interface for type checkers.
 #![warn(missing_docs)]
 #![deny(unused_results)]
 
 use pyo3::prelude::*;
 
+mod batch;
 mod convert;
 mod orca;
 
@@ -16,5 +17,6 @@ mod orca;
 #[pymodule]
 fn _sim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     orca::register(m)?;
+    batch::register(m)?;
     Ok(())
 }

@@ -48,7 +48,8 @@ impl AgentParams {
         positive("time_horizon_obst", self.time_horizon_obst)?;
         non_negative("radius", self.radius)?;
         non_negative("max_speed", self.max_speed)?;
-        if self.responsibility <= 0.0 || !(self.responsibility <= 1.0) {
+        let in_domain = self.responsibility > 0.0 && self.responsibility <= 1.0;
+        if !in_domain {
             return Err(OrcaError::InvalidParameter {
                 name: "responsibility",
                 value: self.responsibility,

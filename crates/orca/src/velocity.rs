@@ -298,7 +298,7 @@ fn obstacle_lines(agent: &Agent, neighbors: &[(f64, usize)], obstacles: &Obstacl
 
         // Otherwise project on the cut-off segment, the left leg or the right leg,
         // whichever is closest to the velocity.
-        let dist_sq_cutoff = if t < 0.0 || t > 1.0 || same_vertex {
+        let dist_sq_cutoff = if !(0.0..=1.0).contains(&t) || same_vertex {
             f64::INFINITY
         } else {
             (velocity - (left_cutoff + t * cutoff_vector)).norm_squared()

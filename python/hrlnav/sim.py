@@ -1,0 +1,228 @@
+"""``BatchSim``: B crowd-navigation worlds stepped together by the Rust simulator.
+
+The world, scenes, observation and rewards are the spec's (``crowdsim`` implements
+them); this module only names things the Python way. A step crosses into Rust once for
+all B envs, with the GIL released, and renders straight into numpy buffers that are
+reused from step to step.
+"""
+
+from __future__ import annotations
+
+import difflib
+from typing import Any
+
+import numpy as np
+
+from hrlnav import _sim
+
+#: Names of the per-env event codes in ``info["event"]``.
+EVENT_NAMES = np.array(["none", "success", "collision", "timeout", "reset"])
+
+#: Columns of ``Batch.metrics()``, the per-episode metrics in ``info["episode"]``.
+METRIC_NAMES = ("outcome", "steps", "time", "energy", "path_length", "min_distance", "discomfort_steps")
+
+#: Every scene and world parameter ``BatchSim`` accepts by keyword (SPEC sections 1-4).
+CONFIG_FIELDS: tuple[str, ...] = tuple(_sim.config_fields())
+
+STREAMS = ("train", "val", "test")
+
+
+def _check_overrides(overrides: dict[str, Any]) -> None:
+    for name in overrides:
+        if name not in CONFIG_FIELDS:
+            close = difflib.get_close_matches(name, CONFIG_FIELDS, n=3)
+            hint = f"; did you mean {', '.join(close)}?" if close else f"; known: {', '.join(CONFIG_FIELDS)}"
+            raise TypeError(f"unknown scene or world parameter {name!r}{hint}")
+
+
+class BatchSim:
+    """B worlds of one scene, stepped in lock step.
+
+    Args:
+        scene: ``"squeeze"``, ``"circle"``, ``"square"`` or ``"concentric"``.
+        num_envs: B, at least 1.
+        size: circle diameter or square side in metres (concentric's robot circle is
+            twice this).
+        humans: number of humans; None takes the scene's (1, 5, 5, 10).
+        robot_visible: whether humans see the robot as an ORCA neighbour.
+        protect: whether the robot's executed velocity is ORCA's answer to the action.
+        stream: ``"train"``, ``"val"`` or ``"test"``: disjoint scenario families.
+        seed: env i's first episode is seed ``seed + i``; autoresets take the next
+            unused seeds in env order.
+        **overrides: any other field of ``CONFIG_FIELDS`` by name (``laser_range``,
+            ``time_limit``, ``orca_responsibility``, ``goal_weight``, ...); None selects
+            a field's rule where it has one (``time_limit``: 25 s per 8 m of size).
+
+    Observations are dicts of float32 arrays: ``laser`` (B, 9, 360) (6 history frames
+    oldest first, then 3 predicted; beam 0 along +y, counter-clockwise), ``target``
+    (B, 2) the frame's target in local coordinates, ``velocity`` (B, 2) the robot's
+    velocity in local coordinates, ``goal_distance`` (B, 1). After ``step``, +y points
+    at each env's sub-goal (the final goal until ``set_subgoals``): the low level's
+    frame. ``observe`` renders other frames.
+
+    Buffers: the arrays returned by ``reset``, ``step`` and ``set_subgoals`` (observation,
+    reward, flags, info arrays) are views of buffers that the next of these calls
+    overwrites; ``.copy()`` what you keep. ``observe`` and ``state`` return fresh arrays.
+
+    Autoreset (``metadata["autoreset_mode"] == "NextStep"``, Gymnasium's NEXT_STEP):
+    the step that ends an episode returns its last observation and flags; the next
+    step ignores that env's action, starts its next episode and reports event
+    ``"reset"`` with reward 0.
+    """
+
+    metadata = {"autoreset_mode": "NextStep"}
+
+    def __init__(
+        self,
+        scene: str,
+        num_envs: int,
+        *,
+        size: float = 8.0,
+        humans: int | None = None,
+        robot_visible: bool = False,
+        protect: bool = True,
+        stream: str = "train",
+        seed: int = 0,
+        **overrides: Any,
+    ) -> None:
+        _check_overrides(overrides)
+        for alias, field in (("protect", "orca_protection"),):
+            if field in overrides:
+                raise TypeError(f"pass {alias}= instead of {field}=")
+        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
+            raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
+        if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
+            raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+        if stream not in STREAMS:
+            raise ValueError(f"stream must be one of {STREAMS}, got {stream!r}")
+        fields: dict[str, Any] = {"size": size, "robot_visible": robot_visible, "orca_protection": protect}
+        if humans is not None:
+            fields["humans"] = humans
+        fields.update(overrides)
+        self._batch = _sim.Batch(scene, int(num_envs), stream=stream, seed=int(seed), overrides=fields)
+        self.scene = scene
+        self.num_envs = int(num_envs)
+        self.seed = int(seed)
+        self.stream = stream
+        self._started = False
+        vector = self._batch.vector
+        self._obs = {
+            "laser": self._batch.laser,
+            "target": vector[:, 0:2],
+            "velocity": vector[:, 2:4],
+            "goal_distance": vector[:, 4:5],
+        }
+        option_values = self._batch.option_values
+        self._option = {
+            "done": self._batch.option_done,
+            "unit_goal": option_values[:, 0],
+            "extra_path": option_values[:, 1],
+            "close_dist": option_values[:, 2],
+            "reward": option_values[:, 3],
+            "length": self._batch.option_length,
+        }
+
+    @property
+    def num_humans(self) -> int:
+        """Humans per env."""
+        return self._batch.num_humans
+
+    @property
+    def config(self) -> dict[str, Any]:
+        """Every scene and world parameter in force (None: the field's rule applies)."""
+        return self._batch.config()
+
+    def reset(self, seeds: Any = None) -> dict[str, np.ndarray]:
+        """Starts every env's episode over: env i at ``seeds[i]`` (ints >= 0, shape (B,)),
+        or at ``seed + i`` when None. Autoresets continue after the largest seed."""
+        if seeds is None:
+            seeds = np.arange(self.seed, self.seed + self.num_envs, dtype=np.uint64)
+        else:
+            raw = np.asarray(seeds)
+            if raw.dtype.kind not in "iu":
+                raise TypeError(f"seeds must be integers, got dtype {raw.dtype}")
+            if raw.shape != (self.num_envs,):
+                raise ValueError(f"seeds must have shape ({self.num_envs},), got {raw.shape}")
+            if (raw < 0).any():
+                raise ValueError(f"seeds must be >= 0, got {raw.min()}")
+            seeds = raw.astype(np.uint64)
+        self._batch.reset([int(s) for s in seeds])
+        self._started = True
+        return self._obs
+
+    def step(self, actions: Any, *, local: bool = False):
+        """Steps every env.
+
+        Args:
+            actions: float32 (B, 2): the robot's preferred velocity in the world frame
+                (clipped to ``robot_v_pref``); with ``local=True``, in each env's
+                observation frame (+y toward its sub-goal).
+
+        Returns:
+            ``(obs, reward, terminated, truncated, info)``: reward is the low-level
+            reward for the current sub-goal; terminated means success or collision,
+            truncated a timeout. ``info["event"]`` names each env's event;
+            ``info["option"]`` holds the high-level reward components of options that
+            ended this step (valid where ``info["option"]["done"]``);
+            ``info["episode"]`` the metrics of episodes that ended this step (valid where
+            ``info["_episode"]``).
+        """
+        if not self._started:
+            raise ValueError("step() called before reset(): call reset() first")
+        self._batch.step(actions, local=local)
+        return self._obs, self._batch.reward, self._batch.terminated, self._batch.truncated, self._info()
+
+    def _info(self) -> dict[str, Any]:
+        terminated, truncated = self._batch.terminated, self._batch.truncated
+        info: dict[str, Any] = {"event": EVENT_NAMES[self._batch.event], "option": self._option}
+        finished = terminated | truncated
+        if finished.any():
+            metrics = self._batch.metrics()
+            info["episode"] = {name: metrics[:, k] for k, name in enumerate(METRIC_NAMES)}
+            info["episode"]["outcome"] = EVENT_NAMES[metrics[:, 0].astype(np.int64)]
+            info["_episode"] = finished.copy()
+        return info
+
+    def set_subgoals(self, points: Any, mask: Any = None) -> dict[str, np.ndarray]:
+        """Sets the sub-goals (world points, float64 (B, 2)) of the envs in ``mask``
+        (bool (B,); all when None), fixed in world coordinates until the next, and
+        re-renders those envs' observations in the new low-level frame."""
+        self._batch.set_subgoals(points, mask)
+        return self._obs
+
+    def set_subgoal_offsets(self, offsets: Any, mask: Any = None) -> dict[str, np.ndarray]:
+        """As ``set_subgoals``, from high-level actions: offsets (float32 (B, 2)) in each
+        env's goal frame (+y toward the final goal), clamped to the disc of radius
+        ``option_steps * dt * robot_v_pref`` (5 m) around the robot."""
+        self._batch.set_subgoal_offsets(offsets, mask)
+        return self._obs
+
+    def observe(self, targets: Any = None) -> dict[str, np.ndarray]:
+        """Fresh observations in the frame whose +y points at ``targets`` (world points,
+        float64 (B, 2)); at each env's final goal when None (the high level's frame)."""
+        laser, vector = self._batch.observe(targets)
+        return {"laser": laser, "target": vector[:, 0:2], "velocity": vector[:, 2:4], "goal_distance": vector[:, 4:5]}
+
+    def state(self) -> dict[str, np.ndarray]:
+        """The world state, fresh float64 arrays: ``robot_pos``, ``robot_vel``,
+        ``robot_goal``, ``subgoal`` (B, 2), ``theta`` (B,), ``human_pos``, ``human_vel``,
+        ``human_goal`` (B, N, 2), ``time`` (B,), ``steps`` (B,) and ``seed`` (B,)."""
+        robot = self._batch.robot_states()
+        humans = self._batch.human_states()
+        times = self._batch.times()
+        return {
+            "robot_pos": robot[:, 0:2],
+            "robot_vel": robot[:, 2:4],
+            "robot_goal": robot[:, 4:6],
+            "subgoal": robot[:, 6:8],
+            "theta": robot[:, 8],
+            "human_pos": humans[:, :, 0:2],
+            "human_vel": humans[:, :, 2:4],
+            "human_goal": humans[:, :, 4:6],
+            "time": times[:, 0],
+            "steps": times[:, 1].astype(np.int64),
+            "seed": self._batch.seeds(),
+        }
+
+    def __repr__(self) -> str:
+        return f"BatchSim({self.scene!r}, num_envs={self.num_envs}, stream={self.stream!r}, seed={self.seed})"
