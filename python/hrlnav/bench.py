@@ -3,6 +3,12 @@
 Speed claims are checked here, never in timed unit tests: the machines are shared, so
 each benchmark times its peers in the same run and reports the ratio.
 
+``sim``: env-steps/s of ``BatchSim.step`` (full 9 x 360 observation) at batch 1, 16,
+64 and 256 for circle with 5 and with 20 humans; in the same run, the same steps timed
+inside Rust alone (the Python API's overhead as a ratio) and the pure-Python simulator
+of ``hrlnav.reference`` (built like CrowdNav's: Python loops, RVO2 through pyrvo, a
+numpy laser).
+
 ``orca``: whole circle crossings with N agents (N = 5, 50, 500, 2000), hrlnav's
 ``Simulator.step`` against RVO2's ``do_step`` through the pyrvo wheel, same scene, same
 parameters, single thread. Prints agent-steps per second for both and their ratio.
@@ -16,7 +22,9 @@ import time
 
 import numpy as np
 
+from hrlnav import _sim
 from hrlnav.orca import Simulator
+from hrlnav.sim import BatchSim
 
 ORCA_PARAMS = dict(neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, time_horizon_obst=5.0, radius=0.3, max_speed=1.0)
 TIME_STEP = 0.25
@@ -106,15 +114,89 @@ def bench_orca(sizes: list[int], min_seconds: float) -> list[dict]:
     return rows
 
 
+def action_cycle(num_envs: int, length: int = 64, seed: int = 0) -> np.ndarray:
+    """A fixed cycle of world-frame actions, (length, B, 2) float32, uniform in the unit
+    disc: the same for every simulator timed, so they do the same work."""
+    rng = np.random.default_rng(seed)
+    angle = rng.uniform(0, 2 * np.pi, size=(length, num_envs))
+    speed = np.sqrt(rng.uniform(0, 1, size=(length, num_envs)))
+    return (speed[..., None] * np.stack([np.cos(angle), np.sin(angle)], axis=-1)).astype(np.float32)
+
+
+def python_api_rate(scene: str, humans: int, num_envs: int, min_seconds: float) -> tuple[float, int]:
+    """(env-steps/s, steps) of ``BatchSim.step`` with the action cycle."""
+    actions = action_cycle(num_envs)
+    sim = BatchSim(scene, num_envs, humans=humans)
+    sim.reset()
+    for a in actions[:8]:  # warm up
+        sim.step(a)
+    steps, start = 0, time.perf_counter()
+    while True:
+        for a in actions:
+            sim.step(a)
+        steps += len(actions)
+        elapsed = time.perf_counter() - start
+        if elapsed >= min_seconds:
+            return num_envs * steps / elapsed, steps
+
+
+def rust_rate(scene: str, humans: int, num_envs: int, steps: int) -> float:
+    """env-steps/s of the same steps timed inside Rust (no Python per step)."""
+    actions = action_cycle(num_envs)
+    seconds = _sim.time_rust_steps(scene, actions, steps, overrides={"humans": humans})
+    return num_envs * steps / seconds
+
+
+def reference_rate(humans: int, min_seconds: float) -> float:
+    """steps/s of the pure-Python reference world (one env) with the action cycle."""
+    from hrlnav.reference import ReferenceWorld
+
+    actions = action_cycle(1)[:, 0]
+    world = ReferenceWorld("circle", humans=humans, seed=0)
+    steps, episode, start = 0, 0, time.perf_counter()
+    while True:
+        _, _, _, done, _ = world.step(actions[steps % len(actions)])
+        steps += 1
+        if done:
+            episode += 1
+            world.reset(episode)
+        elapsed = time.perf_counter() - start
+        if elapsed >= min_seconds:
+            return steps / elapsed
+
+
+def bench_sim(batches: list[int], humans_list: list[int], min_seconds: float) -> list[dict]:
+    """Returns one row per (humans, B) and prints the table."""
+    print(f"BatchSim.step, circle, full 9x360 observation, one thread, >= {min_seconds:.1f} s per cell")
+    print(f"{'humans':>6} {'B':>4} {'Python API env-steps/s':>23} {'Rust alone':>12} {'API/Rust':>9} "
+          f"{'pure Python':>12} {'API/pure Python':>16}")
+    rows = []
+    for humans in humans_list:
+        reference = reference_rate(humans, min_seconds)
+        for b in batches:
+            api, steps = python_api_rate("circle", humans, b, min_seconds)
+            rust = rust_rate("circle", humans, b, steps)
+            rows.append(dict(humans=humans, batch=b, api=api, rust=rust, reference=reference))
+            print(f"{humans:>6} {b:>4} {api:>23,.0f} {rust:>12,.0f} {api / rust:>8.0%} {reference:>12,.0f} "
+                  f"{api / reference:>15,.0f}x", flush=True)
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m hrlnav.bench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="which", required=True)
     orca = sub.add_parser("orca", help="hrlnav ORCA vs RVO2 (pyrvo), agent-steps/s")
     orca.add_argument("--sizes", type=int, nargs="+", default=[5, 50, 500, 2000])
     orca.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
+    sim = sub.add_parser("sim", help="BatchSim vs Rust alone vs a pure-Python simulator, env-steps/s")
+    sim.add_argument("--batches", type=int, nargs="+", default=[1, 16, 64, 256])
+    sim.add_argument("--humans", type=int, nargs="+", default=[5, 20])
+    sim.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
     args = parser.parse_args(argv)
     if args.which == "orca":
         bench_orca(args.sizes, args.seconds)
+    elif args.which == "sim":
+        bench_sim(args.batches, args.humans, args.seconds)
 
 
 if __name__ == "__main__":

@@ -16,10 +16,12 @@ fn golden_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden").join(FILE)
 }
 
-/// The fixed action rule: the vector from the robot to its final goal (the world clips
-/// it to `robot_v_pref`).
+/// The fixed action rule: the vector from the robot to its final goal, rounded to
+/// `f32` as every batch action is (so Python reproduces it through `BatchSim`); the
+/// world clips it to `robot_v_pref`.
 fn action(world: &World) -> Vec2 {
-    world.robot_goal() - world.robot_position()
+    let d = world.robot_goal() - world.robot_position();
+    Vec2::new(f64::from(d.x as f32), f64::from(d.y as f32))
 }
 
 fn hex(x: u64) -> String {
@@ -118,7 +120,7 @@ fn expected() -> Value {
     json!({
         "format": FORMAT,
         "steps": STEPS,
-        "action_rule": "robot preferred velocity = robot_goal - robot_position, clipped to robot_v_pref",
+        "action_rule": "robot preferred velocity = float32(robot_goal - robot_position), clipped to robot_v_pref",
         "cases": cases().iter().map(|(s, o, st, seed)| case_value(*s, o, *st, *seed)).collect::<Vec<_>>(),
     })
 }

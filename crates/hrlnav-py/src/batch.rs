@@ -13,6 +13,9 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList};
 
+/// A laser `(B, 9, 360)` and vector part `(B, 5)`, fresh arrays.
+type Observation<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<f32>>);
+
 /// B worlds of one scene config, stepped together. Construct through
 /// `hrlnav.BatchSim`, which documents the Python-facing contract.
 ///
@@ -52,6 +55,18 @@ fn config_value(field: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> 
     }
 }
 
+/// The scene's defaults with Python keyword overrides applied, by field name.
+pub(crate) fn config_from(scene: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<SceneConfig> {
+    let mut config = SceneConfig::new(scene).map_err(sim_error)?;
+    if let Some(overrides) = overrides {
+        for (key, value) in overrides.iter() {
+            let field: String = key.extract()?;
+            config.set(&field, config_value(&field, &value)?).map_err(sim_error)?;
+        }
+    }
+    Ok(config)
+}
+
 impl PyBatch {
     /// Copies the batch's small per-env outputs into the numpy buffers.
     fn publish_scalars(&self, py: Python<'_>) -> PyResult<()> {
@@ -89,13 +104,7 @@ impl PyBatch {
         seed: u64,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let mut config = SceneConfig::new(scene).map_err(sim_error)?;
-        if let Some(overrides) = overrides {
-            for (key, value) in overrides.iter() {
-                let field: String = key.extract()?;
-                config.set(&field, config_value(&field, &value)?).map_err(sim_error)?;
-            }
-        }
+        let config = config_from(scene, overrides)?;
         let stream: Stream = stream.parse().map_err(sim_error)?;
         let batch = py.detach(|| Batch::new(config, stream, seed, num_envs)).map_err(sim_error)?;
         let b = num_envs;
@@ -177,7 +186,7 @@ impl PyBatch {
         &self,
         py: Python<'py>,
         targets: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<(Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<f32>>)> {
+    ) -> PyResult<Observation<'py>> {
         let b = self.batch.len();
         let targets = targets.map(|t| f64_pairs(t, "targets", b)).transpose()?;
         let mut laser = vec![0.0f32; b * LASER_LEN];
@@ -198,7 +207,7 @@ impl PyBatch {
         let b = self.batch.len();
         let mut out = vec![0.0; b * ROBOT_STATE_LEN];
         self.batch.write_robot_states(&mut out).map_err(sim_error)?;
-        Ok(PyArray1::from_vec(py, out).reshape([b, ROBOT_STATE_LEN])?)
+        PyArray1::from_vec(py, out).reshape([b, ROBOT_STATE_LEN])
     }
 
     /// Human state, float64 (B, N, 6): position, velocity, goal (x, y each).
@@ -206,7 +215,7 @@ impl PyBatch {
         let (b, n) = (self.batch.len(), self.batch.humans());
         let mut out = vec![0.0; b * n * HUMAN_STATE_LEN];
         self.batch.write_human_states(&mut out).map_err(sim_error)?;
-        Ok(PyArray1::from_vec(py, out).reshape([b, n, HUMAN_STATE_LEN])?)
+        PyArray1::from_vec(py, out).reshape([b, n, HUMAN_STATE_LEN])
     }
 
     /// Per-env [time (s), steps], float64 (B, 2).
@@ -214,7 +223,7 @@ impl PyBatch {
         let b = self.batch.len();
         let mut out = vec![0.0; b * 2];
         self.batch.write_times(&mut out).map_err(sim_error)?;
-        Ok(PyArray1::from_vec(py, out).reshape([b, 2])?)
+        PyArray1::from_vec(py, out).reshape([b, 2])
     }
 
     /// Per-env episode metrics, float64 (B, 7): outcome code, steps, time, energy,
@@ -223,7 +232,7 @@ impl PyBatch {
         let b = self.batch.len();
         let mut out = vec![0.0; b * EpisodeMetrics::LEN];
         self.batch.write_metrics(&mut out).map_err(sim_error)?;
-        Ok(PyArray1::from_vec(py, out).reshape([b, EpisodeMetrics::LEN])?)
+        PyArray1::from_vec(py, out).reshape([b, EpisodeMetrics::LEN])
     }
 
     /// Each env's current episode seed, uint64 (B,).

@@ -10,6 +10,7 @@
 use pyo3::prelude::*;
 
 mod batch;
+mod bench;
 mod convert;
 mod orca;
 
@@ -18,5 +19,6 @@ mod orca;
 fn _sim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     orca::register(m)?;
     batch::register(m)?;
+    bench::register(m)?;
     Ok(())
 }
