@@ -1,5 +1,8 @@
 """The ``hrlnav`` command line.
 
+``hrlnav train``: hierarchical (or mono) DDPG into a run folder; ``--resume`` continues.
+``hrlnav eval``: a policy on a fixed test set, SPEC section 5's table.
+``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
 checked by eye: every agent should arrive and the smallest gap should stay >= 0.
 ``hrlnav bench ...``: the benchmarks of ``hrlnav.bench``.
@@ -10,6 +13,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -49,9 +53,131 @@ def demo(agents: int, radius: float, steps: int) -> int:
     return 0 if ok else 1
 
 
+SHIPPED = Path(__file__).resolve().parent / "policies"
+
+
+def load_policy(kind: str, checkpoint: str | None, scene: str):
+    """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one."""
+    from hrlnav.policies import LearnedPolicy, OrcaPolicy
+
+    if kind == "orca":
+        if checkpoint is not None:
+            raise SystemExit("error: --checkpoint is for learned policies (hrl, mono), not orca")
+        return OrcaPolicy()
+    path = Path(checkpoint) if checkpoint is not None else SHIPPED / f"{scene}-{kind}.pt"
+    if checkpoint is None and not path.exists():
+        raise SystemExit(f"error: no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")
+    try:
+        policy = LearnedPolicy.load(path)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    if (policy.high is not None) != (kind == "hrl"):
+        raise SystemExit(f"error: {path} holds a {policy.name} policy, not {kind}")
+    return policy
+
+
+def add_config_flags(parser: argparse.ArgumentParser) -> None:
+    """One ``--flag`` per ``TrainConfig`` field, its docstring as the help."""
+    from hrlnav.config import TrainConfig
+
+    docs = _field_docs(TrainConfig)
+    for name in TrainConfig.field_types():
+        parser.add_argument("--" + name.replace("_", "-"), dest=name, default=None, metavar="VALUE",
+                            help=docs.get(name, ""))
+
+
+def _field_docs(cls) -> dict[str, str]:
+    import ast
+    import inspect
+
+    tree = ast.parse(inspect.getsource(cls))
+    docs, body = {}, tree.body[0].body
+    for a, b in zip(body, body[1:]):
+        if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant):
+            docs[a.target.id] = " ".join(str(b.value.value).split()).replace("%", "%%")
+    return docs
+
+
+def cmd_train(args: argparse.Namespace) -> None:
+    from hrlnav.config import TrainConfig
+    from hrlnav.train import resume, train
+
+    flags = {k: v for k, v in vars(args).items() if k in TrainConfig.field_types() and v is not None}
+    try:
+        if args.resume:
+            unknown = set(flags) - {"steps"}
+            if unknown or args.config:
+                raise SystemExit("error: --resume continues a run as configured; only --steps may change")
+            steps = int(flags["steps"]) if "steps" in flags else None
+            resume(Path(args.resume), steps)
+            return
+        if args.out is None:
+            raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
+        config = TrainConfig.from_toml(Path(args.config)) if args.config else TrainConfig()
+        config = config.updated(flags, "command line")
+        train(config, Path(args.out))
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+
+
+def cmd_eval(args: argparse.Namespace) -> None:
+    from hrlnav.evaluate import evaluate
+
+    policy = load_policy(args.policy, args.checkpoint, args.scene)
+    try:
+        report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
+                          robot_visible=args.robot_visible)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    print(report.table())
+    if args.json:
+        _write_atomic(Path(args.json), report.to_json())
+
+
+def cmd_render(args: argparse.Namespace) -> None:
+    from hrlnav.render import draw_gif, draw_png, record_episode
+
+    policy = load_policy(args.policy, args.checkpoint, args.scene)
+    traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
+                          robot_visible=args.robot_visible)
+    out = Path(args.out)
+    draw_png(traj, out.with_suffix(".png"))
+    draw_gif(traj, out.with_suffix(".gif"))
+    print(f"wrote {out.with_suffix('.png')} and {out.with_suffix('.gif')}")
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent if str(path.parent) else ".")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
+    t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
+    t.add_argument("--config", help="TOML file with TrainConfig fields; flags override it")
+    t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
+    add_config_flags(t)
+    for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
+        e = sub.add_parser(name, help=helptext)
+        e.add_argument("--policy", choices=["hrl", "mono", "orca"], default="hrl")
+        e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
+        e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])
+        e.add_argument("--size", type=float, default=8.0)
+        e.add_argument("--stream", default="test", choices=["train", "val", "test"])
+        e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+        if name == "eval":
+            e.add_argument("--episodes", type=int, default=500)
+            e.add_argument("--json", help="also write the report and every episode here")
+        else:
+            e.add_argument("--seed", type=int, default=0)
+            e.add_argument("--out", default="episode", help="output path without extension (.png and .gif)")
     d = sub.add_parser("demo", help="ORCA circle-crossing demo")
     d.add_argument("--agents", type=int, default=20)
     d.add_argument("--radius", type=float, default=8.0)
@@ -59,9 +185,15 @@ def main(argv: list[str] | None = None) -> None:
     b = sub.add_parser("bench", help="benchmarks (see python -m hrlnav.bench --help)")
     b.add_argument("rest", nargs=argparse.REMAINDER)
     args = parser.parse_args(argv)
-    if args.command == "demo":
+    if args.command == "train":
+        cmd_train(args)
+    elif args.command == "eval":
+        cmd_eval(args)
+    elif args.command == "render":
+        cmd_render(args)
+    elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
-    if args.command == "bench":
+    elif args.command == "bench":
         from hrlnav import bench
 
         bench.main(args.rest)

@@ -93,13 +93,20 @@ impl Batch {
             return Err(SimError::InvalidField { field: "num_envs", value: "0".into(), expected: ">= 1" });
         }
         config.validate()?;
+        let Some(end_seed) = first_seed.checked_add(num_envs as u64) else {
+            return Err(SimError::InvalidField {
+                field: "seed",
+                value: first_seed.to_string(),
+                expected: "small enough that seed + num_envs fits in 64 bits",
+            });
+        };
         let mut worlds = Vec::with_capacity(num_envs);
         for i in 0..num_envs {
             worlds.push(World::new(config.clone(), stream, first_seed + i as u64)?);
         }
         let mut batch = Batch {
             seeds: (0..num_envs as u64).map(|i| first_seed + i).collect(),
-            next_seed: first_seed + num_envs as u64,
+            next_seed: end_seed,
             worlds,
             stream,
             needs_reset: vec![false; num_envs],
@@ -166,7 +173,11 @@ impl Batch {
             self.option_done[i] = false;
             if self.needs_reset[i] {
                 let seed = self.next_seed;
-                self.next_seed += 1;
+                self.next_seed = seed.checked_add(1).ok_or(SimError::InvalidField {
+                    field: "seed",
+                    value: seed.to_string(),
+                    expected: "below 2^64 - 1: the seed schedule is exhausted",
+                })?;
                 self.restart_env(i, seed)?;
             } else {
                 let action = Vec2::new(f64::from(actions[2 * i]), f64::from(actions[2 * i + 1]));
@@ -221,6 +232,13 @@ impl Batch {
         let b = self.len();
         if seeds.len() != b {
             return Err(SimError::BufferLength { field: "seeds", expected: b, got: seeds.len() });
+        }
+        if let Some(&too_big) = seeds.iter().find(|&&s| s == u64::MAX) {
+            return Err(SimError::InvalidField {
+                field: "seeds",
+                value: too_big.to_string(),
+                expected: "below 2^64 - 1 (the schedule continues after the largest)",
+            });
         }
         for (i, &seed) in seeds.iter().enumerate() {
             self.restart_env(i, seed)?;

@@ -65,6 +65,13 @@ impl FromStr for SceneKind {
     }
 }
 
+/// Largest accepted human count: beyond it a scene is not a crowd-navigation task, and
+/// allocating for it could exhaust memory before the density check.
+pub const MAX_HUMANS: usize = 10_000;
+
+/// Largest accepted episode length in steps (`time_limit / dt`).
+pub const MAX_EPISODE_STEPS: f64 = 1e6;
+
 /// A value for [`SceneConfig::set`]: what a dynamic caller (Python keyword arguments,
 /// a command line) can hand over.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -301,6 +308,9 @@ impl SceneConfig {
     /// The first offending field as [`SimError::InvalidField`].
     pub fn validate(&self) -> Result<(), SimError> {
         positive("size", self.size)?;
+        if self.humans > MAX_HUMANS {
+            return Err(invalid("humans", self.humans, "at most 10000 (a crowd, not a city)"));
+        }
         non_negative("start_noise", self.start_noise)?;
         non_negative("separation_margin", self.separation_margin)?;
         if self.max_tries == 0 {
@@ -338,6 +348,12 @@ impl SceneConfig {
         positive("laser_range", self.laser_range)?;
         if let Some(t) = self.time_limit {
             positive("time_limit", t)?;
+        }
+        // Bounds the step counter (and the loop in `max_steps`): a limit of 1e10 s is a
+        // typo, not an experiment.
+        let steps = self.effective_time_limit() / self.dt;
+        if steps.is_nan() || steps > MAX_EPISODE_STEPS {
+            return Err(invalid("time_limit", self.effective_time_limit(), "at most 1e6 steps of dt (and finite)"));
         }
         finite("collision_reward", self.collision_reward)?;
         non_negative("discomfort_dist", self.discomfort_dist)?;

@@ -99,6 +99,11 @@ impl fmt::Display for SimError {
                 write!(f, "stream: unknown name {name:?}; expected one of train, val, test")
             }
             SimError::UnknownField { name } => write!(f, "unknown config field {name:?}"),
+            SimError::TooDense { field, placed, requested, tries } if *field == "min_robot_travel" => write!(
+                f,
+                "min_robot_travel: no robot start and goal that far apart in {tries} tries \
+                 (placed {placed} of {requested}); lower min_robot_travel or raise size"
+            ),
             SimError::TooDense { field, placed, requested, tries } => write!(
                 f,
                 "{field}: too dense, placed {placed} of {requested} agents, the next failed {tries} tries; \

@@ -41,7 +41,7 @@ mod scene;
 mod world;
 
 pub use batch::{Batch, Target, EVENT_RESET, HUMAN_STATE_LEN, OPTION_VALUES, ROBOT_STATE_LEN};
-pub use config::{ConfigValue, SceneConfig, SceneKind};
+pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_unculled, BEAMS, BEAM_DIRECTIONS};

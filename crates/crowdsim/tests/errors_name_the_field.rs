@@ -97,3 +97,28 @@ fn config_json_round_trips_and_unknown_json_fields_are_named() {
     let e = serde_json::from_str::<SceneConfig>(&bad).unwrap_err();
     assert!(e.to_string().contains("sise"), "{e}");
 }
+
+#[test]
+fn absurd_sizes_are_refused_before_they_hang_or_exhaust_memory() {
+    let mut c = SceneConfig::new("circle").unwrap();
+    c.time_limit = Some(1e10);
+    assert_eq!(c.validate().unwrap_err().field(), Some("time_limit"));
+    let mut c = SceneConfig::new("circle").unwrap();
+    c.dt = 1e-10;
+    assert_eq!(c.validate().unwrap_err().field(), Some("time_limit"));
+    let mut c = SceneConfig::new("circle").unwrap();
+    c.size = 1e308 * 10.0;
+    assert!(c.validate().is_err());
+    let mut c = SceneConfig::new("square").unwrap();
+    c.humans = 1 << 31;
+    assert_eq!(c.validate().unwrap_err().field(), Some("humans"));
+}
+
+#[test]
+fn a_seed_schedule_past_64_bits_is_refused() {
+    let c = SceneConfig::new("circle").unwrap();
+    let err = crowdsim::Batch::new(c.clone(), crowdsim::Stream::Train, u64::MAX, 2).unwrap_err();
+    assert_eq!(err.field(), Some("seed"));
+    let mut b = crowdsim::Batch::new(c, crowdsim::Stream::Train, 0, 1).unwrap();
+    assert_eq!(b.reset(&[u64::MAX]).unwrap_err().field(), Some("seeds"));
+}

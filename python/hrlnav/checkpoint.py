@@ -1,0 +1,75 @@
+"""Checkpoints: written atomically, read with a clear error when truncated or foreign.
+
+A checkpoint is a ``torch.save`` of plain containers, tensors and numbers only (numpy
+arrays become tensors), so it loads with ``weights_only=True``: opening one never runs
+code from the file.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+FORMAT = "hrlnav-checkpoint-v1"
+
+
+def to_storable(obj: Any) -> Any:
+    """numpy arrays -> tensors, numpy scalars -> Python numbers, recursively."""
+    if isinstance(obj, np.ndarray):
+        return torch.from_numpy(np.ascontiguousarray(obj))
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, dict):
+        return {k: to_storable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return type(obj)(to_storable(v) for v in obj)
+    return obj
+
+
+def from_storable(obj: Any) -> Any:
+    """Tensors -> numpy arrays, recursively (the inverse of ``to_storable`` for replay
+    state; network state dicts are read from the raw checkpoint instead)."""
+    if isinstance(obj, torch.Tensor):
+        return obj.numpy()
+    if isinstance(obj, dict):
+        return {k: from_storable(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [from_storable(v) for v in obj]
+    return obj
+
+
+def save(payload: dict[str, Any], path: Path) -> None:
+    """Writes ``payload`` to ``path`` through a temporary file in the same folder and a
+    rename, so ``path`` is always either the old checkpoint or the whole new one."""
+    path = Path(path)
+    payload = {"format": FORMAT, **to_storable(payload)}
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(payload, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def load(path: Path) -> dict[str, Any]:
+    """Reads a checkpoint; ``ValueError`` naming the file when it is missing, truncated,
+    corrupt or not an hrlnav checkpoint."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"checkpoint {path} does not exist")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as e:  # torch raises many types for a damaged zip or pickle
+        raise ValueError(f"checkpoint {path} is truncated or corrupt ({type(e).__name__}: {e})") from None
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ValueError(f"{path} is not an hrlnav checkpoint (expected format {FORMAT!r})")
+    return payload

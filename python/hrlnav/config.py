@@ -1,0 +1,172 @@
+"""``TrainConfig``: every knob of ``hrlnav train`` in one place, filled from the
+defaults, then a TOML file, then command-line flags, and saved with the run."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import typing
+from pathlib import Path
+from typing import Any
+
+
+@dataclasses.dataclass
+class TrainConfig:
+    """Hierarchical (or mono-layer) DDPG on one scene. Field docstrings follow each field."""
+
+    scene: str = "circle"
+    """Training scene: squeeze, circle, square or concentric."""
+    size: float = 8.0
+    """Scene size in metres (circle diameter or square side)."""
+    humans: int | None = None
+    """Humans per world; None takes the scene's count."""
+    robot_visible: bool = False
+    """Whether humans see the robot (the CrowdNav benchmark convention is not)."""
+    protect: bool = True
+    """ORCA protection of the low level's velocity (off: the paper's ablation)."""
+    policy: str = "hrl"
+    """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
+    seed: int = 0
+    """Seeds torch, numpy and the training scenario stream (episode seeds start at
+    ``seed * 1_000_000``)."""
+    steps: int = 300_000
+    """Environment steps to train for, summed over all envs."""
+    num_envs: int = 16
+    """Worlds stepped together."""
+    torch_threads: int = 2
+    """CPU threads for torch (the machine has 2 cores)."""
+
+    gamma: float = 0.6
+    """Low-level discount (the paper: collisions need not matter far ahead)."""
+    tau: float = 0.005
+    """Soft target-update rate of the low level."""
+    actor_lr: float = 1e-4
+    """Low-level actor learning rate (Adam)."""
+    critic_lr: float = 1e-3
+    """Low-level critic learning rate (Adam)."""
+    batch_size: int = 128
+    """Low-level minibatch size."""
+    replay_size: int = 60_000
+    """Low-level replay capacity in transitions (half success, half fail)."""
+    success_share: float = 0.6
+    """Share of each low-level batch drawn from non-collision options (paper: 0.6)."""
+    learning_starts: int = 2_000
+    """Transitions collected before low-level updates begin."""
+    updates_per_step: float = 0.25
+    """Low-level gradient updates per environment step (so 4 per 16-env batch step)."""
+    noise_start: float = 0.4
+    """Std of Gaussian exploration noise on low-level actions (m/s), at the start..."""
+    noise_end: float = 0.05
+    """...decayed linearly to this by the end of training."""
+
+    high_actor_lr: float = 1e-4
+    """High-level actor learning rate."""
+    high_critic_lr: float = 1e-3
+    """High-level critic learning rate."""
+    high_batch_size: int = 64
+    """High-level minibatch size."""
+    high_replay_size: int = 20_000
+    """High-level replay capacity in options."""
+    high_learning_starts: int = 500
+    """Options collected before high-level updates begin."""
+    high_updates_per_option: float = 1.0
+    """High-level updates per finished option."""
+    high_target_every: int = 200
+    """High-level updates between copies of the critic into its target."""
+    high_noise: float = 1.0
+    """Std of Gaussian noise on sub-goal offsets (m)."""
+
+    val_every: int = 50_000
+    """Environment steps between validations on the val stream."""
+    val_episodes: int = 100
+    """Episodes per validation (seeds 0.. of the val stream)."""
+    checkpoint_every: int = 50_000
+    """Environment steps between checkpoints."""
+
+    @classmethod
+    def field_types(cls) -> dict[str, type]:
+        hints = typing.get_type_hints(cls)
+        return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
+
+    def updated(self, values: dict[str, Any], source: str) -> "TrainConfig":
+        """A copy with ``values`` applied; unknown names and wrong types raise
+        ``ValueError`` naming the field and ``source``."""
+        types = self.field_types()
+        out = dataclasses.replace(self)
+        for name, value in values.items():
+            if name not in types:
+                raise ValueError(f"{source}: unknown setting {name!r}; known: {', '.join(types)}")
+            setattr(out, name, _coerce(name, value, types[name], source))
+        out.validate()
+        return out
+
+    def validate(self) -> None:
+        if self.scene not in ("squeeze", "circle", "square", "concentric"):
+            raise ValueError(f"scene must be squeeze, circle, square or concentric, got {self.scene!r}")
+        if self.policy not in ("hrl", "mono"):
+            raise ValueError(f"policy must be hrl or mono, got {self.policy!r}")
+        for name in ("steps", "num_envs", "batch_size", "replay_size", "high_batch_size", "high_replay_size",
+                     "val_every", "checkpoint_every", "torch_threads"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if not 0 < self.gamma < 1:
+            raise ValueError(f"gamma must be in (0, 1), got {self.gamma}")
+
+    def to_toml(self) -> str:
+        lines = []
+        for name, value in dataclasses.asdict(self).items():
+            if value is None:
+                lines.append(f"# {name} = (none: the default rule)")
+            elif isinstance(value, bool):
+                lines.append(f"{name} = {'true' if value else 'false'}")
+            elif isinstance(value, str):
+                lines.append(f'{name} = "{value}"')
+            else:
+                lines.append(f"{name} = {value!r}")
+        return "\n".join(lines) + "\n"
+
+    @classmethod
+    def from_toml(cls, path: Path) -> "TrainConfig":
+        try:
+            text = Path(path).read_text()
+        except OSError as e:
+            raise ValueError(f"cannot read config {path}: {e}") from e
+        return cls.from_toml_text(text, str(path))
+
+    @classmethod
+    def from_toml_text(cls, text: str, source: str = "config") -> "TrainConfig":
+        try:
+            values = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"{source} is not valid TOML: {e}") from e
+        return cls().updated(values, source)
+
+
+def _coerce(name: str, value: Any, kind: Any, source: str) -> Any:
+    """Converts a TOML or command-line value to the field's type."""
+    allowed = typing.get_args(kind) or (kind,)
+    if value is None or (isinstance(value, str) and value.lower() == "none"):
+        if type(None) in allowed:
+            return None
+        raise ValueError(f"{source}: {name} cannot be none")
+    base = next(t for t in allowed if t is not type(None))
+    try:
+        if base is bool:
+            if isinstance(value, str):
+                if value.lower() not in ("true", "false"):
+                    raise ValueError
+                return value.lower() == "true"
+            if not isinstance(value, bool):
+                raise ValueError
+            return value
+        if base is int:
+            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+                raise ValueError
+            return int(value)
+        if base is float:
+            if isinstance(value, bool):
+                raise ValueError
+            return float(value)
+        return str(value)
+    except ValueError:
+        raise ValueError(f"{source}: {name} must be {base.__name__}, got {value!r}") from None

@@ -1,0 +1,160 @@
+"""Evaluation: run a policy on a fixed test set and report SPEC section 5's metrics.
+
+The test set is episodes with seeds ``0 .. episodes - 1`` of a named stream (``test`` by
+default). B envs run them in parallel; with NEXT_STEP autoreset every seed is played
+exactly once whatever B is, and episodes with seeds past the set are discarded, so the
+report does not depend on B.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from typing import Any
+
+import numpy as np
+
+from hrlnav.policies import Policy
+from hrlnav.sim import BatchSim
+
+
+@dataclasses.dataclass(frozen=True)
+class Episode:
+    """One finished episode's metrics (the simulator's, see ``BatchSim.step``)."""
+
+    seed: int
+    outcome: str
+    time: float
+    energy: float
+    path_length: float
+    min_distance: float
+    steps: int
+    discomfort_steps: int
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a rate: unlike the normal approximation it stays in
+    [0, 1] and is honest at rates near 0 or 1, which is where navigation results live."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+@dataclasses.dataclass
+class Report:
+    """SPEC section 5's metrics over a set of episodes."""
+
+    policy: str
+    scene: str
+    size: float
+    stream: str
+    robot_visible: bool
+    episodes: list[Episode]
+
+    def _rate(self, outcome: str) -> dict[str, float]:
+        k = sum(e.outcome == outcome for e in self.episodes)
+        lo, hi = wilson_interval(k, len(self.episodes))
+        return {"rate": k / max(len(self.episodes), 1), "ci95": [lo, hi], "count": k}
+
+    def summary(self) -> dict[str, Any]:
+        """Rates with 95 % intervals, navigation time and energy of successes, mean
+        minimum surface distance and the share of steps closer than 0.2 m."""
+        success = [e for e in self.episodes if e.outcome == "success"]
+        energy = [e.energy for e in success]
+        steps = sum(e.steps for e in self.episodes)
+        return {
+            "policy": self.policy,
+            "scene": self.scene,
+            "size": self.size,
+            "stream": self.stream,
+            "robot_visible": self.robot_visible,
+            "episodes": len(self.episodes),
+            "success": self._rate("success"),
+            "collision": self._rate("collision"),
+            "timeout": self._rate("timeout"),
+            "nav_time": float(np.mean([e.time for e in success])) if success else None,
+            "energy": [min(energy), float(np.mean(energy)), max(energy)] if energy else None,
+            "min_distance": float(np.mean([e.min_distance for e in self.episodes])) if self.episodes else None,
+            "discomfort_share": sum(e.discomfort_steps for e in self.episodes) / max(steps, 1),
+        }
+
+    def table(self) -> str:
+        """The summary as the lines ``hrlnav eval`` prints."""
+        s = self.summary()
+        vis = "visible to humans" if self.robot_visible else "invisible to humans"
+        lines = [
+            f"policy {s['policy']} on {s['scene']} (size {s['size']:g} m), {s['episodes']} episodes of the "
+            f"{s['stream']} stream, robot {vis}",
+        ]
+        for key in ("success", "collision", "timeout"):
+            r = s[key]
+            lines.append(f"  {key + ' rate':<18} {r['rate']:.3f}  (95% CI {r['ci95'][0]:.3f}-{r['ci95'][1]:.3f})")
+        nav = f"{s['nav_time']:.2f} s" if s["nav_time"] is not None else "-"
+        lines.append(f"  {'avg nav time':<18} {nav}  (successful episodes)")
+        if s["energy"] is not None:
+            lo, mean, hi = s["energy"]
+            lines.append(f"  {'energy':<18} ({lo:.1f}, {mean:.1f}, {hi:.1f})  (min, mean, max over successes)")
+        lines.append(f"  {'mean min distance':<18} {s['min_distance']:.3f} m")
+        lines.append(f"  {'steps d_min < 0.2':<18} {s['discomfort_share']:.3%}")
+        return "\n".join(lines)
+
+    def to_json(self) -> str:
+        return json.dumps({"summary": self.summary(), "episodes": [dataclasses.asdict(e) for e in self.episodes]},
+                          indent=2)
+
+
+def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
+    """Plays seeds ``sim.seed .. sim.seed + episodes - 1`` once each; returns them by seed."""
+    obs = sim.reset()
+    done: dict[int, Episode] = {}
+    policy.begin_options(sim, np.ones(sim.num_envs, bool))
+    last = sim.seed + episodes
+    while len(done) < episodes:
+        actions = policy.act(sim, obs)
+        obs, _, terminated, truncated, info = sim.step(actions, local=True)
+        finished = terminated | truncated
+        if finished.any():
+            seeds = sim.state()["seed"]
+            ep = info["episode"]
+            for i in np.flatnonzero(finished):
+                seed = int(seeds[i])
+                if seed < last:
+                    done[seed] = Episode(
+                        seed=seed,
+                        outcome=str(ep["outcome"][i]),
+                        time=float(ep["time"][i]),
+                        energy=float(ep["energy"][i]),
+                        path_length=float(ep["path_length"][i]),
+                        min_distance=float(ep["min_distance"][i]),
+                        steps=int(ep["steps"][i]),
+                        discomfort_steps=int(ep["discomfort_steps"][i]),
+                    )
+        replan = (info["event"] == "reset") | info["option"]["done"]
+        if replan.any():
+            policy.begin_options(sim, replan)
+            obs = sim._obs
+    return [done[s] for s in sorted(done)]
+
+
+def evaluate(
+    policy: Policy,
+    scene: str,
+    *,
+    size: float = 8.0,
+    episodes: int = 500,
+    stream: str = "test",
+    robot_visible: bool = False,
+    num_envs: int = 50,
+    **sim_kwargs: Any,
+) -> Report:
+    """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` and reports."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    sim = BatchSim(scene, min(num_envs, episodes), size=size, stream=stream, seed=0,
+                   robot_visible=robot_visible, **sim_kwargs)
+    return Report(policy.name, scene, size, stream, robot_visible, run_episodes(policy, sim, episodes))

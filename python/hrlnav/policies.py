@@ -1,0 +1,86 @@
+"""Policies that drive a ``BatchSim``: the interface, and the ORCA baseline.
+
+A policy acts on all B envs at once. The harness (evaluation, rendering) calls
+``begin_options`` for the envs whose option must be (re)planned: at an episode's start
+and after an option ends. Hierarchical policies set sub-goals there; flat ones do
+nothing, so their sub-goal stays the final goal. Then ``act`` returns each env's
+preferred velocity in its observation frame (+y toward its sub-goal).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+import torch
+
+from hrlnav.nets import Actor, vector_of
+from hrlnav.sim import BatchSim
+
+
+class Policy(Protocol):
+    """What the evaluation harness drives."""
+
+    name: str
+
+    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
+        """Plans new options for the envs in ``mask`` (bool (B,))."""
+
+    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
+        """Preferred velocities, float32 (B, 2), in each env's observation frame."""
+
+
+class OrcaPolicy:
+    """The paper's ORCA baseline: full speed straight at the goal; the simulator's ORCA
+    protection does the avoiding. Nothing is learned."""
+
+    name = "orca"
+
+    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
+        pass
+
+    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
+        forward = np.zeros((sim.num_envs, 2), np.float32)
+        forward[:, 1] = sim.config["robot_v_pref"]
+        return forward
+
+
+class LearnedPolicy:
+    """Trained actors, acting deterministically. With ``high`` (hierarchical), each new
+    option's sub-goal is the high actor's offset in the goal frame; without (mono), the
+    sub-goal stays the final goal."""
+
+    def __init__(self, low: Actor, high: Actor | None, name: str):
+        self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
+
+    @torch.no_grad()
+    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
+        if self.high is None:
+            return
+        obs = sim.observe()
+        offsets = self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        sim.set_subgoal_offsets(offsets, mask)
+
+    @torch.no_grad()
+    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
+        return self.low(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+
+    @classmethod
+    def load(cls, path: Path) -> "LearnedPolicy":
+        """From a training checkpoint or an exported policy file."""
+        from hrlnav import checkpoint
+
+        payload = checkpoint.load(path)
+        try:
+            nets = payload["actors"]
+            config = payload["config"]
+            low = Actor(nets["laser_range"], nets["low_scale"])
+            low.load_state_dict(nets["low"])
+            high = None
+            if nets.get("high") is not None:
+                high = Actor(nets["laser_range"], nets["high_scale"])
+                high.load_state_dict(nets["high"])
+        except (KeyError, RuntimeError, TypeError) as e:
+            raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
+        return cls(low, high, config.get("policy", "hrl"))

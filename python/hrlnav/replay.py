@@ -1,0 +1,135 @@
+"""Replay memories for the two levels.
+
+Observations are stored with the laser in float16 (3 mm steps at 6 m), which halves the
+memory of the dominant 9 x 360 part; everything else is float32.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hrlnav.nets import BEAMS, LASER_CHANNELS, VECTOR
+
+
+class TransitionBuffer:
+    """A ring of ``(obs, action, reward, next_obs, terminal)`` transitions."""
+
+    def __init__(self, capacity: int):
+        if capacity < 1:
+            raise ValueError(f"replay capacity must be >= 1, got {capacity}")
+        self.capacity = capacity
+        self.laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.vector = np.zeros((capacity, VECTOR), np.float32)
+        self.action = np.zeros((capacity, 2), np.float32)
+        self.reward = np.zeros(capacity, np.float32)
+        self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.next_vector = np.zeros((capacity, VECTOR), np.float32)
+        self.terminal = np.zeros(capacity, np.float32)
+        self.size = 0
+        self.cursor = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, laser, vector, action, reward, next_laser, next_vector, terminal) -> None:
+        """Adds a stack of n transitions (arrays with a leading n axis)."""
+        n = len(action)
+        idx = (self.cursor + np.arange(n)) % self.capacity
+        self.laser[idx], self.vector[idx], self.action[idx] = laser, vector, action
+        self.reward[idx], self.terminal[idx] = reward, terminal
+        self.next_laser[idx], self.next_vector[idx] = next_laser, next_vector
+        self.cursor = int((self.cursor + n) % self.capacity)
+        self.size = min(self.size + n, self.capacity)
+
+    def take(self, idx: np.ndarray) -> dict[str, np.ndarray]:
+        return {
+            "laser": self.laser[idx].astype(np.float32),
+            "vector": self.vector[idx],
+            "action": self.action[idx],
+            "reward": self.reward[idx],
+            "next_laser": self.next_laser[idx].astype(np.float32),
+            "next_vector": self.next_vector[idx],
+            "terminal": self.terminal[idx],
+        }
+
+    def state_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("laser", "vector", "action", "reward", "next_laser", "next_vector",
+                                               "terminal", "size", "cursor", "capacity")}
+
+    def load_state_dict(self, state: dict) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
+
+
+class OptionReplay:
+    """The low level's memory, split by how each option trajectory ended: "fail" holds
+    options that ended in a collision, "success" every other; batches draw a fixed share
+    from each (the paper's 0.6 : 0.4) so rare collisions are not drowned out."""
+
+    def __init__(self, capacity: int, success_share: float):
+        if not 0.0 < success_share < 1.0:
+            raise ValueError(f"success_share must be in (0, 1), got {success_share}")
+        self.success = TransitionBuffer(max(1, capacity // 2))
+        self.fail = TransitionBuffer(max(1, capacity // 2))
+        self.success_share = success_share
+
+    def __len__(self) -> int:
+        return len(self.success) + len(self.fail)
+
+    def add_option(self, transitions: dict[str, np.ndarray], collided: bool) -> None:
+        (self.fail if collided else self.success).add(**transitions)
+
+    def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        """n transitions: ``success_share`` of them from successes (all from one side
+        while the other is empty)."""
+        if len(self.fail) == 0 or len(self.success) == 0:
+            only = self.success if len(self.fail) == 0 else self.fail
+            return only.take(rng.integers(0, len(only), n))
+        k = int(round(n * self.success_share))
+        a = self.success.take(rng.integers(0, len(self.success), k))
+        b = self.fail.take(rng.integers(0, len(self.fail), n - k))
+        return {key: np.concatenate([a[key], b[key]]) for key in a}
+
+    def state_dict(self) -> dict:
+        return {"success": self.success.state_dict(), "fail": self.fail.state_dict(),
+                "success_share": self.success_share}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.success.load_state_dict(state["success"])
+        self.fail.load_state_dict(state["fail"])
+        self.success_share = state["success_share"]
+
+
+class SubgoalReplay:
+    """The high level's memory of one-step samples ``(obs, sub-goal offset, option reward)``."""
+
+    def __init__(self, capacity: int):
+        self.capacity = capacity
+        self.laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.vector = np.zeros((capacity, VECTOR), np.float32)
+        self.offset = np.zeros((capacity, 2), np.float32)
+        self.reward = np.zeros(capacity, np.float32)
+        self.size = 0
+        self.cursor = 0
+
+    def __len__(self) -> int:
+        return self.size
+
+    def add(self, laser, vector, offset, reward) -> None:
+        n = len(offset)
+        idx = (self.cursor + np.arange(n)) % self.capacity
+        self.laser[idx], self.vector[idx], self.offset[idx], self.reward[idx] = laser, vector, offset, reward
+        self.cursor = int((self.cursor + n) % self.capacity)
+        self.size = min(self.size + n, self.capacity)
+
+    def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+        idx = rng.integers(0, self.size, n)
+        return {"laser": self.laser[idx].astype(np.float32), "vector": self.vector[idx],
+                "offset": self.offset[idx], "reward": self.reward[idx]}
+
+    def state_dict(self) -> dict:
+        return {k: getattr(self, k) for k in ("laser", "vector", "offset", "reward", "size", "cursor", "capacity")}
+
+    def load_state_dict(self, state: dict) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)

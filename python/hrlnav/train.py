@@ -1,0 +1,425 @@
+"""Hierarchical DDPG (and its mono-layer ablation), the paper's method on ``BatchSim``.
+
+Reads top to bottom: the config lives in ``hrlnav.config.TrainConfig``; ``Trainer``
+sets up seeding, the worlds, the networks and the memories, then ``run`` alternates
+collecting steps with updates, validating and checkpointing on the way.
+
+The method (SPEC 4):
+- Every option (at most ``option_steps`` = 20 steps) the high actor picks a sub-goal
+  offset in its goal frame (clamped to the 5 m disc); the low actor then drives toward
+  it, acting in the sub-goal frame; the simulator's ORCA guards the executed velocity.
+- Low level: DDPG with discount 0.6 on the low-level reward; an option that ends in a
+  collision goes to the "fail" memory, any other to "success", and batches draw 0.6 :
+  0.4 from them. Transitions are terminal at collision, success and sub-goal reached.
+- High level: a one-step problem on the option reward R: critic loss
+  ``(Critic(s, g) - R)^2``, actor loss ``-Critic_target(s, Actor(s))``, target copied
+  every ``high_target_every`` updates.
+- Mono: no high level; the sub-goal is the final goal, all else as the low level.
+
+Checkpoints are synchronisation points of the algorithm: right after one is written
+every world starts a new episode, so a resumed run continues exactly as the
+uninterrupted one (same seed on CPU, same bits).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from hrlnav import checkpoint
+from hrlnav.config import TrainConfig
+from hrlnav.evaluate import evaluate
+from hrlnav.nets import Actor, Critic, vector_of
+from hrlnav.policies import LearnedPolicy
+from hrlnav.replay import OptionReplay, SubgoalReplay
+from hrlnav.sim import BatchSim
+
+LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
+
+
+def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
+    with torch.no_grad():
+        for t, s in zip(target.parameters(), source.parameters()):
+            t.mul_(1 - tau).add_(s, alpha=tau)
+
+
+def hard_update(target: nn.Module, source: nn.Module) -> None:
+    target.load_state_dict(source.state_dict())
+
+
+def tensors(batch: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
+    return {k: torch.as_tensor(v) for k, v in batch.items()}
+
+
+class Trainer:
+    """One training run in ``out`` (config.toml, progress.csv, checkpoint.pt, best.pt)."""
+
+    def __init__(self, config: TrainConfig, out: Path, resume: dict[str, Any] | None = None):
+        self.config = c = config
+        self.out = Path(out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        torch.set_num_threads(c.torch_threads)
+        torch.use_deterministic_algorithms(True)
+        torch.manual_seed(c.seed)
+        self.rng = np.random.default_rng(c.seed)
+
+        # Worlds: the train stream, episode seeds from seed * 1e6 on.
+        self.sim = BatchSim(c.scene, c.num_envs, size=c.size, humans=c.humans, robot_visible=c.robot_visible,
+                            protect=c.protect, stream="train", seed=c.seed * 1_000_000)
+        sim_config = self.sim.config
+        self.v_pref = float(sim_config["robot_v_pref"])
+        self.robot_radius = float(sim_config["robot_radius"])
+        self.subgoal_radius = float(sim_config["option_steps"] * sim_config["dt"] * self.v_pref)
+        laser_range = float(sim_config["laser_range"])
+
+        # Networks: one architecture, separate weights per level and role.
+        self.actor = Actor(laser_range, self.v_pref)
+        self.critic = Critic(laser_range, self.v_pref)
+        self.actor_target, self.critic_target = Actor(laser_range, self.v_pref), Critic(laser_range, self.v_pref)
+        hard_update(self.actor_target, self.actor)
+        hard_update(self.critic_target, self.critic)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.actor_lr)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.critic_lr)
+        self.hierarchical = c.policy == "hrl"
+        self.high_actor = Actor(laser_range, self.subgoal_radius)
+        self.high_critic = Critic(laser_range, self.subgoal_radius)
+        self.high_critic_target = Critic(laser_range, self.subgoal_radius)
+        hard_update(self.high_critic_target, self.high_critic)
+        self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high_actor_lr)
+        self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high_critic_lr)
+
+        # Memories.
+        self.replay = OptionReplay(c.replay_size, c.success_share)
+        self.high_replay = SubgoalReplay(c.high_replay_size)
+
+        # Counters and running statistics.
+        self.env_steps = 0
+        self.updates = 0
+        self.high_updates = 0
+        self.update_credit = 0.0
+        self.high_credit = 0.0
+        self.episodes = 0
+        self.recent: list[str] = []  # outcomes of the last 100 training episodes
+        self.losses: dict[str, float] = {}
+        self.best_val = -1.0
+        self.next_episode_seed = self.sim.seed
+        if resume is not None:
+            self._restore(resume)
+        self._start_episodes()
+
+    # -- collecting ------------------------------------------------------------------
+
+    def _start_episodes(self) -> None:
+        """Every world starts a fresh episode (at the start and after each checkpoint)."""
+        seeds = np.arange(self.next_episode_seed, self.next_episode_seed + self.config.num_envs)
+        self.next_episode_seed += self.config.num_envs
+        self.sim.reset(seeds)
+        self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
+        self.pending_high: list[tuple | None] = [None] * self.config.num_envs
+        self._plan(np.ones(self.config.num_envs, bool))
+        self.obs = self._copy_obs(self.sim._obs)
+
+    @staticmethod
+    def _copy_obs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        vector = np.concatenate([obs["target"], obs["velocity"], obs["goal_distance"]], axis=1)
+        return obs["laser"].copy(), vector
+
+    def _clamp_offsets(self, offsets: np.ndarray) -> np.ndarray:
+        norm = np.linalg.norm(offsets, axis=1, keepdims=True)
+        return np.where(norm > self.subgoal_radius, offsets * (self.subgoal_radius / np.maximum(norm, 1e-12)),
+                        offsets).astype(np.float32)
+
+    def _plan(self, mask: np.ndarray) -> None:
+        """New options for the envs in ``mask``: explored high-level sub-goals (hrl), or
+        the final goal kept (mono)."""
+        if not self.hierarchical:
+            return
+        obs = self.sim.observe()
+        with torch.no_grad():
+            offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        offsets = self._clamp_offsets(offsets + self.rng.normal(0, self.config.high_noise, offsets.shape))
+        vector = vector_of(obs).numpy()
+        for i in np.flatnonzero(mask):
+            self.pending_high[i] = (obs["laser"][i], vector[i], offsets[i])
+        self.sim.set_subgoal_offsets(offsets, mask)
+
+    def _noise_std(self) -> float:
+        c = self.config
+        frac = min(1.0, self.env_steps / c.steps)
+        return c.noise_start + frac * (c.noise_end - c.noise_start)
+
+    def collect_step(self) -> int:
+        """One step of every world; returns how many options finished."""
+        laser, vector = self.obs
+        with torch.no_grad():
+            action = self.actor(torch.as_tensor(laser), torch.as_tensor(vector)).numpy()
+        action = np.clip(action + self.rng.normal(0, self._noise_std(), action.shape), -self.v_pref, self.v_pref)
+        action = action.astype(np.float32)
+        obs, reward, terminated, truncated, info = self.sim.step(action, local=True)
+        event = info["event"]
+        next_laser, next_vector = self._copy_obs(obs)
+        state = self.sim.state()
+        reached = np.linalg.norm(state["robot_pos"] - state["subgoal"], axis=1) < self.robot_radius
+        terminal = (event == "collision") | (event == "success") | reached
+        option_done = info["option"]["done"]
+        finished_options = 0
+        for i in range(self.config.num_envs):
+            if event[i] == "reset":
+                continue  # the autoreset step: the action was ignored
+            self.option_steps[i].append((laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i],
+                                         float(terminal[i])))
+            if option_done[i]:
+                self._finish_option(i, collided=event[i] == "collision",
+                                    option_reward=float(info["option"]["reward"][i]))
+                finished_options += 1
+            if terminated[i] or truncated[i]:
+                self.episodes += 1
+                self.recent = (self.recent + [str(event[i])])[-100:]
+        self.env_steps += int(np.sum(event != "reset"))
+        replan = (event == "reset") | (option_done & ~(terminated | truncated))
+        if replan.any():
+            self._plan(replan)
+        self.obs = self._copy_obs(self.sim._obs)
+        return finished_options
+
+    def _finish_option(self, i: int, collided: bool, option_reward: float | None) -> None:
+        steps = self.option_steps[i]
+        if steps:
+            cols = list(zip(*steps))
+            self.replay.add_option(
+                dict(laser=np.stack(cols[0]), vector=np.stack(cols[1]), action=np.stack(cols[2]),
+                     reward=np.array(cols[3], np.float32), next_laser=np.stack(cols[4]),
+                     next_vector=np.stack(cols[5]), terminal=np.array(cols[6], np.float32)),
+                collided,
+            )
+        self.option_steps[i] = []
+        pending, self.pending_high[i] = self.pending_high[i], None
+        if pending is not None and option_reward is not None:
+            laser, vector, offset = pending
+            self.high_replay.add(laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
+
+    # -- learning ----------------------------------------------------------------------
+
+    def update_low(self) -> None:
+        c = self.config
+        b = tensors(self.replay.sample(c.batch_size, self.rng))
+        with torch.no_grad():
+            next_action = self.actor_target(b["next_laser"], b["next_vector"])
+            target = b["reward"] + c.gamma * (1 - b["terminal"]) * self.critic_target(
+                b["next_laser"], b["next_vector"], next_action)
+        critic_loss = nn.functional.mse_loss(self.critic(b["laser"], b["vector"], b["action"]), target)
+        self.critic_opt.zero_grad()
+        critic_loss.backward()
+        self.critic_opt.step()
+        actor_loss = -self.critic(b["laser"], b["vector"], self.actor(b["laser"], b["vector"])).mean()
+        self.actor_opt.zero_grad()
+        actor_loss.backward()
+        self.actor_opt.step()
+        soft_update(self.actor_target, self.actor, c.tau)
+        soft_update(self.critic_target, self.critic, c.tau)
+        self.updates += 1
+        self.losses["low_critic"] = critic_loss.item()
+        self.losses["low_actor"] = actor_loss.item()
+
+    def update_high(self) -> None:
+        c = self.config
+        b = tensors(self.high_replay.sample(c.high_batch_size, self.rng))
+        critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), b["reward"])
+        self.high_critic_opt.zero_grad()
+        critic_loss.backward()
+        self.high_critic_opt.step()
+        actor_loss = -self.high_critic_target(b["laser"], b["vector"], self.high_actor(b["laser"], b["vector"])).mean()
+        self.high_actor_opt.zero_grad()
+        actor_loss.backward()
+        self.high_actor_opt.step()
+        self.high_updates += 1
+        if self.high_updates % c.high_target_every == 0:
+            hard_update(self.high_critic_target, self.high_critic)
+        self.losses["high_critic"] = critic_loss.item()
+        self.losses["high_actor"] = actor_loss.item()
+
+    def learn(self, finished_options: int) -> None:
+        c = self.config
+        self.update_credit += c.num_envs * c.updates_per_step
+        while self.update_credit >= 1.0 and len(self.replay) >= c.learning_starts:
+            self.update_low()
+            self.update_credit -= 1.0
+        if len(self.replay) < c.learning_starts:
+            self.update_credit = 0.0
+        if self.hierarchical:
+            self.high_credit += finished_options * c.high_updates_per_option
+            while self.high_credit >= 1.0 and len(self.high_replay) >= c.high_learning_starts:
+                self.update_high()
+                self.high_credit -= 1.0
+            if len(self.high_replay) < c.high_learning_starts:
+                self.high_credit = 0.0
+
+    # -- validating, logging, saving -------------------------------------------------------
+
+    def policy(self) -> LearnedPolicy:
+        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy)
+
+    def validate(self) -> float:
+        c = self.config
+        report = evaluate(self.policy(), c.scene, size=c.size, episodes=c.val_episodes, stream="val",
+                          robot_visible=c.robot_visible, num_envs=min(50, c.val_episodes), humans=c.humans,
+                          protect=c.protect)
+        self.actor.train(), self.high_actor.train()
+        rate = report.summary()["success"]["rate"]
+        if rate > self.best_val:
+            self.best_val = rate
+            checkpoint.save({"config": dataclasses.asdict(c), "actors": self._actors(), "val_success": rate,
+                             "env_steps": self.env_steps}, self.out / "best.pt")
+        return rate
+
+    def _actors(self) -> dict[str, Any]:
+        return {
+            "laser_range": float(self.sim.config["laser_range"]),
+            "low_scale": self.v_pref,
+            "high_scale": self.subgoal_radius,
+            "low": self.actor.state_dict(),
+            "high": self.high_actor.state_dict() if self.hierarchical else None,
+        }
+
+    def state(self) -> dict[str, Any]:
+        """Everything a resumed run needs (the worlds restart at checkpoints, see the
+        module docstring)."""
+        nets = {name: getattr(self, name).state_dict() for name in (
+            "actor", "critic", "actor_target", "critic_target", "high_actor", "high_critic", "high_critic_target",
+            "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")}
+        return {
+            "config": dataclasses.asdict(self.config),
+            "actors": self._actors(),
+            "nets": nets,
+            "replay": self.replay.state_dict(),
+            "high_replay": self.high_replay.state_dict(),
+            "counters": {k: getattr(self, k) for k in ("env_steps", "updates", "high_updates", "update_credit",
+                                                         "high_credit", "episodes", "best_val",
+                                                         "next_episode_seed")},
+            "recent": list(self.recent),
+            "numpy_rng": self.rng.bit_generator.state,
+            "torch_rng": torch.get_rng_state(),
+        }
+
+    def _restore(self, payload: dict[str, Any]) -> None:
+        try:
+            for name, value in payload["nets"].items():
+                getattr(self, name).load_state_dict(value)
+            self.replay.load_state_dict(checkpoint.from_storable(payload["replay"]))
+            self.high_replay.load_state_dict(checkpoint.from_storable(payload["high_replay"]))
+            for k, v in payload["counters"].items():
+                setattr(self, k, v)
+            self.recent = list(payload["recent"])
+            self.rng.bit_generator.state = payload["numpy_rng"]
+            torch.set_rng_state(payload["torch_rng"])
+        except (KeyError, RuntimeError, TypeError, ValueError) as e:
+            raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: {e})") from None
+
+    def save_checkpoint(self) -> None:
+        # Flush running options as truncated (non-terminal transitions are kept), save,
+        # then restart the worlds: the resumed run restarts them identically.
+        for i in range(self.config.num_envs):
+            self._finish_option(i, collided=False, option_reward=None)
+        checkpoint.save(self.state(), self.out / "checkpoint.pt")
+        self._start_episodes()
+
+    def _rates(self) -> tuple[float, float]:
+        n = max(len(self.recent), 1)
+        return self.recent.count("success") / n, self.recent.count("collision") / n
+
+    def run(self, until: int | None = None) -> None:
+        """Trains to ``config.steps`` environment steps (or stops early at ``until``, as
+        an interrupted run would; ``resume`` then continues it exactly)."""
+        c = self.config
+        stop = c.steps if until is None else min(until, c.steps)
+        (self.out / "config.toml").write_text(c.to_toml())
+        log_path = self.out / "progress.csv"
+        fields = ["env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
+                  "high_actor", "val_success", "steps_per_s", "seconds"]
+        new_log = not log_path.exists()
+        log_file = log_path.open("a", newline="")
+        log = csv.DictWriter(log_file, fieldnames=fields)
+        if new_log:
+            log.writeheader()
+        writer = _tensorboard(self.out)
+        start, last_log, last_val, last_ckpt = time.perf_counter(), self.env_steps, self.env_steps, self.env_steps
+        steps_at_start = self.env_steps
+        try:
+            while self.env_steps < stop:
+                self.learn(self.collect_step())
+                val = None
+                if self.env_steps - last_val >= c.val_every or self.env_steps >= c.steps:
+                    val, last_val = self.validate(), self.env_steps
+                if self.env_steps - last_log >= LOG_EVERY or val is not None:
+                    success, collision = self._rates()
+                    elapsed = time.perf_counter() - start
+                    row = dict(env_steps=self.env_steps, episodes=self.episodes, success=round(success, 4),
+                               collision=round(collision, 4), val_success=val,
+                               steps_per_s=round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1),
+                               seconds=round(elapsed, 1),
+                               **{k: round(v, 5) for k, v in self.losses.items()})
+                    log.writerow(row)
+                    log_file.flush()
+                    if writer is not None:
+                        for k, v in row.items():
+                            if isinstance(v, (int, float)) and k != "env_steps":
+                                writer.add_scalar(k, v, self.env_steps)
+                    _progress(self.env_steps, c.steps, success, collision, row["steps_per_s"], val)
+                    last_log = self.env_steps
+                if self.env_steps - last_ckpt >= c.checkpoint_every or self.env_steps >= c.steps:
+                    self.save_checkpoint()
+                    last_ckpt = self.env_steps
+        finally:
+            log_file.close()
+            if writer is not None:
+                writer.close()
+        print(file=sys.stderr)
+
+
+def _progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
+    width = 30
+    filled = int(width * done / total)
+    bar = "#" * filled + "." * (width - filled)
+    eta = (total - done) / rate if rate > 0 else math.inf
+    extra = f" val success {val:.2f}" if val is not None else ""
+    print(f"\r[{bar}] {done}/{total} steps  success {success:.2f}  collision {collision:.2f}  "
+          f"{rate:.0f} steps/s  eta {eta / 60:.1f} min{extra}   ", end="", file=sys.stderr, flush=True)
+
+
+def _tensorboard(out: Path):
+    """A TensorBoard writer when the tensorboard package is installed; the CSV always."""
+    try:
+        from torch.utils.tensorboard import SummaryWriter
+    except ImportError:
+        return None
+    return SummaryWriter(str(out / "tensorboard"))
+
+
+def train(config: TrainConfig, out: Path) -> Trainer:
+    """Trains from scratch into ``out``."""
+    if (Path(out) / "checkpoint.pt").exists():
+        raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
+    trainer = Trainer(config, out)
+    trainer.run()
+    return trainer
+
+
+def resume(out: Path, steps: int | None = None) -> Trainer:
+    """Continues the run in ``out`` from its checkpoint. With the same step total the
+    continuation is exact; a new total also stretches the exploration-noise schedule."""
+    payload = checkpoint.load(Path(out) / "checkpoint.pt")
+    config = TrainConfig().updated(payload["config"], f"{out}/checkpoint.pt")
+    if steps is not None:
+        config = config.updated({"steps": steps}, "--steps")
+    trainer = Trainer(config, out, resume=payload)
+    trainer.run()
+    return trainer

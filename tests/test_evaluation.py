@@ -1,0 +1,59 @@
+"""Evaluation metrics on hand-made episodes, and the harness on real ones."""
+
+import json
+
+import numpy as np
+import pytest
+
+from hrlnav.evaluate import Episode, Report, evaluate, wilson_interval
+from hrlnav.policies import OrcaPolicy
+
+
+def episode(seed, outcome, time=10.0, energy=30.0, min_distance=0.1, steps=40, discomfort=4):
+    return Episode(seed=seed, outcome=outcome, time=time, energy=energy, path_length=8.0,
+                   min_distance=min_distance, steps=steps, discomfort_steps=discomfort)
+
+
+def test_rates_times_and_energy_follow_spec_section_5():
+    eps = [episode(0, "success", time=8.0, energy=20.0), episode(1, "success", time=10.0, energy=40.0),
+           episode(2, "collision", time=3.0, energy=99.0, min_distance=-0.1), episode(3, "timeout", time=25.0)]
+    s = Report("orca", "circle", 8.0, "test", False, eps).summary()
+    assert s["success"]["rate"] == 0.5 and s["collision"]["rate"] == 0.25 and s["timeout"]["rate"] == 0.25
+    assert s["nav_time"] == 9.0, "navigation time counts successful episodes only"
+    assert s["energy"] == [20.0, 30.0, 40.0], "(min, mean, max) over successes"
+    assert s["min_distance"] == pytest.approx((0.1 + 0.1 - 0.1 + 0.1) / 4)
+    assert s["discomfort_share"] == pytest.approx(16 / 160)
+
+
+def test_wilson_interval_matches_known_values_and_stays_in_range():
+    lo, hi = wilson_interval(48, 50)
+    assert lo == pytest.approx(0.8654, abs=1e-4) and hi == pytest.approx(0.9890, abs=1e-4)
+    assert wilson_interval(0, 500)[0] == pytest.approx(0.0) and wilson_interval(500, 500)[1] == pytest.approx(1.0)
+    assert wilson_interval(500, 500)[0] > 0.99
+
+
+def test_the_table_states_the_visibility_setting():
+    r = Report("hrl", "square", 8.0, "test", True, [episode(0, "success")])
+    assert "visible to humans" in r.table() and "invisible" not in r.table()
+    assert "invisible to humans" in Report("hrl", "square", 8.0, "test", False, [episode(0, "success")]).table()
+    assert json.loads(r.to_json())["summary"]["robot_visible"] is True
+
+
+def test_the_report_does_not_depend_on_how_many_envs_run_it():
+    one = evaluate(OrcaPolicy(), "circle", episodes=12, num_envs=1)
+    seven = evaluate(OrcaPolicy(), "circle", episodes=12, num_envs=7)
+    assert [e.seed for e in one.episodes] == list(range(12))
+    assert one.episodes == seven.episodes
+
+
+def test_orca_crosses_an_empty_scene_every_time():
+    r = evaluate(OrcaPolicy(), "squeeze", episodes=20, humans=0).summary()
+    assert r["success"]["rate"] == 1.0
+    # 8 m at 1 m/s in 0.25 s steps, landing within 0.3 m of the goal: 7.75 or 8.0 s.
+    assert 7.7 <= r["nav_time"] <= 8.0
+    assert r["energy"][1] == pytest.approx(r["nav_time"] / 0.25, rel=0.05), "1 m/s for every step"
+
+
+def test_bad_episode_count_is_refused():
+    with pytest.raises(ValueError, match="episodes"):
+        evaluate(OrcaPolicy(), "circle", episodes=0)

@@ -1,0 +1,106 @@
+"""Training, checkpoints and the command line, on tiny budgets."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from hrlnav import checkpoint
+from hrlnav.config import TrainConfig
+from hrlnav.policies import LearnedPolicy
+from hrlnav.train import Trainer, resume
+
+TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
+            replay_size=2_000, high_replay_size=200, val_every=10_000, val_episodes=4, updates_per_step=0.25)
+
+
+def tiny(**changes) -> TrainConfig:
+    return TrainConfig().updated({**TINY, **changes}, "test")
+
+
+def weights(trainer: Trainer) -> list[torch.Tensor]:
+    return [p.detach().clone() for net in (trainer.actor, trainer.critic, trainer.high_actor, trainer.high_critic)
+            for p in net.parameters()]
+
+
+def test_config_fills_from_defaults_then_toml_then_flags(tmp_path):
+    path = tmp_path / "run.toml"
+    path.write_text('scene = "square"\nsteps = 1000\ngamma = 0.5\nhumans = 3\n')
+    c = TrainConfig.from_toml(path).updated({"steps": "2000"}, "command line")
+    assert (c.scene, c.steps, c.gamma, c.humans, c.batch_size) == ("square", 2000, 0.5, 3, 128)
+    assert TrainConfig.from_toml_text(c.to_toml()) == c
+
+
+@pytest.mark.parametrize("values, fragment", [({"gama": 0.5}, "unknown setting 'gama'"),
+                                              ({"steps": "many"}, "steps must be int"),
+                                              ({"steps": 0}, "steps must be >= 1"),
+                                              ({"policy": "ppo"}, "policy must be hrl or mono"),
+                                              ({"protect": "maybe"}, "protect must be bool")])
+def test_bad_settings_name_themselves(values, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        TrainConfig().updated(values, "test")
+
+
+def test_same_seed_gives_the_same_run_and_resume_continues_it_exactly(tmp_path):
+    straight = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "a")
+    straight.run()
+    again = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "b")
+    again.run()
+    for x, y in zip(weights(straight), weights(again)):
+        assert torch.equal(x, y), "same seed, same bits"
+    assert straight.updates > 0 and straight.high_updates > 0, "both levels learned something"
+
+    interrupted = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "c")
+    interrupted.run(until=120)  # as if killed right after its first checkpoint
+    resumed = resume(tmp_path / "c")
+    assert resumed.env_steps == straight.env_steps
+    for x, y in zip(weights(straight), weights(resumed)):
+        assert torch.equal(x, y), "resume continues the same run"
+
+
+def test_mono_trains_without_a_high_level(tmp_path):
+    t = Trainer(tiny(policy="mono", steps=120, checkpoint_every=1000), tmp_path / "m")
+    t.run()
+    assert t.high_updates == 0 and t.updates > 0
+    policy = LearnedPolicy.load(tmp_path / "m" / "best.pt")
+    assert policy.high is None and policy.name == "mono"
+
+
+def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):
+    good = tmp_path / "good.pt"
+    checkpoint.save({"config": {}, "x": np.arange(3)}, good)
+    data = good.read_bytes()
+    (tmp_path / "cut.pt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ValueError, match="truncated or corrupt"):
+        checkpoint.load(tmp_path / "cut.pt")
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "foreign.pt")
+    with pytest.raises(ValueError, match="not an hrlnav checkpoint"):
+        checkpoint.load(tmp_path / "foreign.pt")
+    with pytest.raises(ValueError, match="does not exist"):
+        checkpoint.load(tmp_path / "missing.pt")
+    with pytest.raises(ValueError, match="does not hold hrlnav actors"):
+        LearnedPolicy.load(good)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cut.pt", "foreign.pt", "good.pt"], "no temporaries left"
+
+
+def test_train_then_eval_from_the_command_line(tmp_path):
+    run = tmp_path / "run"
+    flags = [f"--{k.replace('_', '-')}={v}" for k, v in TINY.items()]
+    train = subprocess.run([sys.executable, "-m", "hrlnav.cli", "train", "--scene", "squeeze", "--steps", "100",
+                            "--out", str(run), *flags], capture_output=True, text=True)
+    assert train.returncode == 0, train.stderr
+    assert {"config.toml", "progress.csv", "checkpoint.pt", "best.pt"} <= {p.name for p in run.iterdir()}
+    again = subprocess.run([sys.executable, "-m", "hrlnav.cli", "train", "--steps", "100", "--out", str(run)],
+                           capture_output=True, text=True)
+    assert again.returncode != 0 and "--resume" in again.stderr
+    out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--scene", "squeeze", "--checkpoint",
+                          str(run / "best.pt"), "--episodes", "5", "--json", str(tmp_path / "r.json")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "success rate" in out.stdout and "invisible to humans" in out.stdout
+    assert (tmp_path / "r.json").exists()
+    bad = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--checkpoint", str(tmp_path / "r.json")],
+                         capture_output=True, text=True)
+    assert bad.returncode != 0 and "truncated or corrupt" in bad.stderr
