@@ -74,8 +74,8 @@ def test_python_reproduces_the_golden_scenario(case):
     assert state["robot_pos"][0].tolist() == after["robot_position"]
     assert state_digest(steps, state) == after["digest"]
     assert observation_digest(obs) == after["observation_digest"]
-    metrics = sim._batch.metrics()[0]
-    assert metrics[3] == after["energy"] and metrics[4] == after["path_length"]
+    metrics = sim.metrics()
+    assert metrics["energy"][0] == after["energy"] and metrics["path_length"][0] == after["path_length"]
 
 
 def test_the_golden_file_covers_every_scene_and_stream():

@@ -137,16 +137,18 @@ class NavVectorEnv(gym.vector.VectorEnv):
         self.single_action_space = _action_space(config)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
+        self._reset_once = False
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict[str, Any] | None = None):
         if seed is None:
-            first = self._sim._batch.next_seed if self._sim._started else self._sim.seed
+            first = self._sim.next_seed if self._reset_once else self._sim.seed
             seeds = np.arange(first, first + self.num_envs)
         elif isinstance(seed, (int, np.integer)):
             seeds = np.arange(seed, seed + self.num_envs)
         else:
             seeds = np.asarray(seed)
         obs = self._sim.reset(seeds)
+        self._reset_once = True
         return _copy(obs), {"seed": np.asarray(seeds, dtype=np.int64)}
 
     def step(self, actions):

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.policies import Policy
+from hrlnav.policies import Policy, replan_mask
 from hrlnav.sim import BatchSim
 
 
@@ -134,10 +134,9 @@ def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
                         steps=int(ep["steps"][i]),
                         discomfort_steps=int(ep["discomfort_steps"][i]),
                     )
-        replan = (info["event"] == "reset") | info["option"]["done"]
+        replan = replan_mask(terminated, truncated, info)
         if replan.any():
-            policy.begin_options(sim, replan)
-            obs = sim._obs
+            policy.begin_options(sim, replan)  # re-renders ``obs`` in place
     return [done[s] for s in sorted(done)]
 
 

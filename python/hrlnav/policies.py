@@ -31,6 +31,13 @@ class Policy(Protocol):
         """Preferred velocities, float32 (B, 2), in each env's observation frame."""
 
 
+def replan_mask(terminated: np.ndarray, truncated: np.ndarray, info: dict) -> np.ndarray:
+    """The envs whose next option must be planned after a step: those that began a new
+    episode (NEXT_STEP autoreset) and those whose option ended mid-episode. An option
+    that ended with its episode is not replanned: the autoreset comes first."""
+    return (info["event"] == "reset") | (info["option"]["done"] & ~(terminated | truncated))
+
+
 class OrcaPolicy:
     """The paper's ORCA baseline: full speed straight at the goal; the simulator's ORCA
     protection does the avoiding. Nothing is learned."""

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.policies import Policy
+from hrlnav.policies import Policy, replan_mask
 from hrlnav.sim import BatchSim
 
 __all__ = ["Trajectory", "record_episode", "draw_png", "draw_gif"]
@@ -164,7 +164,7 @@ def record_episode(
         actions = np.asarray(policy.act(sim, obs), np.float32)
         obs, _, terminated, truncated, info = sim.step(actions, local=True)
         finished = bool(terminated[0] or truncated[0])
-        if not finished and (info["event"][0] == "reset" or info["option"]["done"][0]):
+        if replan_mask(terminated, truncated, info)[0]:
             policy.begin_options(sim, everyone)
         state = sim.state()
         times.append(float(state["time"][0]))

@@ -128,6 +128,19 @@ class BatchSim:
         return self._batch.num_humans
 
     @property
+    def next_seed(self) -> int:
+        """The seed the next autoreset will take."""
+        return self._batch.next_seed
+
+    def metrics(self) -> dict[str, np.ndarray]:
+        """Each env's current episode metrics so far (final ones right after the step that
+        ended it): fresh (B,) arrays named as ``info["episode"]``."""
+        m = self._batch.metrics()
+        out = {name: m[:, k] for k, name in enumerate(METRIC_NAMES)}
+        out["outcome"] = EVENT_NAMES[m[:, 0].astype(np.int64)]
+        return out
+
+    @property
     def config(self) -> dict[str, Any]:
         """Every scene and world parameter in force (None: the field's rule applies)."""
         return self._batch.config()
@@ -177,9 +190,7 @@ class BatchSim:
         info: dict[str, Any] = {"event": EVENT_NAMES[self._batch.event], "option": self._option}
         finished = terminated | truncated
         if finished.any():
-            metrics = self._batch.metrics()
-            info["episode"] = {name: metrics[:, k] for k, name in enumerate(METRIC_NAMES)}
-            info["episode"]["outcome"] = EVENT_NAMES[metrics[:, 0].astype(np.int64)]
+            info["episode"] = self.metrics()
             info["_episode"] = finished.copy()
         return info
 

@@ -39,7 +39,7 @@ from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor, Critic, vector_of
-from hrlnav.policies import LearnedPolicy
+from hrlnav.policies import LearnedPolicy, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
@@ -122,16 +122,16 @@ class Trainer:
         """Every world starts a fresh episode (at the start and after each checkpoint)."""
         seeds = np.arange(self.next_episode_seed, self.next_episode_seed + self.config.num_envs)
         self.next_episode_seed += self.config.num_envs
-        self.sim.reset(seeds)
+        obs = self.sim.reset(seeds)
         self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
         self.pending_high: list[tuple | None] = [None] * self.config.num_envs
-        self._plan(np.ones(self.config.num_envs, bool))
-        self.obs = self._copy_obs(self.sim._obs)
+        self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
+        self.obs = self._copy_obs(obs)
 
     @staticmethod
     def _copy_obs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        vector = np.concatenate([obs["target"], obs["velocity"], obs["goal_distance"]], axis=1)
-        return obs["laser"].copy(), vector
+        """(laser, vector) copies: ``obs`` is overwritten by the next step."""
+        return obs["laser"].copy(), vector_of(obs).numpy()
 
     def _clamp_offsets(self, offsets: np.ndarray) -> np.ndarray:
         norm = np.linalg.norm(offsets, axis=1, keepdims=True)
@@ -185,10 +185,10 @@ class Trainer:
                 self.episodes += 1
                 self.recent = (self.recent + [str(event[i])])[-100:]
         self.env_steps += int(np.sum(event != "reset"))
-        replan = (event == "reset") | (option_done & ~(terminated | truncated))
+        replan = replan_mask(terminated, truncated, info)
         if replan.any():
-            self._plan(replan)
-        self.obs = self._copy_obs(self.sim._obs)
+            self._plan(replan)  # re-renders ``obs`` in place
+        self.obs = self._copy_obs(obs)
         return finished_options
 
     def _finish_option(self, i: int, collided: bool, option_reward: float | None) -> None:
