@@ -54,8 +54,12 @@ impl FromStr for Stream {
 
 /// The full name of one episode layout: `(scene, size, humans, stream, seed)`.
 ///
-/// Other config fields (radii, ORCA parameters, ...) do not enter the name: they change
-/// what happens in the episode, not which random numbers it draws.
+/// The name seeds the generator, so with the same config it fixes the episode. Other
+/// config fields do not enter it: most (ORCA parameters, rewards, the laser) change
+/// what happens in the episode, not its layout; the layout rules themselves (radii,
+/// `start_noise`, `separation_margin`, `inner_humans`, `min_robot_travel`, `max_tries`)
+/// decide how the same random numbers become starts and goals, so changing one of
+/// them gives another layout under the same name.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     /// The scene.
