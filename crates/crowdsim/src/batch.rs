@@ -169,16 +169,26 @@ impl Batch {
         if let Some(env) = actions.chunks_exact(2).position(|a| !(a[0].is_finite() && a[1].is_finite())) {
             return Err(SimError::NonFiniteInput { field: "action", env });
         }
+        // The fallible half of every autoreset first, so an impossible layout leaves the
+        // whole batch as it was: no env stepped, no seed consumed.
+        let mut fresh = Vec::new();
+        let mut seed = self.next_seed;
+        for (i, _) in self.needs_reset.iter().enumerate().filter(|(_, &r)| r) {
+            fresh.push((seed, self.worlds[i].layout_of(self.stream, seed)?));
+            seed = seed.checked_add(1).ok_or(SimError::InvalidField {
+                field: "seed",
+                value: seed.to_string(),
+                expected: "below 2^64 - 1: the seed schedule is exhausted",
+            })?;
+        }
+        self.next_seed = seed;
+        let mut fresh = fresh.into_iter();
         for i in 0..b {
             self.option_done[i] = false;
             if self.needs_reset[i] {
-                let seed = self.next_seed;
-                self.next_seed = seed.checked_add(1).ok_or(SimError::InvalidField {
-                    field: "seed",
-                    value: seed.to_string(),
-                    expected: "below 2^64 - 1: the seed schedule is exhausted",
-                })?;
-                self.restart_env(i, seed)?;
+                let (seed, layout) = fresh.next().expect("one layout per env that needs a reset");
+                self.worlds[i].start_layout(self.stream, seed, &layout);
+                self.clear_outputs(i, seed);
             } else {
                 let action = Vec2::new(f64::from(actions[2 * i]), f64::from(actions[2 * i + 1]));
                 let r = self.worlds[i].step_unchecked(action);
@@ -212,6 +222,12 @@ impl Batch {
     /// the observation is the caller's to write.
     fn restart_env(&mut self, i: usize, seed: u64) -> Result<(), SimError> {
         self.worlds[i].reset(seed)?;
+        self.clear_outputs(i, seed);
+        Ok(())
+    }
+
+    /// Env `i` has just started episode `seed`: its step outputs say so.
+    fn clear_outputs(&mut self, i: usize, seed: u64) {
         self.seeds[i] = seed;
         self.needs_reset[i] = false;
         self.rewards[i] = 0.0;
@@ -219,7 +235,6 @@ impl Batch {
         self.truncated[i] = false;
         self.events[i] = EVENT_RESET;
         self.option_done[i] = false;
-        Ok(())
     }
 
     /// Restarts every env: env `i` at `seeds[i]`, and the autoreset schedule continues

@@ -7,7 +7,7 @@ use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
 use crate::reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 use crate::rng::Fnv1a64;
-use crate::scene::generate;
+use crate::scene::{generate, Layout};
 use crate::{Scenario, SceneConfig, SimError, Stream, Vec2};
 
 /// What one step produced.
@@ -106,9 +106,21 @@ impl World {
     /// # Errors
     /// [`SimError::TooDense`].
     pub fn reset_scenario(&mut self, stream: Stream, seed: u64) -> Result<(), SimError> {
-        let scenario = Scenario::new(&self.config, stream, seed);
-        let layout = generate(&self.config, &mut scenario.rng())?;
-        self.scenario = scenario;
+        let layout = self.layout_of(stream, seed)?;
+        self.start_layout(stream, seed, &layout);
+        Ok(())
+    }
+
+    /// The layout of `(stream, seed)` under this world's config, without touching the
+    /// world: the fallible half of a reset.
+    pub(crate) fn layout_of(&self, stream: Stream, seed: u64) -> Result<Layout, SimError> {
+        generate(&self.config, &mut Scenario::new(&self.config, stream, seed).rng())
+    }
+
+    /// Starts the episode of `(stream, seed)` from its layout (see [`World::layout_of`]):
+    /// the infallible half of a reset.
+    pub(crate) fn start_layout(&mut self, stream: Stream, seed: u64, layout: &Layout) {
+        self.scenario = Scenario::new(&self.config, stream, seed);
         let human = self.config.human_params();
         self.agents.clear();
         self.agents.push(Agent {
@@ -129,7 +141,6 @@ impl World {
         self.metrics = EpisodeMetrics::default();
         self.history.reset(layout.human_starts.iter().copied());
         self.d_min = self.surface_distance();
-        Ok(())
     }
 
     /// Advances one step (see the type's documentation for the order of events).

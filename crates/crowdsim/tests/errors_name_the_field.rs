@@ -122,3 +122,28 @@ fn a_seed_schedule_past_64_bits_is_refused() {
     let mut b = crowdsim::Batch::new(c, crowdsim::Stream::Train, 0, 1).unwrap();
     assert_eq!(b.reset(&[u64::MAX]).unwrap_err().field(), Some("seeds"));
 }
+
+#[test]
+fn an_impossible_autoreset_leaves_the_whole_batch_as_it_was() {
+    // A crowd so dense that some seeds cannot be laid out: a feasible seed followed by an
+    // infeasible one, so the first autoreset must fail.
+    let mut c = SceneConfig::new("circle").unwrap();
+    c.humans = 14;
+    c.max_tries = 3;
+    let feasible = |seed| World::new(c.clone(), Stream::Train, seed).is_ok();
+    let first = (0..10_000u64).find(|&s| feasible(s) && !feasible(s + 1)).expect("a seed pattern");
+    let mut batch = Batch::new(c, Stream::Train, first, 1).unwrap();
+    let mut steps = 0;
+    while !batch.needs_reset()[0] {
+        batch.step(&[0.0; 2]).unwrap();
+        steps += 1;
+        assert!(steps <= 100, "the episode ends by the time limit at the latest");
+    }
+    let digest = batch.worlds()[0].state_digest();
+    let (next, laser, events) = (batch.next_seed(), batch.laser().to_vec(), batch.events().to_vec());
+    let err = batch.step(&[0.0; 2]).unwrap_err();
+    assert_eq!(err.field(), Some("humans"));
+    assert_eq!(batch.worlds()[0].state_digest(), digest, "nothing stepped");
+    assert_eq!(batch.next_seed(), next, "no seed consumed");
+    assert_eq!((batch.laser(), batch.events()), (&laser[..], &events[..]));
+}
