@@ -1,5 +1,6 @@
 """Training, checkpoints and the command line, on tiny budgets."""
 
+import pathlib
 import subprocess
 import sys
 
@@ -7,9 +8,10 @@ import numpy as np
 import pytest
 import torch
 
+import hrlnav
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
-from hrlnav.policies import LearnedPolicy
+from hrlnav.policies import LearnedPolicy, export_policy
 from hrlnav.train import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
@@ -66,6 +68,31 @@ def test_mono_trains_without_a_high_level(tmp_path):
     assert t.high_updates == 0 and t.updates > 0
     policy = LearnedPolicy.load(tmp_path / "m" / "best.pt")
     assert policy.high is None and policy.name == "mono"
+
+
+def test_an_exported_policy_acts_as_the_run_did(tmp_path):
+    t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
+    t.run()
+    export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
+    full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
+    assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
+    laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
+    with torch.no_grad():
+        torch.testing.assert_close(small.low(laser, vector), full.low(laser, vector), atol=2e-2, rtol=0)
+
+
+SHIPPED = sorted((pathlib.Path(hrlnav.__file__).parent / "policies").glob("*.pt"))
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_shipped_policies_load_and_run(path):
+    from hrlnav.evaluate import evaluate
+
+    scene, kind = path.stem.rsplit("-", 1)
+    policy = LearnedPolicy.load(path)
+    assert (policy.high is not None) == (kind == "hrl")
+    report = evaluate(policy, scene, episodes=3, num_envs=3).summary()
+    assert report["episodes"] == 3
 
 
 def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):

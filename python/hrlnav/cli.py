@@ -3,6 +3,7 @@
 ``hrlnav train``: hierarchical (or mono) DDPG into a run folder; ``--resume`` continues.
 ``hrlnav eval``: a policy on a fixed test set, SPEC section 5's table.
 ``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
+``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
 checked by eye: every agent should arrive and the smallest gap should stay >= 0.
 ``hrlnav bench ...``: the benchmarks of ``hrlnav.bench``.
@@ -146,6 +147,18 @@ def cmd_render(args: argparse.Namespace) -> None:
     print(f"wrote {out.with_suffix('.png')} and {out.with_suffix('.gif')}")
 
 
+def cmd_export(args: argparse.Namespace) -> None:
+    from hrlnav.policies import export_policy
+
+    try:
+        meta = export_policy(Path(args.checkpoint), Path(args.out))
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    c = meta["config"]
+    print(f"wrote {args.out}: {c['policy']} on {c['scene']}, {meta['env_steps']} env-steps, "
+          f"validation success {meta['val_success']}")
+
+
 def _write_atomic(path: Path, text: str) -> None:
     import os
     import tempfile
@@ -184,8 +197,13 @@ def main(argv: list[str] | None = None) -> None:
     d.add_argument("--steps", type=int, default=1200)
     b = sub.add_parser("bench", help="benchmarks (see python -m hrlnav.bench --help)")
     b.add_argument("rest", nargs=argparse.REMAINDER)
+    x = sub.add_parser("export", help="write a run's actors as a small inference file")
+    x.add_argument("--checkpoint", required=True, help="best.pt or checkpoint.pt of a run")
+    x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
     args = parser.parse_args(argv)
-    if args.command == "train":
+    if args.command == "export":
+        cmd_export(args)
+    elif args.command == "train":
         cmd_train(args)
     elif args.command == "eval":
         cmd_eval(args)

@@ -91,3 +91,24 @@ class LearnedPolicy:
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
         return cls(low, high, config.get("policy", "hrl"))
+
+
+def export_policy(source: Path, destination: Path) -> dict:
+    """Writes the inference part of a run's checkpoint (``best.pt`` or ``checkpoint.pt``):
+    the actors in float16 (half the bytes; inference runs them in float32 again) with
+    the run's config and validation score, for shipping under ``hrlnav/policies``.
+    Returns what was written, less the weights."""
+    from hrlnav import checkpoint
+
+    payload = checkpoint.load(source)
+    if "actors" not in payload:
+        raise ValueError(f"{source} holds no actors")
+    actors = dict(payload["actors"])
+    for level in ("low", "high"):
+        if actors.get(level) is not None:
+            actors[level] = {k: v.half() if v.is_floating_point() else v for k, v in actors[level].items()}
+    meta = {"config": payload["config"], "val_success": payload.get("val_success"),
+            "env_steps": payload.get("env_steps")}
+    checkpoint.save({**meta, "actors": actors}, destination)
+    LearnedPolicy.load(destination)  # refuse to leave a file that does not load
+    return meta
