@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hrlnav.evaluate import Episode, Report, evaluate, wilson_interval
-from hrlnav.policies import OrcaPolicy
+from hrlnav.policy import OrcaPolicy
 
 
 def episode(seed, outcome, time=10.0, energy=30.0, min_distance=0.1, steps=40, discomfort=4):

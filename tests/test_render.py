@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hrlnav.policies import OrcaPolicy
+from hrlnav.policy import OrcaPolicy
 from hrlnav.render import draw_gif, draw_png, record_episode
 
 

@@ -11,7 +11,7 @@ import torch
 import hrlnav
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
-from hrlnav.policies import LearnedPolicy, export_policy
+from hrlnav.policy import LearnedPolicy, export_policy
 from hrlnav.train import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,

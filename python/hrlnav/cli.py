@@ -59,7 +59,7 @@ SHIPPED = Path(__file__).resolve().parent / "policies"
 
 def load_policy(kind: str, checkpoint: str | None, scene: str):
     """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one."""
-    from hrlnav.policies import LearnedPolicy, OrcaPolicy
+    from hrlnav.policy import LearnedPolicy, OrcaPolicy
 
     if kind == "orca":
         if checkpoint is not None:
@@ -148,7 +148,7 @@ def cmd_render(args: argparse.Namespace) -> None:
 
 
 def cmd_export(args: argparse.Namespace) -> None:
-    from hrlnav.policies import export_policy
+    from hrlnav.policy import export_policy
 
     try:
         meta = export_policy(Path(args.checkpoint), Path(args.out))

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.policies import Policy, replan_mask
+from hrlnav.policy import Policy, replan_mask
 from hrlnav.sim import BatchSim
 
 

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.policies import Policy, replan_mask
+from hrlnav.policy import Policy, replan_mask
 from hrlnav.sim import BatchSim
 
 __all__ = ["Trajectory", "record_episode", "draw_png", "draw_gif"]

@@ -39,7 +39,7 @@ from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor, Critic, vector_of
-from hrlnav.policies import LearnedPolicy, replan_mask
+from hrlnav.policy import LearnedPolicy, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
