@@ -51,10 +51,18 @@ class LaserEncoder(nn.Module):
         return self.conv(laser)
 
 
+def into_disc(action: torch.Tensor, radius: float | torch.Tensor) -> torch.Tensor:
+    """Scales each row onto the disc of ``radius`` if it lies outside: the simulator
+    does the same to velocities and sub-goal offsets, so projecting here keeps every
+    action a critic sees one that the simulator would execute as given (a critic asked
+    about points outside the disc extrapolates, and DDPG's actor exploits that)."""
+    norm = action.norm(dim=-1, keepdim=True)
+    return action * torch.clamp(radius / norm.clamp_min(1e-12), max=1.0)
+
+
 class Actor(nn.Module):
-    """Observation -> action in the observation's frame, each component in
-    ``[-scale, scale]`` (tanh); the simulator clips velocities to the speed disc and
-    offsets to the sub-goal disc."""
+    """Observation -> action in the observation's frame, inside the disc of ``scale``
+    (a velocity of at most ``v_pref``, or a sub-goal offset of at most 5 m)."""
 
     def __init__(self, laser_range: float, scale: float, hidden: int = 128):
         super().__init__()
@@ -65,7 +73,7 @@ class Actor(nn.Module):
 
     def forward(self, laser: torch.Tensor, vector: torch.Tensor) -> torch.Tensor:
         laser, vector = self.norm(laser, vector)
-        return self.head(torch.cat([self.encoder(laser), vector], dim=1)) * self.scale
+        return into_disc(self.head(torch.cat([self.encoder(laser), vector], dim=1)) * self.scale, self.scale)
 
 
 class Critic(nn.Module):

@@ -38,7 +38,7 @@ from torch import nn
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
-from hrlnav.nets import Actor, Critic, vector_of
+from hrlnav.nets import Actor, Critic, into_disc, vector_of
 from hrlnav.policy import LearnedPolicy, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
@@ -133,11 +133,6 @@ class Trainer:
         """(laser, vector) copies: ``obs`` is overwritten by the next step."""
         return obs["laser"].copy(), vector_of(obs).numpy()
 
-    def _clamp_offsets(self, offsets: np.ndarray) -> np.ndarray:
-        norm = np.linalg.norm(offsets, axis=1, keepdims=True)
-        return np.where(norm > self.subgoal_radius, offsets * (self.subgoal_radius / np.maximum(norm, 1e-12)),
-                        offsets).astype(np.float32)
-
     def _plan(self, mask: np.ndarray) -> None:
         """New options for the envs in ``mask``: explored high-level sub-goals (hrl), or
         the final goal kept (mono)."""
@@ -146,7 +141,8 @@ class Trainer:
         obs = self.sim.observe()
         with torch.no_grad():
             offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
-        offsets = self._clamp_offsets(offsets + self.rng.normal(0, self.config.high_noise, offsets.shape))
+        noisy = offsets + self.rng.normal(0, self.config.high_noise, offsets.shape)
+        offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
             self.pending_high[i] = (obs["laser"][i], vector[i], offsets[i])
@@ -162,8 +158,8 @@ class Trainer:
         laser, vector = self.obs
         with torch.no_grad():
             action = self.actor(torch.as_tensor(laser), torch.as_tensor(vector)).numpy()
-        action = np.clip(action + self.rng.normal(0, self._noise_std(), action.shape), -self.v_pref, self.v_pref)
-        action = action.astype(np.float32)
+        noisy = action + self.rng.normal(0, self._noise_std(), action.shape)
+        action = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.v_pref).numpy()
         obs, reward, terminated, truncated, info = self.sim.step(action, local=True)
         event = info["event"]
         next_laser, next_vector = self._copy_obs(obs)
