@@ -40,11 +40,8 @@ def test_every_stub_name_exists_with_the_same_parameters():
         if isinstance(obj, property) or inspect.isdatadescriptor(obj) or attr == "__len__":
             continue
         if inspect.isclass(obj):
-            obj = obj  # constructor checked through __init__ below
-            continue
-        target = obj
-        if attr == "__init__":
-            target = getattr(native, owner)
+            continue  # its constructor is checked through the stub's __init__
+        target = getattr(native, owner) if attr == "__init__" else obj
         assert runtime_params(target) == params, f"{name}: stub {params} != module {runtime_params(target)}"
 
 

@@ -7,13 +7,13 @@ code from the file.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
+
+from hrlnav.atomic import write_atomic
 
 FORMAT = "hrlnav-checkpoint-v1"
 
@@ -46,19 +46,8 @@ def from_storable(obj: Any) -> Any:
 def save(payload: dict[str, Any], path: Path) -> None:
     """Writes ``payload`` to ``path`` through a temporary file in the same folder and a
     rename, so ``path`` is always either the old checkpoint or the whole new one."""
-    path = Path(path)
     payload = {"format": FORMAT, **to_storable(payload)}
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            torch.save(payload, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp's 0600 would make shipped files unreadable to others
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, lambda tmp: torch.save(payload, tmp))
 
 
 def load(path: Path) -> dict[str, Any]:

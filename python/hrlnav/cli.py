@@ -132,7 +132,10 @@ def cmd_eval(args: argparse.Namespace) -> None:
         raise SystemExit(f"error: {e}") from None
     print(report.table())
     if args.json:
-        _write_atomic(Path(args.json), report.to_json())
+        from hrlnav.atomic import write_atomic
+
+        text = report.to_json()
+        write_atomic(args.json, lambda tmp: Path(tmp).write_text(text))
 
 
 def cmd_render(args: argparse.Namespace) -> None:
@@ -157,16 +160,6 @@ def cmd_export(args: argparse.Namespace) -> None:
     c = meta["config"]
     print(f"wrote {args.out}: {c['policy']} on {c['scene']}, {meta['env_steps']} env-steps, "
           f"validation success {meta['val_success']}")
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    import os
-    import tempfile
-
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent if str(path.parent) else ".")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def main(argv: list[str] | None = None) -> None:

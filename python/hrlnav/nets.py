@@ -5,6 +5,7 @@ vector part. Each level has its own actor and critic with separate weights.
 
 from __future__ import annotations
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -92,8 +93,6 @@ class Critic(nn.Module):
         return self.head(x).squeeze(1)
 
 
-def vector_of(obs: dict) -> "torch.Tensor":
+def vector_of(obs: dict) -> torch.Tensor:
     """The 5-number vector part of a ``BatchSim`` observation dict, as one tensor."""
-    import numpy as np
-
     return torch.as_tensor(np.concatenate([obs["target"], obs["velocity"], obs["goal_distance"]], axis=1))

@@ -19,12 +19,11 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import tempfile
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
+from hrlnav.atomic import write_atomic
 from hrlnav.policy import Policy, replan_mask
 from hrlnav.sim import BatchSim
 
@@ -222,27 +221,6 @@ def _check_target(path: str | os.PathLike[str], suffix: str, what: str) -> str:
     return target
 
 
-def _write_atomic(target: str, write: Callable[[str], None]) -> None:
-    """Calls ``write(tmp)`` on a temporary file beside ``target``, then moves it over
-    ``target``; on any error the temporary file is removed and ``target`` untouched."""
-    directory, name = os.path.split(os.path.abspath(target))
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
-    os.close(fd)
-    try:
-        write(tmp)
-        # mkstemp makes the file private (0600); give it the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-
-
 # --- drawing ------------------------------------------------------------------------
 
 
@@ -394,7 +372,7 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     def write(tmp: str) -> None:
         fig.savefig(tmp, format="png")
 
-    _write_atomic(target, write)
+    write_atomic(target, write)
 
 
 def _frame_rows(steps: int, max_frames: int) -> np.ndarray:
@@ -493,4 +471,4 @@ def draw_gif(
     def write(tmp: str) -> None:
         frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:], duration=durations, loop=0)
 
-    _write_atomic(target, write)
+    write_atomic(target, write)

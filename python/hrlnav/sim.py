@@ -27,6 +27,11 @@ CONFIG_FIELDS: tuple[str, ...] = tuple(_sim.config_fields())
 STREAMS = ("train", "val", "test")
 
 
+def _observation(laser: np.ndarray, vector: np.ndarray) -> dict[str, np.ndarray]:
+    """The observation dict: the laser and named views of the (B, 5) vector part."""
+    return {"laser": laser, "target": vector[:, 0:2], "velocity": vector[:, 2:4], "goal_distance": vector[:, 4:5]}
+
+
 def _check_overrides(overrides: dict[str, Any]) -> None:
     for name in overrides:
         if name not in CONFIG_FIELDS:
@@ -86,9 +91,8 @@ class BatchSim:
         **overrides: Any,
     ) -> None:
         _check_overrides(overrides)
-        for alias, field in (("protect", "orca_protection"),):
-            if field in overrides:
-                raise TypeError(f"pass {alias}= instead of {field}=")
+        if "orca_protection" in overrides:
+            raise TypeError("pass protect= instead of orca_protection=")
         if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
@@ -105,13 +109,7 @@ class BatchSim:
         self.seed = int(seed)
         self.stream = stream
         self._started = False
-        vector = self._batch.vector
-        self._obs = {
-            "laser": self._batch.laser,
-            "target": vector[:, 0:2],
-            "velocity": vector[:, 2:4],
-            "goal_distance": vector[:, 4:5],
-        }
+        self._obs = _observation(self._batch.laser, self._batch.vector)
         option_values = self._batch.option_values
         self._option = {
             "done": self._batch.option_done,
@@ -211,8 +209,7 @@ class BatchSim:
     def observe(self, targets: Any = None) -> dict[str, np.ndarray]:
         """Fresh observations in the frame whose +y points at ``targets`` (world points,
         float64 (B, 2)); at each env's final goal when None (the high level's frame)."""
-        laser, vector = self._batch.observe(targets)
-        return {"laser": laser, "target": vector[:, 0:2], "velocity": vector[:, 2:4], "goal_distance": vector[:, 4:5]}
+        return _observation(*self._batch.observe(targets))
 
     def state(self) -> dict[str, np.ndarray]:
         """The world state, fresh float64 arrays: ``robot_pos``, ``robot_vel``,
