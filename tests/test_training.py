@@ -91,8 +91,11 @@ def test_shipped_policies_load_and_run(path):
     scene, kind = path.stem.rsplit("-", 1)
     policy = LearnedPolicy.load(path)
     assert (policy.high is not None) == (kind == "hrl")
-    report = evaluate(policy, scene, episodes=3, num_envs=3).summary()
-    assert report["episodes"] == 3
+    # A trained policy, not stray weights: on 50 test episodes it keeps at least half of
+    # the validation success it was exported with (untrained actors score about 0).
+    validated = checkpoint.load(path)["val_success"]
+    report = evaluate(policy, scene, episodes=50).summary()
+    assert report["success"]["rate"] >= 0.5 * validated
 
 
 def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):
