@@ -15,7 +15,8 @@ from hrlnav.policy import LearnedPolicy, export_policy
 from hrlnav.train import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
-            replay_size=2_000, high_replay_size=200, val_every=10_000, val_episodes=4, updates_per_step=0.25)
+            replay_size=2_000, high_replay_size=200, high_target_every=4, val_every=10_000, val_episodes=4,
+            updates_per_step=0.25)
 
 
 def tiny(**changes) -> TrainConfig:
@@ -91,11 +92,15 @@ def test_shipped_policies_load_and_run(path):
     scene, kind = path.stem.rsplit("-", 1)
     policy = LearnedPolicy.load(path)
     assert (policy.high is not None) == (kind == "hrl")
-    # A trained policy, not stray weights: on 50 test episodes it keeps at least half of
-    # the validation success it was exported with (untrained actors score about 0).
+    # Trained weights, not stray ones: the heads moved well away from their near-zero
+    # start, and on 50 test episodes the policy scores near the validation success it
+    # was exported with (50 episodes: a binomial spread of up to 0.07).
+    for actor in (policy.low, policy.high):
+        if actor is not None:
+            assert actor.head[2].weight.abs().max() > 0.05
     validated = checkpoint.load(path)["val_success"]
     report = evaluate(policy, scene, episodes=50).summary()
-    assert report["success"]["rate"] >= 0.5 * validated
+    assert report["success"]["rate"] >= validated - 0.2
 
 
 def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):

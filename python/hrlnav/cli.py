@@ -2,6 +2,7 @@
 
 ``hrlnav train``: hierarchical (or mono) DDPG into a run folder; ``--resume`` continues.
 ``hrlnav eval``: a policy on a fixed test set, SPEC section 5's table.
+``hrlnav table N``: the paper's Table N (1-3) rerun on the shipped policies.
 ``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
@@ -54,26 +55,19 @@ def demo(agents: int, radius: float, steps: int) -> int:
     return 0 if ok else 1
 
 
-SHIPPED = Path(__file__).resolve().parent / "policies"
-
-
 def load_policy(kind: str, checkpoint: str | None, scene: str):
     """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one."""
-    from hrlnav.policy import LearnedPolicy, OrcaPolicy
+    from hrlnav.policy import LearnedPolicy, shipped_policy
 
-    if kind == "orca":
-        if checkpoint is not None:
-            raise SystemExit("error: --checkpoint is for learned policies (hrl, mono), not orca")
-        return OrcaPolicy()
-    path = Path(checkpoint) if checkpoint is not None else SHIPPED / f"{scene}-{kind}.pt"
-    if checkpoint is None and not path.exists():
-        raise SystemExit(f"error: no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")
+    if kind == "orca" and checkpoint is not None:
+        raise SystemExit("error: --checkpoint is for learned policies (hrl, mono), not orca")
     try:
-        policy = LearnedPolicy.load(path)
+        policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
-    if (policy.high is not None) != (kind == "hrl"):
-        raise SystemExit(f"error: {path} holds a {policy.name} policy, not {kind}")
+    if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
+        source = checkpoint or f"the shipped {scene}-{kind}.pt"
+        raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
     return policy
 
 
@@ -138,6 +132,21 @@ def cmd_eval(args: argparse.Namespace) -> None:
         write_atomic(args.json, lambda tmp: Path(tmp).write_text(text))
 
 
+def cmd_table(args: argparse.Namespace) -> None:
+    from hrlnav.tables import format_table, run_table, to_json
+
+    try:
+        results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
+    print(format_table(args.number, results, args.robot_visible))
+    if args.json:
+        from hrlnav.atomic import write_atomic
+
+        text = to_json(args.number, results)
+        write_atomic(args.json, lambda tmp: Path(tmp).write_text(text))
+
+
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
@@ -184,6 +193,11 @@ def main(argv: list[str] | None = None) -> None:
         else:
             e.add_argument("--seed", type=int, default=0)
             e.add_argument("--out", default="episode", help="output path without extension (.png and .gif)")
+    tb = sub.add_parser("table", help="rerun one of the paper's Tables 1-3 on the shipped policies")
+    tb.add_argument("number", type=int, choices=[1, 2, 3])
+    tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
+    tb.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+    tb.add_argument("--json", help="also write every cell's summary here")
     d = sub.add_parser("demo", help="ORCA circle-crossing demo")
     d.add_argument("--agents", type=int, default=20)
     d.add_argument("--radius", type=float, default=8.0)
@@ -200,6 +214,8 @@ def main(argv: list[str] | None = None) -> None:
         cmd_train(args)
     elif args.command == "eval":
         cmd_eval(args)
+    elif args.command == "table":
+        cmd_table(args)
     elif args.command == "render":
         cmd_render(args)
     elif args.command == "demo":

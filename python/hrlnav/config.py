@@ -69,12 +69,17 @@ class TrainConfig:
     """High-level replay capacity in options."""
     high_learning_starts: int = 500
     """Options collected before high-level updates begin."""
-    high_updates_per_option: float = 1.0
+    high_updates_per_option: float = 2.0
     """High-level updates per finished option."""
     high_target_every: int = 200
     """High-level updates between copies of the critic into its target."""
     high_noise: float = 1.0
     """Std of Gaussian noise on sub-goal offsets (m)."""
+    high_prior_weight: float = 0.3
+    """Weight of the high actor's penalty for leaving "straight at the goal", per unit of
+    squared distance in 5 m units: a one-step critic is only trusted near the sub-goals
+    it has seen, and a small error far from them would otherwise pull every sub-goal
+    sideways (0: plain DDPG actor loss)."""
 
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""

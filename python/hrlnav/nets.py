@@ -29,27 +29,40 @@ class Normalizer(nn.Module):
 FEATURES = 128
 
 
+class PatchConv1d(nn.Module):
+    """A 1-D convolution whose kernel equals its stride, over a channels-last
+    ``(B, positions, channels)`` input: each run of ``width`` positions is one patch, so
+    the convolution is a single matrix product (``nn.Conv1d`` does the same sum but its
+    CPU backward pass is twice as slow at these sizes, and backward passes bound
+    training here)."""
+
+    def __init__(self, channels: int, filters: int, width: int):
+        super().__init__()
+        self.width = width
+        self.linear = nn.Linear(channels * width, filters)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        b, positions, channels = x.shape
+        return self.linear(x.reshape(b, positions // self.width, self.width * channels))
+
+
 class LaserEncoder(nn.Module):
     """(B, 9, 360) ranges -> (B, 128) features: two 1-D convolutions of 32 filters, as
     Long et al., but with kernels equal to their strides (4 beams, then 2 cells: 8-degree
-    cells in the end). Non-overlapping kernels run 5x faster than Long et al.'s overlapping
-    ones on CPU (measured: 1.7 vs 8.7 ms per batch of 128), which is what bounds training
-    here, and an actor stays about 0.2 M parameters, small enough to ship."""
+    cells in the end). Non-overlapping kernels run several times faster than Long et al.'s
+    overlapping ones on CPU, which is what bounds training here, and an actor stays about
+    0.2 M parameters, small enough to ship."""
 
     def __init__(self, features: int = FEATURES):
         super().__init__()
-        self.conv = nn.Sequential(
-            nn.Conv1d(LASER_CHANNELS, 32, kernel_size=4, stride=4),
-            nn.ReLU(),
-            nn.Conv1d(32, 32, kernel_size=2, stride=2),
-            nn.ReLU(),
-            nn.Flatten(),
-            nn.Linear(32 * (BEAMS // 8), features),
-            nn.ReLU(),
-        )
+        self.beams = PatchConv1d(LASER_CHANNELS, 32, 4)
+        self.cells = PatchConv1d(32, 32, 2)
+        self.out = nn.Linear(32 * (BEAMS // 8), features)
 
     def forward(self, laser: torch.Tensor) -> torch.Tensor:
-        return self.conv(laser)
+        x = laser.transpose(1, 2)  # (B, beams, channels): a beam's 9 frames side by side
+        x = torch.relu(self.cells(torch.relu(self.beams(x))))
+        return torch.relu(self.out(x.flatten(1)))
 
 
 def into_disc(action: torch.Tensor, radius: float | torch.Tensor) -> torch.Tensor:
@@ -63,22 +76,40 @@ def into_disc(action: torch.Tensor, radius: float | torch.Tensor) -> torch.Tenso
 
 class Actor(nn.Module):
     """Observation -> action in the observation's frame, inside the disc of ``scale``
-    (a velocity of at most ``v_pref``, or a sub-goal offset of at most 5 m)."""
+    (a velocity of at most ``v_pref``, or a sub-goal offset of at most 5 m).
 
-    def __init__(self, laser_range: float, scale: float, hidden: int = 128):
+    The network learns a correction to "straight at the target": the output is
+    ``reach * ((0, 1) + 2 tanh(head))`` projected into the disc, where +y points to the
+    target and the head starts near zero. An untrained hierarchy therefore starts as the
+    ORCA baseline instead of a random walk, and learning spends its steps on avoiding,
+    not on finding the goal; the factor 2 keeps every point of the disc reachable.
+    ``reach`` is ``scale`` for a velocity (full speed), and for a sub-goal
+    (``reach_target``) the target's distance capped at ``scale``: corrections then shrink
+    as the goal nears, so a sideways bias spirals into the goal instead of orbiting it."""
+
+    def __init__(self, laser_range: float, scale: float, reach_target: bool = False, hidden: int = 128):
         super().__init__()
         self.norm = Normalizer(laser_range)
         self.encoder = LaserEncoder()
         self.head = nn.Sequential(nn.Linear(FEATURES + VECTOR, hidden), nn.ReLU(), nn.Linear(hidden, 2), nn.Tanh())
+        with torch.no_grad():
+            self.head[2].weight.mul_(0.01)
+            self.head[2].bias.zero_()
+        self.reach_target = reach_target
         self.register_buffer("scale", torch.tensor(float(scale)))
+        self.register_buffer("forward_prior", torch.tensor([0.0, 1.0]))
 
     def forward(self, laser: torch.Tensor, vector: torch.Tensor) -> torch.Tensor:
+        reach = vector[:, :2].norm(dim=1, keepdim=True).clamp(max=self.scale) if self.reach_target else self.scale
         laser, vector = self.norm(laser, vector)
-        return into_disc(self.head(torch.cat([self.encoder(laser), vector], dim=1)) * self.scale, self.scale)
+        correction = 2.0 * self.head(torch.cat([self.encoder(laser), vector], dim=1))
+        return into_disc((self.forward_prior + correction) * reach, self.scale)
 
 
 class Critic(nn.Module):
-    """(observation, action) -> value."""
+    """(observation, action) -> value. ``features`` and ``value`` split the pass so
+    that the actor's loss can reuse the laser features of the critic's own loss
+    (detached) instead of running the encoder a second time."""
 
     def __init__(self, laser_range: float, action_scale: float, hidden: int = 128):
         super().__init__()
@@ -87,10 +118,15 @@ class Critic(nn.Module):
         self.head = nn.Sequential(nn.Linear(FEATURES + VECTOR + 2, hidden), nn.ReLU(), nn.Linear(hidden, 1))
         self.register_buffer("action_scale", torch.tensor(1.0 / float(action_scale)))
 
-    def forward(self, laser: torch.Tensor, vector: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        laser, vector = self.norm(laser, vector)
-        x = torch.cat([self.encoder(laser), vector, action * self.action_scale], dim=1)
+    def features(self, laser: torch.Tensor) -> torch.Tensor:
+        return self.encoder(laser * self.norm.laser_scale)
+
+    def value(self, features: torch.Tensor, vector: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        x = torch.cat([features, vector * self.norm.vector_scale, action * self.action_scale], dim=1)
         return self.head(x).squeeze(1)
+
+    def forward(self, laser: torch.Tensor, vector: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        return self.value(self.features(laser), vector, action)
 
 
 def vector_of(obs: dict) -> torch.Tensor:

@@ -86,11 +86,24 @@ class LearnedPolicy:
             low.load_state_dict(nets["low"])
             high = None
             if nets.get("high") is not None:
-                high = Actor(nets["laser_range"], nets["high_scale"])
+                high = Actor(nets["laser_range"], nets["high_scale"], reach_target=True)
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
         return cls(low, high, config.get("policy", "hrl"))
+
+
+SHIPPED = Path(__file__).resolve().parent / "policies"
+
+
+def shipped_policy(kind: str, scene: str) -> "Policy":
+    """The ORCA baseline, or the policy shipped as ``policies/SCENE-KIND.pt``."""
+    if kind == "orca":
+        return OrcaPolicy()
+    path = SHIPPED / f"{scene}-{kind}.pt"
+    if not path.exists():
+        raise ValueError(f"no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")
+    return LearnedPolicy.load(path)
 
 
 def export_policy(source: Path, destination: Path) -> dict:

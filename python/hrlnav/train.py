@@ -13,7 +13,11 @@ The method (SPEC 4):
   0.4 from them. Transitions are terminal at collision, success and sub-goal reached.
 - High level: a one-step problem on the option reward R: critic loss
   ``(Critic(s, g) - R)^2``, actor loss ``-Critic_target(s, Actor(s))``, target copied
-  every ``high_target_every`` updates.
+  every ``high_target_every`` updates; the actor starts learning at the first copy, and
+  its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
+  straight-at-the-goal, which keeps it where the critic has data.
+- Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
+  untrained hierarchy behaves as the ORCA baseline and learning improves on it.
 - Mono: no high level; the sub-goal is the final goal, all else as the low level.
 
 Checkpoints are synchronisation points of the algorithm: right after one is written
@@ -90,7 +94,7 @@ class Trainer:
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.actor_lr)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.critic_lr)
         self.hierarchical = c.policy == "hrl"
-        self.high_actor = Actor(laser_range, self.subgoal_radius)
+        self.high_actor = Actor(laser_range, self.subgoal_radius, reach_target=True)
         self.high_critic = Critic(laser_range, self.subgoal_radius)
         self.high_critic_target = Critic(laser_range, self.subgoal_radius)
         hard_update(self.high_critic_target, self.high_critic)
@@ -212,11 +216,14 @@ class Trainer:
             next_action = self.actor_target(b["next_laser"], b["next_vector"])
             target = b["reward"] + c.gamma * (1 - b["terminal"]) * self.critic_target(
                 b["next_laser"], b["next_vector"], next_action)
-        critic_loss = nn.functional.mse_loss(self.critic(b["laser"], b["vector"], b["action"]), target)
+        features = self.critic.features(b["laser"])
+        critic_loss = nn.functional.mse_loss(self.critic.value(features, b["vector"], b["action"]), target)
         self.critic_opt.zero_grad()
         critic_loss.backward()
         self.critic_opt.step()
-        actor_loss = -self.critic(b["laser"], b["vector"], self.actor(b["laser"], b["vector"])).mean()
+        # The actor's gradient flows through the critic's head only: the laser features
+        # do not depend on the action, so the encoder pass above is reused.
+        actor_loss = -self.critic.value(features.detach(), b["vector"], self.actor(b["laser"], b["vector"])).mean()
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()
@@ -233,10 +240,20 @@ class Trainer:
         self.high_critic_opt.zero_grad()
         critic_loss.backward()
         self.high_critic_opt.step()
-        actor_loss = -self.high_critic_target(b["laser"], b["vector"], self.high_actor(b["laser"], b["vector"])).mean()
-        self.high_actor_opt.zero_grad()
-        actor_loss.backward()
-        self.high_actor_opt.step()
+        with torch.no_grad():
+            features = self.high_critic_target.features(b["laser"])
+        offset = self.high_actor(b["laser"], b["vector"])
+        straight = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
+        drift = ((offset - straight) / self.subgoal_radius).square().sum(dim=1).mean()
+        actor_loss = -self.high_critic_target.value(features, b["vector"], offset).mean() \
+            + c.high_prior_weight * drift
+        # The actor follows the target critic only once that is a trained copy: before
+        # the first copy it is the random initial critic, whose gradient would walk the
+        # actor away from its straight-at-the-goal start for nothing.
+        if self.high_updates >= c.high_target_every:
+            self.high_actor_opt.zero_grad()
+            actor_loss.backward()
+            self.high_actor_opt.step()
         self.high_updates += 1
         if self.high_updates % c.high_target_every == 0:
             hard_update(self.high_critic_target, self.high_critic)

@@ -1,0 +1,104 @@
+"""The paper's Tables 1-3, rerun on the shipped policies: ``hrlnav table N``.
+
+Each table is a list of cells, one per (column, method); a cell names the shipped
+policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
+on, and the paper's figures for "Our model" (or the mono-layer ablation) where the
+paper has them. The ORCA baseline rows have no paper figures: the paper's tables do
+not list plain ORCA.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from typing import Any
+
+from hrlnav.evaluate import evaluate
+from hrlnav.policy import shipped_policy
+
+
+@dataclasses.dataclass(frozen=True)
+class PaperFigures:
+    success: float
+    collision: float
+    nav_time: float
+    energy: tuple[float, float, float] | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    column: str
+    method: str  # hrl, mono or orca
+    trained_on: str
+    scene: str
+    size: float
+    paper: PaperFigures | None = None
+
+
+def _table1() -> list[Cell]:
+    paper = {"squeeze": PaperFigures(0.96, 0.04, 8.5, (29.5, 32.5, 41.0)),
+             "circle": PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
+             "square": PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0))}
+    return [Cell(scene, method, scene, scene, 8.0, paper[scene] if method == "hrl" else None)
+            for scene in ("squeeze", "circle", "square") for method in ("hrl", "mono", "orca")]
+
+
+def _table2() -> list[Cell]:
+    columns = [
+        ("squeeze 8 m -> 16 m", "squeeze", "squeeze", 16.0, PaperFigures(0.96, 0.04, 18.07, (66.3, 70.5, 74.9))),
+        ("circle 8 m -> 16 m", "circle", "circle", 16.0, PaperFigures(0.95, 0.0, 18.07, (48.7, 64.2, 70.8))),
+        ("square 8 m -> 16 m", "square", "square", 16.0, PaperFigures(0.92, 0.0, 12.62, (11.1, 49.6, 76.2))),
+        ("squeeze -> circle", "squeeze", "circle", 8.0, PaperFigures(0.99, 0.0, 9.54, (25.3, 29.7, 39.3))),
+        ("squeeze -> square", "squeeze", "square", 8.0, PaperFigures(0.92, 0.0, 8.92, (1.1, 23.8, 57.1))),
+    ]
+    return [Cell(column, method, trained, scene, size, paper if method == "hrl" else None)
+            for column, trained, scene, size, paper in columns for method in ("hrl", "mono", "orca")]
+
+
+def _table3() -> list[Cell]:
+    paper = {"hrl": PaperFigures(0.99, 0.0, 20.21), "mono": PaperFigures(0.18, 0.82, 19.05)}
+    return [Cell("concentric", method, "concentric", "concentric", 8.0, paper.get(method))
+            for method in ("hrl", "mono", "orca")]
+
+
+TABLES = {1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
+          2: ("Table 2: train on size 8 m, test on another size or scene", _table2),
+          3: ("Table 3: concentric, mono-layer vs hierarchical", _table3)}
+
+
+def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) -> list[tuple[Cell, dict]]:
+    """Evaluates every cell of Table ``number`` on ``episodes`` test episodes; returns
+    each cell with its ``Report.summary()``. A missing shipped policy raises ``ValueError``."""
+    if number not in TABLES:
+        raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
+    cells = TABLES[number][1]()
+    policies = {(c.method, c.trained_on): shipped_policy(c.method, c.trained_on) for c in cells}
+    return [(c, evaluate(policies[c.method, c.trained_on], c.scene, size=c.size, episodes=episodes,
+                         robot_visible=robot_visible).summary()) for c in cells]
+
+
+def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: bool) -> str:
+    """Markdown: our figures with 95 % intervals, the paper's beside them."""
+    episodes = results[0][1]["episodes"] if results else 0
+    vis = "visible to humans" if robot_visible else "invisible to humans"
+    lines = [f"{TABLES[number][0]}; {episodes} test episodes per cell, robot {vis}", "",
+             "| column | method | success (95% CI) | collision | timeout | nav time s | energy (min, mean, max) "
+             "| paper success | paper collision | paper nav time s | paper energy |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for cell, s in results:
+        ci = s["success"]["ci95"]
+        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
+        energy = "({:.1f}, {:.1f}, {:.1f})".format(*s["energy"]) if s["energy"] is not None else "-"
+        p = cell.paper
+        paper = ["-"] * 4 if p is None else [
+            f"{p.success:.2f}", f"{p.collision:.2f}", f"{p.nav_time:.2f}",
+            "({:.1f}, {:.1f}, {:.1f})".format(*p.energy) if p.energy is not None else "-"]
+        lines.append(f"| {cell.column} | {cell.method} | {s['success']['rate']:.3f} ({ci[0]:.3f}-{ci[1]:.3f}) "
+                     f"| {s['collision']['rate']:.3f} | {s['timeout']['rate']:.3f} | {nav} | {energy} | "
+                     + " | ".join(paper) + " |")
+    return "\n".join(lines)
+
+
+def to_json(number: int, results: list[tuple[Cell, dict]]) -> str:
+    rows: list[dict[str, Any]] = [{"cell": dataclasses.asdict(c), "summary": s} for c, s in results]
+    return json.dumps({"table": number, "rows": rows}, indent=2)

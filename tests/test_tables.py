@@ -1,0 +1,35 @@
+"""``hrlnav table N``: the paper's tables, rerun on the shipped policies."""
+
+import subprocess
+import sys
+
+import pytest
+
+from hrlnav.tables import TABLES, format_table, run_table
+
+
+def test_every_table_names_its_cells_and_the_papers_figures():
+    cells = {n: make() for n, (_, make) in TABLES.items()}
+    assert {(c.column, c.method) for c in cells[1]} >= {("circle", "hrl"), ("square", "mono"), ("squeeze", "orca")}
+    assert [c.paper.success for c in cells[1] if c.method == "hrl"] == [0.96, 0.96, 1.0]
+    sizes = {c.column: c.size for c in cells[2]}
+    assert sizes["circle 8 m -> 16 m"] == 16.0 and sizes["squeeze -> square"] == 8.0
+    assert all(c.trained_on == "squeeze" for c in cells[2] if c.column.startswith("squeeze ->"))
+    paper3 = {c.method: c.paper for c in cells[3]}
+    assert (paper3["hrl"].success, paper3["mono"].success, paper3["orca"]) == (0.99, 0.18, None)
+
+
+def test_table_3_runs_the_shipped_concentric_policies():
+    results = run_table(3, episodes=4)
+    assert [c.method for c, _ in results] == ["hrl", "mono", "orca"]
+    assert all(s["episodes"] == 4 and s["scene"] == "concentric" for _, s in results)
+    text = format_table(3, results, robot_visible=False)
+    assert "4 test episodes per cell, robot invisible to humans" in text
+    assert "| concentric | hrl |" in text and "| 0.99 | 0.00 | 20.21 |" in text
+
+
+def test_an_unknown_table_is_refused_by_name():
+    with pytest.raises(ValueError, match="Tables 1, 2 and 3, not 4"):
+        run_table(4)
+    out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "table", "4"], capture_output=True, text=True)
+    assert out.returncode != 0 and "invalid choice: 4" in out.stderr
