@@ -9,6 +9,11 @@ inside Rust alone (the Python API's overhead as a ratio) and the pure-Python sim
 of ``hrlnav.reference`` (built like CrowdNav's: Python loops, RVO2 through pyrvo, a
 numpy laser).
 
+``train``: where a training env-step's time goes, on the real ``Trainer`` with the
+default config (16 circle worlds): the simulator step alone, collecting (simulator,
+actor inference with exploration, replay bookkeeping), one low-level update and one
+high-level update; then the env-steps/s these imply at the configured update rates.
+
 ``orca``: whole circle crossings with N agents (N = 5, 50, 500, 2000), hrlnav's
 ``Simulator.step`` against RVO2's ``do_step`` through the pyrvo wheel, same scene, same
 parameters, single thread. Prints agent-steps per second for both and their ratio.
@@ -19,6 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -182,6 +188,59 @@ def bench_sim(batches: list[int], humans_list: list[int], min_seconds: float) ->
     return rows
 
 
+def mean_seconds(fn, min_seconds: float) -> float:
+    fn()  # warm up
+    calls, start = 0, time.perf_counter()
+    while True:
+        fn()
+        calls += 1
+        elapsed = time.perf_counter() - start
+        if elapsed >= min_seconds:
+            return elapsed / calls
+
+
+def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
+    """Times the parts of a training step; returns them in seconds and prints the table."""
+    import tempfile
+
+    import torch
+
+    from hrlnav.config import TrainConfig
+    from hrlnav.train import Trainer
+
+    config = TrainConfig(scene=scene, torch_threads=threads)
+    with tempfile.TemporaryDirectory() as out:
+        trainer = Trainer(config, Path(out))
+        options = 0
+        while len(trainer.replay) < config.learning_starts or len(trainer.high_replay) < config.high_batch_size:
+            options += trainer.collect_step()
+        steps_so_far = trainer.env_steps
+        collect = mean_seconds(trainer.collect_step, min_seconds)
+        actions = np.zeros((config.num_envs, 2), np.float32)
+        sim = mean_seconds(lambda: trainer.sim.step(actions, local=True), min_seconds)
+        low = mean_seconds(trainer.update_low, min_seconds)
+        high = mean_seconds(trainer.update_high, min_seconds)
+    options_per_step = options / max(steps_so_far, 1)
+    per_step = {
+        "simulator": sim / config.num_envs,
+        "inference and bookkeeping": (collect - sim) / config.num_envs,
+        "low-level updates": low * config.updates_per_step,
+        "high-level updates": high * config.high_updates_per_option * options_per_step,
+    }
+    total = sum(per_step.values())
+    print(f"training step costs, {scene}, {config.num_envs} worlds, torch threads {threads} "
+          f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part")
+    print(f"  one low-level update (batch {config.batch_size}): {low * 1e3:.1f} ms, "
+          f"{config.updates_per_step} per env-step")
+    print(f"  one high-level update (batch {config.high_batch_size}): {high * 1e3:.1f} ms, "
+          f"{config.high_updates_per_option * options_per_step:.3f} per env-step")
+    print(f"{'part':>28} {'ms per env-step':>16} {'share':>7}")
+    for name, seconds in per_step.items():
+        print(f"{name:>28} {seconds * 1e3:>16.3f} {seconds / total:>6.1%}")
+    print(f"{'total':>28} {total * 1e3:>16.3f}  -> {1 / total:,.0f} env-steps/s")
+    return per_step
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m hrlnav.bench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="which", required=True)
@@ -192,8 +251,14 @@ def main(argv: list[str] | None = None) -> None:
     sim.add_argument("--batches", type=int, nargs="+", default=[1, 16, 64, 256])
     sim.add_argument("--humans", type=int, nargs="+", default=[5, 20])
     sim.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
+    tr = sub.add_parser("train", help="where a training env-step's time goes")
+    tr.add_argument("--scene", default="circle")
+    tr.add_argument("--threads", type=int, default=1, help="torch threads")
+    tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
     args = parser.parse_args(argv)
-    if args.which == "orca":
+    if args.which == "train":
+        bench_train(args.scene, args.threads, args.seconds)
+    elif args.which == "orca":
         bench_orca(args.sizes, args.seconds)
     elif args.which == "sim":
         bench_sim(args.batches, args.humans, args.seconds)
