@@ -115,6 +115,13 @@ def cmd_train(args: argparse.Namespace) -> None:
         raise SystemExit(f"error: {e}") from None
 
 
+def write_text(path: str, text: str) -> None:
+    """Writes a report whole or not at all."""
+    from hrlnav.atomic import write_atomic
+
+    write_atomic(path, lambda tmp: Path(tmp).write_text(text))
+
+
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluate import evaluate
 
@@ -126,10 +133,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
         raise SystemExit(f"error: {e}") from None
     print(report.table())
     if args.json:
-        from hrlnav.atomic import write_atomic
-
-        text = report.to_json()
-        write_atomic(args.json, lambda tmp: Path(tmp).write_text(text))
+        write_text(args.json, report.to_json())
 
 
 def cmd_table(args: argparse.Namespace) -> None:
@@ -141,10 +145,7 @@ def cmd_table(args: argparse.Namespace) -> None:
         raise SystemExit(f"error: {e}") from None
     print(format_table(args.number, results, args.robot_visible))
     if args.json:
-        from hrlnav.atomic import write_atomic
-
-        text = to_json(args.number, results)
-        write_atomic(args.json, lambda tmp: Path(tmp).write_text(text))
+        write_text(args.json, to_json(args.number, results))
 
 
 def cmd_render(args: argparse.Namespace) -> None:
