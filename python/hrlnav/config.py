@@ -83,8 +83,10 @@ class TrainConfig:
 
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""
-    val_episodes: int = 100
-    """Episodes per validation (seeds 0.. of the val stream)."""
+    val_episodes: int = 500
+    """Episodes per validation (seeds 0.. of the val stream). ``best.pt`` is the best of
+    several validations, so fewer episodes make it overstate: on circle the best of
+    100-episode validations read 0.72 and the same actors scored 0.58 on 500."""
     checkpoint_every: int = 50_000
     """Environment steps between checkpoints."""
 
