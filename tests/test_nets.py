@@ -3,7 +3,7 @@ at their target, and critics split into features and value without changing the 
 
 import torch
 
-from hrlnav.nets import Actor, Critic, PatchConv1d
+from hrlnav.nets import Actor, Critic, PatchConv1d, subgoal_actor
 
 
 def test_a_patch_convolution_is_a_conv1d_whose_kernel_equals_its_stride():
@@ -32,7 +32,7 @@ def test_an_untrained_low_actor_heads_straight_for_its_target_at_full_speed():
 
 def test_an_untrained_high_actor_picks_the_goal_itself_or_5_m_toward_it():
     torch.manual_seed(2)
-    high = Actor(6.0, 5.0, reach_target=True)
+    high = subgoal_actor(6.0, 5.0)
     torch.testing.assert_close(high(*observation(2.0)), torch.tensor([[0.0, 2.0]]).repeat(3, 1), atol=0.1, rtol=0)
     torch.testing.assert_close(high(*observation(9.0)), torch.tensor([[0.0, 5.0]]).repeat(3, 1), atol=0.2, rtol=0)
 

@@ -106,6 +106,13 @@ class Actor(nn.Module):
         return into_disc((self.forward_prior + correction) * reach, self.scale)
 
 
+def subgoal_actor(laser_range: float, radius: float) -> Actor:
+    """The high level's actor: sub-goal offsets within ``radius``, reaching for the goal
+    itself when it is nearer. Training and loading both build it here, so a loaded high
+    actor cannot differ from the trained one in this setting (it is not in the weights)."""
+    return Actor(laser_range, radius, reach_target=True)
+
+
 class Critic(nn.Module):
     """(observation, action) -> value. ``features`` and ``value`` split the pass so
     that the actor's loss can reuse the laser features of the critic's own loss

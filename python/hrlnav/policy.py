@@ -15,7 +15,7 @@ from typing import Protocol
 import numpy as np
 import torch
 
-from hrlnav.nets import Actor, vector_of
+from hrlnav.nets import Actor, subgoal_actor, vector_of
 from hrlnav.sim import BatchSim
 
 
@@ -86,7 +86,7 @@ class LearnedPolicy:
             low.load_state_dict(nets["low"])
             high = None
             if nets.get("high") is not None:
-                high = Actor(nets["laser_range"], nets["high_scale"], reach_target=True)
+                high = subgoal_actor(nets["laser_range"], nets["high_scale"])
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
@@ -96,7 +96,7 @@ class LearnedPolicy:
 SHIPPED = Path(__file__).resolve().parent / "policies"
 
 
-def shipped_policy(kind: str, scene: str) -> "Policy":
+def shipped_policy(kind: str, scene: str) -> Policy:
     """The ORCA baseline, or the policy shipped as ``policies/SCENE-KIND.pt``."""
     if kind == "orca":
         return OrcaPolicy()

@@ -42,7 +42,7 @@ from torch import nn
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
-from hrlnav.nets import Actor, Critic, into_disc, vector_of
+from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.policy import LearnedPolicy, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
@@ -94,7 +94,7 @@ class Trainer:
         self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.actor_lr)
         self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.critic_lr)
         self.hierarchical = c.policy == "hrl"
-        self.high_actor = Actor(laser_range, self.subgoal_radius, reach_target=True)
+        self.high_actor = subgoal_actor(laser_range, self.subgoal_radius)
         self.high_critic = Critic(laser_range, self.subgoal_radius)
         self.high_critic_target = Critic(laser_range, self.subgoal_radius)
         hard_update(self.high_critic_target, self.high_critic)
@@ -240,25 +240,25 @@ class Trainer:
         self.high_critic_opt.zero_grad()
         critic_loss.backward()
         self.high_critic_opt.step()
-        with torch.no_grad():
-            features = self.high_critic_target.features(b["laser"])
-        offset = self.high_actor(b["laser"], b["vector"])
-        straight = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
-        drift = ((offset - straight) / self.subgoal_radius).square().sum(dim=1).mean()
-        actor_loss = -self.high_critic_target.value(features, b["vector"], offset).mean() \
-            + c.high_prior_weight * drift
         # The actor follows the target critic only once that is a trained copy: before
         # the first copy it is the random initial critic, whose gradient would walk the
         # actor away from its straight-at-the-goal start for nothing.
         if self.high_updates >= c.high_target_every:
+            with torch.no_grad():
+                features = self.high_critic_target.features(b["laser"])
+            offset = self.high_actor(b["laser"], b["vector"])
+            straight = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
+            drift = ((offset - straight) / self.subgoal_radius).square().sum(dim=1).mean()
+            actor_loss = -self.high_critic_target.value(features, b["vector"], offset).mean() \
+                + c.high_prior_weight * drift
             self.high_actor_opt.zero_grad()
             actor_loss.backward()
             self.high_actor_opt.step()
+            self.losses["high_actor"] = actor_loss.item()
         self.high_updates += 1
         if self.high_updates % c.high_target_every == 0:
             hard_update(self.high_critic_target, self.high_critic)
         self.losses["high_critic"] = critic_loss.item()
-        self.losses["high_actor"] = actor_loss.item()
 
     def learn(self, finished_options: int) -> None:
         c = self.config
