@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hrlnav.evaluate import Episode, Report, evaluate, wilson_interval
-from hrlnav.policy import OrcaPolicy
+from hrlnav.policy import Guard, OrcaPolicy
 
 
 def episode(seed, outcome, time=10.0, energy=30.0, min_distance=0.1, steps=40, discomfort=4):
@@ -57,3 +57,19 @@ def test_orca_crosses_an_empty_scene_every_time():
 def test_bad_episode_count_is_refused():
     with pytest.raises(ValueError, match="episodes"):
         evaluate(OrcaPolicy(), "circle", episodes=0)
+
+
+def test_a_policy_runs_under_its_own_guard():
+    bare = evaluate(OrcaPolicy(Guard(safety_margin=0.0)), "circle", episodes=40)
+    padded = evaluate(OrcaPolicy(Guard(safety_margin=0.3)), "circle", episodes=40)
+    unguarded = evaluate(OrcaPolicy(Guard(protect=False)), "circle", episodes=40)
+    rate = lambda r: r.summary()["collision"]["rate"]  # noqa: E731
+    assert rate(padded) < rate(bare) < rate(unguarded)
+    assert padded.summary()["protection"] == "ORCA protection with a 0.3 m margin"
+    assert "no ORCA protection" in unguarded.table()
+
+
+def test_a_runs_guard_comes_from_its_saved_config():
+    assert Guard.of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2)
+    assert Guard.of_run({"protect": True}) == Guard(True, 0.0), "runs from before the margin trained without one"
+    assert OrcaPolicy().guard == Guard(True, 0.2), "the baseline shares the learned policies' default guard"

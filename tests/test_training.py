@@ -11,7 +11,7 @@ import torch
 import hrlnav
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
-from hrlnav.policy import LearnedPolicy, export_policy
+from hrlnav.policy import Guard, LearnedPolicy, export_policy
 from hrlnav.train import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
@@ -76,6 +76,7 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     t.run()
     export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
     full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
+    assert small.guard == full.guard == Guard(True, 0.2), "the policy keeps the guard it trained under"
     assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
     laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
     with torch.no_grad():

@@ -55,8 +55,11 @@ def demo(agents: int, radius: float, steps: int) -> int:
     return 0 if ok else 1
 
 
-def load_policy(kind: str, checkpoint: str | None, scene: str):
-    """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one."""
+def load_policy(kind: str, checkpoint: str | None, scene: str, safety_margin: float | None = None):
+    """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one, under
+    its own guard or, with ``safety_margin``, that guard with this margin."""
+    import dataclasses
+
     from hrlnav.policy import LearnedPolicy, shipped_policy
 
     if kind == "orca" and checkpoint is not None:
@@ -68,6 +71,10 @@ def load_policy(kind: str, checkpoint: str | None, scene: str):
     if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
+    if safety_margin is not None:
+        if not (safety_margin >= 0 and math.isfinite(safety_margin)):
+            raise SystemExit(f"error: --orca-safety-margin must be finite and >= 0, got {safety_margin}")
+        policy.guard = dataclasses.replace(policy.guard, safety_margin=safety_margin)
     return policy
 
 
@@ -125,7 +132,7 @@ def write_text(path: str, text: str) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluate import evaluate
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, args.orca_safety_margin)
     try:
         report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
                           robot_visible=args.robot_visible)
@@ -151,7 +158,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, args.orca_safety_margin)
     traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
                           robot_visible=args.robot_visible)
     out = Path(args.out)
@@ -173,6 +180,8 @@ def cmd_export(args: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
+    from hrlnav.config import TrainConfig
+
     parser = argparse.ArgumentParser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
@@ -188,6 +197,9 @@ def main(argv: list[str] | None = None) -> None:
         e.add_argument("--size", type=float, default=8.0)
         e.add_argument("--stream", default="test", choices=["train", "val", "test"])
         e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+        e.add_argument("--orca-safety-margin", type=float, metavar="M",
+                       help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
+                            "they trained with; orca: %g)" % TrainConfig.orca_safety_margin)
         if name == "eval":
             e.add_argument("--episodes", type=int, default=500)
             e.add_argument("--json", help="also write the report and every episode here")

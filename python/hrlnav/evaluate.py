@@ -55,6 +55,8 @@ class Report:
     stream: str
     robot_visible: bool
     episodes: list[Episode]
+    protection: str | None = None
+    """The guard between policy and world, in words (``Guard.describe``)."""
 
     def _rate(self, outcome: str) -> dict[str, float]:
         k = sum(e.outcome == outcome for e in self.episodes)
@@ -73,6 +75,7 @@ class Report:
             "size": self.size,
             "stream": self.stream,
             "robot_visible": self.robot_visible,
+            "protection": self.protection,
             "episodes": len(self.episodes),
             "success": self._rate("success"),
             "collision": self._rate("collision"),
@@ -89,7 +92,7 @@ class Report:
         vis = "visible to humans" if self.robot_visible else "invisible to humans"
         lines = [
             f"policy {s['policy']} on {s['scene']} (size {s['size']:g} m), {s['episodes']} episodes of the "
-            f"{s['stream']} stream, robot {vis}",
+            f"{s['stream']} stream, robot {vis}" + (f", {s['protection']}" if s["protection"] else ""),
         ]
         for key in ("success", "collision", "timeout"):
             r = s[key]
@@ -151,9 +154,11 @@ def evaluate(
     num_envs: int = 50,
     **sim_kwargs: Any,
 ) -> Report:
-    """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` and reports."""
+    """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` under its guard and
+    reports."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     sim = BatchSim(scene, min(num_envs, episodes), size=size, stream=stream, seed=0,
-                   robot_visible=robot_visible, **sim_kwargs)
-    return Report(policy.name, scene, size, stream, robot_visible, run_episodes(policy, sim, episodes))
+                   robot_visible=robot_visible, **policy.guard.sim_settings(), **sim_kwargs)
+    return Report(policy.name, scene, size, stream, robot_visible, run_episodes(policy, sim, episodes),
+                  policy.guard.describe())

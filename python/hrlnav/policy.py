@@ -5,24 +5,55 @@ A policy acts on all B envs at once. The harness (evaluation, rendering) calls
 and after an option ends. Hierarchical policies set sub-goals there; flat ones do
 nothing, so their sub-goal stays the final goal. Then ``act`` returns each env's
 preferred velocity in its observation frame (+y toward its sub-goal).
+
+The ORCA protection between a policy and the world is part of the robot, so each policy
+carries its ``Guard`` and every harness runs it under that guard: a policy trained with
+a 0.2 m safety margin is evaluated with it, and one trained without protection (the
+ablation) is evaluated without.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 import torch
 
+from hrlnav.config import TrainConfig
 from hrlnav.nets import Actor, subgoal_actor, vector_of
 from hrlnav.sim import BatchSim
+
+
+@dataclasses.dataclass(frozen=True)
+class Guard:
+    """The robot's ORCA protection: on or off, and the clearance it keeps beyond contact."""
+
+    protect: bool = True
+    safety_margin: float = TrainConfig.orca_safety_margin
+
+    @classmethod
+    def of_run(cls, config: dict[str, Any]) -> "Guard":
+        """The guard a run trained under, from its saved config. Runs from before the
+        margin existed trained without one."""
+        return cls(bool(config.get("protect", True)), float(config.get("orca_safety_margin", 0.0)))
+
+    def sim_settings(self) -> dict[str, Any]:
+        """The ``BatchSim`` settings that put this guard between policy and world."""
+        return {"protect": self.protect, "orca_safety_margin": self.safety_margin}
+
+    def describe(self) -> str:
+        if not self.protect:
+            return "no ORCA protection"
+        return f"ORCA protection with a {self.safety_margin:g} m margin"
 
 
 class Policy(Protocol):
     """What the evaluation harness drives."""
 
     name: str
+    guard: Guard
 
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
         """Plans new options for the envs in ``mask`` (bool (B,))."""
@@ -40,9 +71,13 @@ def replan_mask(terminated: np.ndarray, truncated: np.ndarray, info: dict) -> np
 
 class OrcaPolicy:
     """The paper's ORCA baseline: full speed straight at the goal; the simulator's ORCA
-    protection does the avoiding. Nothing is learned."""
+    protection does the avoiding. Nothing is learned. Its default guard is the learned
+    policies' default, so the comparison is between policies, not guards."""
 
     name = "orca"
+
+    def __init__(self, guard: Guard = Guard()):
+        self.guard = guard
 
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
         pass
@@ -56,10 +91,11 @@ class OrcaPolicy:
 class LearnedPolicy:
     """Trained actors, acting deterministically. With ``high`` (hierarchical), each new
     option's sub-goal is the high actor's offset in the goal frame; without (mono), the
-    sub-goal stays the final goal."""
+    sub-goal stays the final goal. ``guard`` is the protection it was trained under."""
 
-    def __init__(self, low: Actor, high: Actor | None, name: str):
+    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard):
         self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
+        self.guard = guard
 
     @torch.no_grad()
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
@@ -90,7 +126,7 @@ class LearnedPolicy:
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
-        return cls(low, high, config.get("policy", "hrl"))
+        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config))
 
 
 SHIPPED = Path(__file__).resolve().parent / "policies"

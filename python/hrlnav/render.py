@@ -129,12 +129,14 @@ def record_episode(
         size: scene size in metres.
         stream: ``"train"``, ``"val"`` or ``"test"``.
         robot_visible: whether humans see the robot.
-        **sim_kwargs: passed to ``BatchSim`` (``humans``, ``protect``, ``time_limit``, ...).
+        **sim_kwargs: passed to ``BatchSim`` (``humans``, ``time_limit``, ...); the
+            protection is the policy's guard.
 
     Returns:
         The episode as a ``Trajectory``.
     """
-    sim = BatchSim(scene, 1, size=size, stream=stream, seed=seed, robot_visible=robot_visible, **sim_kwargs)
+    sim = BatchSim(scene, 1, size=size, stream=stream, seed=seed, robot_visible=robot_visible,
+                   **policy.guard.sim_settings(), **sim_kwargs)
     config = sim.config
     everyone = np.ones(1, bool)
     # The observation dict is the same buffer object for the whole run: set_subgoal*

@@ -3,8 +3,9 @@
 Each table is a list of cells, one per (column, method); a cell names the shipped
 policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
 on, and the paper's figures for "Our model" (or the mono-layer ablation) where the
-paper has them. The ORCA baseline rows have no paper figures: the paper's tables do
-not list plain ORCA.
+paper has them. Two ORCA baseline rows: ``orca`` under the learned policies' guard
+(the same safety margin), and ``orca, no margin``, the spec's bare protection. Neither
+has paper figures: the paper's tables do not list plain ORCA.
 """
 
 from __future__ import annotations
@@ -14,7 +15,10 @@ import json
 from typing import Any
 
 from hrlnav.evaluate import evaluate
-from hrlnav.policy import shipped_policy
+from hrlnav.policy import Guard, OrcaPolicy, Policy, shipped_policy
+
+#: The rows of every column: the shipped hierarchical and mono policies, then ORCA.
+METHODS = ("hrl", "mono", "orca", "orca, no margin")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,7 +44,7 @@ def _table1() -> list[Cell]:
              "circle": PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
              "square": PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0))}
     return [Cell(scene, method, scene, scene, 8.0, paper[scene] if method == "hrl" else None)
-            for scene in ("squeeze", "circle", "square") for method in ("hrl", "mono", "orca")]
+            for scene in ("squeeze", "circle", "square") for method in METHODS]
 
 
 def _table2() -> list[Cell]:
@@ -52,13 +56,13 @@ def _table2() -> list[Cell]:
         ("squeeze -> square", "squeeze", "square", 8.0, PaperFigures(0.92, 0.0, 8.92, (1.1, 23.8, 57.1))),
     ]
     return [Cell(column, method, trained, scene, size, paper if method == "hrl" else None)
-            for column, trained, scene, size, paper in columns for method in ("hrl", "mono", "orca")]
+            for column, trained, scene, size, paper in columns for method in METHODS]
 
 
 def _table3() -> list[Cell]:
     paper = {"hrl": PaperFigures(0.99, 0.0, 20.21), "mono": PaperFigures(0.18, 0.82, 19.05)}
     return [Cell("concentric", method, "concentric", "concentric", 8.0, paper.get(method))
-            for method in ("hrl", "mono", "orca")]
+            for method in METHODS]
 
 
 TABLES = {1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
@@ -72,9 +76,15 @@ def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) 
     if number not in TABLES:
         raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
     cells = TABLES[number][1]()
-    policies = {(c.method, c.trained_on): shipped_policy(c.method, c.trained_on) for c in cells}
+    policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
     return [(c, evaluate(policies[c.method, c.trained_on], c.scene, size=c.size, episodes=episodes,
                          robot_visible=robot_visible).summary()) for c in cells]
+
+
+def _policy(method: str, trained_on: str) -> Policy:
+    if method == "orca, no margin":
+        return OrcaPolicy(Guard(safety_margin=0.0))
+    return shipped_policy(method, trained_on)
 
 
 def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: bool) -> str:

@@ -43,7 +43,7 @@ from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.policy import LearnedPolicy, replan_mask
+from hrlnav.policy import Guard, LearnedPolicy, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
@@ -78,7 +78,8 @@ class Trainer:
 
         # Worlds: the train stream, episode seeds from seed * 1e6 on.
         self.sim = BatchSim(c.scene, c.num_envs, size=c.size, humans=c.humans, robot_visible=c.robot_visible,
-                            protect=c.protect, stream="train", seed=c.seed * 1_000_000)
+                            protect=c.protect, orca_safety_margin=c.orca_safety_margin, stream="train",
+                            seed=c.seed * 1_000_000)
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
@@ -279,13 +280,13 @@ class Trainer:
     # -- validating, logging, saving -------------------------------------------------------
 
     def policy(self) -> LearnedPolicy:
-        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy)
+        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy,
+                             Guard(self.config.protect, self.config.orca_safety_margin))
 
     def validate(self) -> float:
         c = self.config
         report = evaluate(self.policy(), c.scene, size=c.size, episodes=c.val_episodes, stream="val",
-                          robot_visible=c.robot_visible, num_envs=min(50, c.val_episodes), humans=c.humans,
-                          protect=c.protect)
+                          robot_visible=c.robot_visible, num_envs=min(50, c.val_episodes), humans=c.humans)
         self.actor.train(), self.high_actor.train()
         rate = report.summary()["success"]["rate"]
         if rate > self.best_val:

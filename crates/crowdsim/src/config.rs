@@ -142,6 +142,10 @@ pub struct SceneConfig {
     pub orca_protection: bool,
     /// The robot's ORCA responsibility; `None` means 1.0 when invisible, 0.5 when visible.
     pub orca_responsibility: Option<f64>,
+    /// Clearance (m) the robot's ORCA protection keeps beyond contact. Humans never
+    /// see it; 0 is the spec's protection. The humans' velocities change every step,
+    /// so a guard planned on this step's velocities needs slack to stay clear.
+    pub orca_safety_margin: f64,
 
     /// Human disc radius (m).
     pub human_radius: f64,
@@ -220,6 +224,7 @@ impl SceneConfig {
             robot_visible: false,
             orca_protection: true,
             orca_responsibility: None,
+            orca_safety_margin: 0.0,
             human_radius: 0.3,
             human_v_pref: 1.0,
             neighbor_dist: 10.0,
@@ -288,6 +293,7 @@ impl SceneConfig {
             radius: self.human_radius,
             max_speed: self.human_max_speed,
             responsibility: self.human_responsibility,
+            safety_margin: 0.0,
         }
     }
 
@@ -298,6 +304,7 @@ impl SceneConfig {
             radius: self.robot_radius,
             max_speed: self.robot_v_pref,
             responsibility: self.effective_responsibility(),
+            safety_margin: self.orca_safety_margin,
             ..self.human_params()
         }
     }
@@ -336,6 +343,7 @@ impl SceneConfig {
                 return Err(invalid("orca_responsibility", r, "in (0, 1]"));
             }
         }
+        non_negative("orca_safety_margin", self.orca_safety_margin)?;
         positive("human_radius", self.human_radius)?;
         non_negative("human_v_pref", self.human_v_pref)?;
         non_negative("neighbor_dist", self.neighbor_dist)?;
@@ -371,7 +379,7 @@ impl SceneConfig {
     }
 
     /// The names [`SceneConfig::set`] accepts, in declaration order.
-    pub const FIELDS: [&'static str; 34] = [
+    pub const FIELDS: [&'static str; 35] = [
         "scene",
         "size",
         "humans",
@@ -386,6 +394,7 @@ impl SceneConfig {
         "robot_visible",
         "orca_protection",
         "orca_responsibility",
+        "orca_safety_margin",
         "human_radius",
         "human_v_pref",
         "neighbor_dist",
@@ -465,6 +474,7 @@ impl SceneConfig {
                 Ok(())
             }
             "orca_responsibility" => opt_num!("orca_responsibility", self.orca_responsibility),
+            "orca_safety_margin" => num!("orca_safety_margin", self.orca_safety_margin),
             "human_radius" => num!("human_radius", self.human_radius),
             "human_v_pref" => num!("human_v_pref", self.human_v_pref),
             "neighbor_dist" => num!("neighbor_dist", self.neighbor_dist),

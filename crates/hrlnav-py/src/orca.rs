@@ -46,6 +46,7 @@ impl PySimulator {
             radius,
             max_speed,
             responsibility,
+            safety_margin: 0.0,
         };
         Ok(PySimulator { sim: Simulator::new(time_step, defaults).map_err(value_error)? })
     }
@@ -78,6 +79,7 @@ impl PySimulator {
             radius: radius.unwrap_or(d.radius),
             max_speed: max_speed.unwrap_or(d.max_speed),
             responsibility: responsibility.unwrap_or(d.responsibility),
+            safety_margin: d.safety_margin,
         };
         self.sim.add_agent_with(position, velocity, params).map_err(value_error)
     }

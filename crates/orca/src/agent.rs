@@ -21,6 +21,12 @@ pub struct AgentParams {
     /// Share of a pairwise avoidance this agent takes on: RVO2 hard-codes 0.5 (both
     /// agents meet half-way); 1.0 suits an agent the others do not react to.
     pub responsibility: f64,
+    /// Clearance (metres) this agent keeps beyond the discs' contact, on its own side
+    /// only: its ORCA lines use `radius + safety_margin` while the others still see its
+    /// bare `radius`. RVO2 has no such field (0 gives its behaviour); it buys slack
+    /// against neighbours whose velocities change between steps, as CrowdNav's
+    /// `safety_space` does for its ORCA robot.
+    pub safety_margin: f64,
 }
 
 impl Default for AgentParams {
@@ -33,6 +39,7 @@ impl Default for AgentParams {
             radius: 0.3,
             max_speed: 1.0,
             responsibility: 0.5,
+            safety_margin: 0.0,
         }
     }
 }
@@ -48,6 +55,7 @@ impl AgentParams {
         positive("time_horizon_obst", self.time_horizon_obst)?;
         non_negative("radius", self.radius)?;
         non_negative("max_speed", self.max_speed)?;
+        non_negative("safety_margin", self.safety_margin)?;
         let in_domain = self.responsibility > 0.0 && self.responsibility <= 1.0;
         if !in_domain {
             return Err(OrcaError::InvalidParameter {

@@ -1,0 +1,47 @@
+//! `orca_safety_margin`: the robot's ORCA protection keeps that much more clearance from
+//! the humans; the humans' own avoidance never sees it, and 0 is the spec's protection.
+
+use crowdsim::{Outcome, SceneConfig, Stream, World};
+
+/// Straight-at-the-goal preferred velocity (the ORCA baseline) on circle test seeds
+/// `0..episodes`: (collisions, mean of each episode's smallest surface distance).
+fn orca_baseline(margin: f64, episodes: u64) -> (usize, f64) {
+    let mut config = SceneConfig::new("circle").unwrap();
+    config.orca_safety_margin = margin;
+    let (mut collisions, mut closest) = (0, 0.0);
+    for seed in 0..episodes {
+        let mut world = World::new(config.clone(), Stream::Test, seed).unwrap();
+        while world.outcome() == Outcome::Running {
+            let to_goal = world.robot_goal() - world.robot_position();
+            let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
+        }
+        collisions += usize::from(world.outcome() == Outcome::Collision);
+        closest += world.metrics().min_distance.max(-0.6);
+    }
+    (collisions, closest / episodes as f64)
+}
+
+#[test]
+fn a_margin_keeps_the_protected_robot_further_from_the_humans() {
+    let (bare_collisions, bare_closest) = orca_baseline(0.0, 60);
+    let (padded_collisions, padded_closest) = orca_baseline(0.2, 60);
+    assert!(padded_collisions < bare_collisions, "collisions {padded_collisions} vs {bare_collisions}");
+    assert!(padded_closest > bare_closest + 0.05, "closest {padded_closest} vs {bare_closest}");
+}
+
+#[test]
+fn only_the_robot_carries_the_margin() {
+    let mut config = SceneConfig::new("circle").unwrap();
+    config.orca_safety_margin = 0.2;
+    assert_eq!(config.robot_params().safety_margin, 0.2);
+    assert_eq!(config.human_params().safety_margin, 0.0);
+    assert_eq!(config.robot_params().radius, config.robot_radius, "the body itself does not grow");
+    config.orca_safety_margin = -0.1;
+    let err = config.validate().unwrap_err();
+    assert!(err.to_string().starts_with("orca_safety_margin"), "{err}");
+}
+
+#[test]
+fn the_default_is_the_specs_protection() {
+    assert_eq!(SceneConfig::new("circle").unwrap().orca_safety_margin, 0.0);
+}
