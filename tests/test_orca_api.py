@@ -130,3 +130,20 @@ def test_compute_velocities_checks_every_array_against_the_first():
 def test_unknown_keyword_is_a_type_error():
     with pytest.raises(TypeError, match="colour"):
         Simulator(0.25).add_agent((0.0, 0.0), colour="red")
+
+
+def test_a_safety_margin_is_kept_by_its_agent_alone():
+    def closest(margin):
+        sim = Simulator(0.25)
+        mover = sim.add_agent((-3.0, 0.0), responsibility=1.0, safety_margin=margin)
+        sim.add_agent((0.0, 0.1))
+        gaps = []
+        for _ in range(40):
+            sim.set_pref_velocities([[1.0, 0.0], [0.0, 0.0]])
+            sim.step()
+            gaps.append(np.linalg.norm(sim.positions()[mover] - sim.positions()[1]))
+        return min(gaps)
+
+    assert closest(0.0) < 0.7 <= 0.85 - 1e-9 <= closest(0.25)
+    with pytest.raises(ValueError, match="safety_margin"):
+        Simulator(0.25, safety_margin=-0.1)

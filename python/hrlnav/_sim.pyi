@@ -21,6 +21,7 @@ class Simulator:
         radius: float = 0.3,
         max_speed: float = 1.0,
         responsibility: float = 0.5,
+        safety_margin: float = 0.0,
     ) -> None: ...
     def add_agent(
         self,
@@ -34,6 +35,7 @@ class Simulator:
         radius: float | None = None,
         max_speed: float | None = None,
         responsibility: float | None = None,
+        safety_margin: float | None = None,
     ) -> int: ...
     def add_obstacle(self, vertices: ArrayLike) -> int: ...
     def process_obstacles(self) -> None: ...

@@ -5,8 +5,9 @@ preferred velocities, ``step()``. ``compute_velocities`` is one stateless step f
 without obstacles. Arrays are numpy float64 of shape (N, 2); anything numpy can convert
 is accepted, and a wrong shape or a NaN raises ``ValueError`` naming the argument.
 
-Unlike RVO2, each agent has a ``responsibility`` share (RVO2 fixes 0.5) and nothing is
-random: equidistant neighbours are ordered by index.
+Unlike RVO2, each agent has a ``responsibility`` share (RVO2 fixes 0.5) and a
+``safety_margin`` it keeps beyond contact that the others do not see (RVO2 has none: 0),
+and nothing is random: equidistant neighbours are ordered by index.
 
 Example:
     >>> from hrlnav.orca import Simulator

@@ -26,7 +26,7 @@ pub struct PySimulator {
 impl PySimulator {
     #[new]
     #[pyo3(signature = (time_step, *, neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0,
-        time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5))]
+        time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5, safety_margin=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         time_step: f64,
@@ -37,6 +37,7 @@ impl PySimulator {
         radius: f64,
         max_speed: f64,
         responsibility: f64,
+        safety_margin: f64,
     ) -> PyResult<Self> {
         let defaults = AgentParams {
             neighbor_dist,
@@ -46,7 +47,7 @@ impl PySimulator {
             radius,
             max_speed,
             responsibility,
-            safety_margin: 0.0,
+            safety_margin,
         };
         Ok(PySimulator { sim: Simulator::new(time_step, defaults).map_err(value_error)? })
     }
@@ -54,7 +55,8 @@ impl PySimulator {
     /// Adds an agent at `position` (shape (2,)) with `velocity`; keyword arguments
     /// override the constructor's parameters for this agent. Returns its index.
     #[pyo3(signature = (position, velocity=None, *, neighbor_dist=None, max_neighbors=None,
-        time_horizon=None, time_horizon_obst=None, radius=None, max_speed=None, responsibility=None))]
+        time_horizon=None, time_horizon_obst=None, radius=None, max_speed=None, responsibility=None,
+        safety_margin=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_agent(
         &mut self,
@@ -67,6 +69,7 @@ impl PySimulator {
         radius: Option<f64>,
         max_speed: Option<f64>,
         responsibility: Option<f64>,
+        safety_margin: Option<f64>,
     ) -> PyResult<usize> {
         let position = point(position, "position")?;
         let velocity = velocity.map(|v| point(v, "velocity")).transpose()?.unwrap_or_else(Vec2::zeros);
@@ -79,7 +82,7 @@ impl PySimulator {
             radius: radius.unwrap_or(d.radius),
             max_speed: max_speed.unwrap_or(d.max_speed),
             responsibility: responsibility.unwrap_or(d.responsibility),
-            safety_margin: d.safety_margin,
+            safety_margin: safety_margin.unwrap_or(d.safety_margin),
         };
         self.sim.add_agent_with(position, velocity, params).map_err(value_error)
     }
