@@ -49,6 +49,15 @@ class Guard:
         return f"ORCA protection with a {self.safety_margin:g} m margin"
 
 
+def option_pace(offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float) -> np.ndarray:
+    """Each new option's speed cap as a share of ``v_pref`` (``TrainConfig.subgoal_pace``):
+    the sub-goal's distance over the distance the option could usefully cover, the
+    sub-goal disc's radius or the goal's distance when that is nearer. The high actor's
+    straight-at-the-goal start gives 1, full speed."""
+    reachable = np.maximum(np.minimum(subgoal_radius, goal_distance), 1e-6)
+    return np.minimum(np.linalg.norm(offsets, axis=1) / reachable, 1.0).astype(np.float32)
+
+
 class Policy(Protocol):
     """What the evaluation harness drives."""
 
@@ -91,11 +100,15 @@ class OrcaPolicy:
 class LearnedPolicy:
     """Trained actors, acting deterministically. With ``high`` (hierarchical), each new
     option's sub-goal is the high actor's offset in the goal frame; without (mono), the
-    sub-goal stays the final goal. ``guard`` is the protection it was trained under."""
+    sub-goal stays the final goal. ``guard`` is the protection it was trained under;
+    with ``paced`` each option's sub-goal also caps the low level's speed
+    (``option_pace``)."""
 
-    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard):
+    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard, paced: bool = False):
         self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
         self.guard = guard
+        self.paced = paced and high is not None
+        self.pace: np.ndarray | None = None  # per env, set as options begin
 
     @torch.no_grad()
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
@@ -104,10 +117,16 @@ class LearnedPolicy:
         obs = sim.observe()
         offsets = self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
         sim.set_subgoal_offsets(offsets, mask)
+        if self.paced:
+            if self.pace is None or len(self.pace) != sim.num_envs:
+                self.pace = np.ones(sim.num_envs, np.float32)
+            pace = option_pace(offsets, obs["goal_distance"][:, 0], sim.subgoal_radius)
+            self.pace[mask] = pace[mask]
 
     @torch.no_grad()
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        return self.low(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        velocity = self.low(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        return velocity * self.pace[:, None] if self.paced and self.pace is not None else velocity
 
     @classmethod
     def load(cls, path: Path) -> "LearnedPolicy":
@@ -126,7 +145,7 @@ class LearnedPolicy:
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
-        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config))
+        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config), bool(config.get("subgoal_pace", False)))
 
 
 SHIPPED = Path(__file__).resolve().parent / "policies"

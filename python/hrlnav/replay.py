@@ -12,7 +12,8 @@ from hrlnav.nets import BEAMS, LASER_CHANNELS, VECTOR
 
 
 class TransitionBuffer:
-    """A ring of ``(obs, action, reward, next_obs, terminal)`` transitions."""
+    """A ring of ``(obs, action, reward, next_obs, terminal, pace)`` transitions; ``pace``
+    is the option's speed cap as a share of ``v_pref`` (1 unless the sub-goal sets it)."""
 
     def __init__(self, capacity: int):
         if capacity < 1:
@@ -25,18 +26,19 @@ class TransitionBuffer:
         self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
         self.next_vector = np.zeros((capacity, VECTOR), np.float32)
         self.terminal = np.zeros(capacity, np.float32)
+        self.pace = np.ones(capacity, np.float32)
         self.size = 0
         self.cursor = 0
 
     def __len__(self) -> int:
         return self.size
 
-    def add(self, laser, vector, action, reward, next_laser, next_vector, terminal) -> None:
+    def add(self, laser, vector, action, reward, next_laser, next_vector, terminal, pace) -> None:
         """Adds a stack of n transitions (arrays with a leading n axis)."""
         n = len(action)
         idx = (self.cursor + np.arange(n)) % self.capacity
         self.laser[idx], self.vector[idx], self.action[idx] = laser, vector, action
-        self.reward[idx], self.terminal[idx] = reward, terminal
+        self.reward[idx], self.terminal[idx], self.pace[idx] = reward, terminal, pace
         self.next_laser[idx], self.next_vector[idx] = next_laser, next_vector
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
@@ -50,13 +52,15 @@ class TransitionBuffer:
             "next_laser": self.next_laser[idx].astype(np.float32),
             "next_vector": self.next_vector[idx],
             "terminal": self.terminal[idx],
+            "pace": self.pace[idx],
         }
 
     def state_dict(self) -> dict:
         return {k: getattr(self, k) for k in ("laser", "vector", "action", "reward", "next_laser", "next_vector",
-                                               "terminal", "size", "cursor", "capacity")}
+                                               "terminal", "pace", "size", "cursor", "capacity")}
 
     def load_state_dict(self, state: dict) -> None:
+        self.pace = np.ones(state["capacity"], np.float32)  # runs from before the pace kept none
         for k, v in state.items():
             setattr(self, k, v)
 

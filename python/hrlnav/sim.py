@@ -109,6 +109,9 @@ class BatchSim:
         self.seed = int(seed)
         self.stream = stream
         self._started = False
+        config = self.config
+        self.subgoal_radius = float(config["option_steps"] * config["dt"] * config["robot_v_pref"])
+        """Radius of the disc sub-goal offsets are clamped to (5 m by default)."""
         self._obs = _observation(self._batch.laser, self._batch.vector)
         option_values = self._batch.option_values
         self._option = {

@@ -43,7 +43,7 @@ from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.policy import Guard, LearnedPolicy, replan_mask
+from hrlnav.policy import Guard, LearnedPolicy, option_pace, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
@@ -83,7 +83,7 @@ class Trainer:
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
-        self.subgoal_radius = float(sim_config["option_steps"] * sim_config["dt"] * self.v_pref)
+        self.subgoal_radius = self.sim.subgoal_radius
         laser_range = float(sim_config["laser_range"])
 
         # Networks: one architecture, separate weights per level and role.
@@ -130,6 +130,7 @@ class Trainer:
         obs = self.sim.reset(seeds)
         self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
         self.pending_high: list[tuple | None] = [None] * self.config.num_envs
+        self.pace = np.ones(self.config.num_envs, np.float32)  # each option's speed cap / v_pref
         self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
 
@@ -139,8 +140,8 @@ class Trainer:
         return obs["laser"].copy(), vector_of(obs).numpy()
 
     def _plan(self, mask: np.ndarray) -> None:
-        """New options for the envs in ``mask``: explored high-level sub-goals (hrl), or
-        the final goal kept (mono)."""
+        """New options for the envs in ``mask``: explored high-level sub-goals (hrl), with
+        the pace they set when ``subgoal_pace``, or the final goal kept (mono)."""
         if not self.hierarchical:
             return
         obs = self.sim.observe()
@@ -151,6 +152,8 @@ class Trainer:
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
             self.pending_high[i] = (obs["laser"][i], vector[i], offsets[i])
+        if self.config.subgoal_pace:
+            self.pace[mask] = option_pace(offsets, vector[:, 4], self.subgoal_radius)[mask]
         self.sim.set_subgoal_offsets(offsets, mask)
 
     def _noise_std(self) -> float:
@@ -164,7 +167,8 @@ class Trainer:
         with torch.no_grad():
             action = self.actor(torch.as_tensor(laser), torch.as_tensor(vector)).numpy()
         noisy = action + self.rng.normal(0, self._noise_std(), action.shape)
-        action = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.v_pref).numpy()
+        pace = self.pace.copy()  # this step's options' caps: replanning below changes them
+        action = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.v_pref).numpy() * pace[:, None]
         obs, reward, terminated, truncated, info = self.sim.step(action, local=True)
         event = info["event"]
         next_laser, next_vector = self._copy_obs(obs)
@@ -177,7 +181,7 @@ class Trainer:
             if event[i] == "reset":
                 continue  # the autoreset step: the action was ignored
             self.option_steps[i].append((laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i],
-                                         float(terminal[i])))
+                                         float(terminal[i]), pace[i]))
             if option_done[i]:
                 self._finish_option(i, collided=event[i] == "collision",
                                     option_reward=float(info["option"]["reward"][i]))
@@ -199,7 +203,8 @@ class Trainer:
             self.replay.add_option(
                 dict(laser=np.stack(cols[0]), vector=np.stack(cols[1]), action=np.stack(cols[2]),
                      reward=np.array(cols[3], np.float32), next_laser=np.stack(cols[4]),
-                     next_vector=np.stack(cols[5]), terminal=np.array(cols[6], np.float32)),
+                     next_vector=np.stack(cols[5]), terminal=np.array(cols[6], np.float32),
+                     pace=np.array(cols[7], np.float32)),
                 collided,
             )
         self.option_steps[i] = []
@@ -213,8 +218,9 @@ class Trainer:
     def update_low(self) -> None:
         c = self.config
         b = tensors(self.replay.sample(c.batch_size, self.rng))
+        pace = b["pace"][:, None]  # the actor proposes at full scale; its option caps the speed
         with torch.no_grad():
-            next_action = self.actor_target(b["next_laser"], b["next_vector"])
+            next_action = self.actor_target(b["next_laser"], b["next_vector"]) * pace
             target = b["reward"] + c.gamma * (1 - b["terminal"]) * self.critic_target(
                 b["next_laser"], b["next_vector"], next_action)
         features = self.critic.features(b["laser"])
@@ -224,7 +230,7 @@ class Trainer:
         self.critic_opt.step()
         # The actor's gradient flows through the critic's head only: the laser features
         # do not depend on the action, so the encoder pass above is reused.
-        actor_loss = -self.critic.value(features.detach(), b["vector"], self.actor(b["laser"], b["vector"])).mean()
+        actor_loss = -self.critic.value(features.detach(), b["vector"], self.actor(b["laser"], b["vector"]) * pace).mean()
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()
@@ -281,7 +287,7 @@ class Trainer:
 
     def policy(self) -> LearnedPolicy:
         return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy,
-                             Guard(self.config.protect, self.config.orca_safety_margin))
+                             Guard(self.config.protect, self.config.orca_safety_margin), self.config.subgoal_pace)
 
     def validate(self) -> float:
         c = self.config
