@@ -140,3 +140,15 @@ def test_train_then_eval_from_the_command_line(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--checkpoint", str(tmp_path / "r.json")],
                          capture_output=True, text=True)
     assert bad.returncode != 0 and "truncated or corrupt" in bad.stderr
+
+
+def test_a_collision_penalty_reaches_the_high_levels_memory_only_for_collided_options(tmp_path):
+    runs = {}
+    for penalty in (0.0, -100.0):
+        t = Trainer(tiny(steps=400, checkpoint_every=1000, high_collision_reward=penalty), tmp_path / str(penalty))
+        t.run()
+        runs[penalty] = t.high_replay.reward[: len(t.high_replay)].copy()
+    plain, penalised = runs[0.0], runs[-100.0]
+    assert plain.min() > -50, "the spec's option reward is a few tenths at worst"
+    hit = penalised < -50
+    assert 0 < hit.sum() < len(penalised), "some options collided, most did not"

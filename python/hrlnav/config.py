@@ -98,6 +98,11 @@ class TrainConfig:
     at 0.5 m/s for its first 6 s succeeds 0.995 against 0.515 at full speed. Off: the
     spec's low level, always up to full speed. Mono ignores it."""
 
+    high_collision_reward: float = 0.0
+    """Added to the option reward of an option that ended in a collision (0: the spec's
+    reward, where a collision costs the high level only the CloseDist of its last
+    steps, a few tenths, about what one option of full progress earns)."""
+
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""
     val_episodes: int = 500

@@ -7,7 +7,10 @@ collecting steps with updates, validating and checkpointing on the way.
 The method (SPEC 4):
 - Every option (at most ``option_steps`` = 20 steps) the high actor picks a sub-goal
   offset in its goal frame (clamped to the 5 m disc); the low actor then drives toward
-  it, acting in the sub-goal frame; the simulator's ORCA guards the executed velocity.
+  it, acting in the sub-goal frame; the simulator's ORCA guards the executed velocity,
+  keeping ``orca_safety_margin`` of clearance. With ``subgoal_pace`` the sub-goal's
+  distance also caps the low level's speed for the option (``hrlnav.policy.option_pace``):
+  transitions keep their cap, and the low actor is trained on its proposal times the cap.
 - Low level: DDPG with discount 0.6 on the low-level reward; an option that ends in a
   collision goes to the "fail" memory, any other to "success", and batches draw 0.6 :
   0.4 from them. Transitions are terminal at collision, success and sub-goal reached.
@@ -210,6 +213,8 @@ class Trainer:
         self.option_steps[i] = []
         pending, self.pending_high[i] = self.pending_high[i], None
         if pending is not None and option_reward is not None:
+            if collided:
+                option_reward += self.config.high_collision_reward
             laser, vector, offset = pending
             self.high_replay.add(laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
 
