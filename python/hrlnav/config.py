@@ -89,14 +89,15 @@ class TrainConfig:
     it has seen, and a small error far from them would otherwise pull every sub-goal
     sideways (0: plain DDPG actor loss)."""
 
-    subgoal_pace: bool = False
+    subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
     steps run out, so the low level's speed is capped at ``v_pref`` times the sub-goal's
     distance over the distance the option could cover (the 5 m disc, or the goal's
     distance when nearer; ``hrlnav.policy.option_pace``). The high level can then slow
-    the robot down, which ORCA needs in a converging crowd: on circle, the ORCA baseline
-    at 0.5 m/s for its first 6 s succeeds 0.995 against 0.515 at full speed. Off: the
-    spec's low level, always up to full speed. Mono ignores it."""
+    the robot down, which ORCA needs in a converging crowd: on circle (200 val episodes,
+    0.2 m margin) the ORCA baseline succeeds 0.515 at full speed and 0.995 at 0.5 m/s for
+    its first 6 s. Off: the spec's low level, always free to drive at full speed. Mono
+    ignores it."""
 
     high_collision_reward: float = 0.0
     """Added to the option reward of an option that ended in a collision (0: the spec's
