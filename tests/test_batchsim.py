@@ -239,3 +239,8 @@ def test_float64_actions_are_accepted_as_float32():
     a.step(act)
     b.step(act.astype(np.float64))
     np.testing.assert_array_equal(a.state()["robot_pos"], b.state()["robot_pos"])
+
+
+def test_the_subgoal_disc_is_what_an_option_covers_at_full_speed():
+    assert BatchSim("circle", 1).subgoal_radius == 5.0
+    assert BatchSim("circle", 1, option_steps=10, robot_v_pref=0.5).subgoal_radius == 1.25

@@ -109,9 +109,6 @@ class BatchSim:
         self.seed = int(seed)
         self.stream = stream
         self._started = False
-        config = self.config
-        self.subgoal_radius = float(config["option_steps"] * config["dt"] * config["robot_v_pref"])
-        """Radius of the disc sub-goal offsets are clamped to (5 m by default)."""
         self._obs = _observation(self._batch.laser, self._batch.vector)
         option_values = self._batch.option_values
         self._option = {
@@ -127,6 +124,12 @@ class BatchSim:
     def num_humans(self) -> int:
         """Humans per env."""
         return self._batch.num_humans
+
+    @property
+    def subgoal_radius(self) -> float:
+        """Radius of the disc sub-goal offsets are clamped to: ``option_steps * dt *
+        robot_v_pref``, 5 m by default."""
+        return self._batch.subgoal_radius
 
     @property
     def next_seed(self) -> int:

@@ -258,6 +258,12 @@ impl PyBatch {
         self.batch.humans()
     }
 
+    /// Radius of the disc that sub-goal offsets are clamped to (m).
+    #[getter]
+    fn subgoal_radius(&self) -> f64 {
+        self.batch.worlds()[0].subgoal_radius()
+    }
+
     /// The resolved scene config: every field and its value (None: the field's rule).
     fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let json = serde_json::to_string(self.batch.worlds()[0].config())

@@ -45,6 +45,11 @@ impl Default for AgentParams {
 }
 
 impl AgentParams {
+    /// The radius this agent plans its own avoidance with: its disc plus its margin.
+    pub fn planning_radius(&self) -> f64 {
+        self.radius + self.safety_margin
+    }
+
     /// Checks every field's domain.
     ///
     /// # Returns

@@ -58,7 +58,7 @@ pub fn compute_new_velocities(
         if obstacles.is_empty() {
             ws.obstacle_neighbors.clear();
         } else {
-            let range = agent.params.time_horizon_obst * agent.params.max_speed + agent.params.radius + agent.params.safety_margin;
+            let range = agent.params.time_horizon_obst * agent.params.max_speed + agent.params.planning_radius();
             obstacles.neighbors(agent.position, range * range, &mut ws.obstacle_neighbors);
         }
         let Workspace { agent_neighbors, obstacle_neighbors, lines, projected, .. } = ws;
@@ -112,7 +112,7 @@ fn agent_line(agent: &Agent, me: usize, other: &Agent, j: usize, time_step: f64)
     let relative_position = other.position - agent.position;
     let relative_velocity = agent.velocity - other.velocity;
     let dist_sq = relative_position.norm_squared();
-    let combined_radius = agent.params.radius + agent.params.safety_margin + other.params.radius;
+    let combined_radius = agent.params.planning_radius() + other.params.radius;
     let combined_radius_sq = combined_radius * combined_radius;
 
     let (direction, u);
@@ -159,7 +159,7 @@ fn agent_line(agent: &Agent, me: usize, other: &Agent, j: usize, time_step: f64)
 /// Appends the ORCA lines from the obstacle edges near `agent`, RVO2's construction.
 fn obstacle_lines(agent: &Agent, neighbors: &[(f64, usize)], obstacles: &ObstacleSet, lines: &mut Vec<Line>) {
     let vertices = obstacles.vertices();
-    let radius = agent.params.radius + agent.params.safety_margin;
+    let radius = agent.params.planning_radius();
     let radius_sq = radius * radius;
     let inv_time_horizon_obst = 1.0 / agent.params.time_horizon_obst;
     let position = agent.position;
