@@ -73,3 +73,14 @@ def test_a_runs_guard_comes_from_its_saved_config():
     assert Guard.of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2)
     assert Guard.of_run({"protect": True}) == Guard(True, 0.0), "runs from before the margin trained without one"
     assert OrcaPolicy().guard == Guard(True, 0.2), "the baseline shares the learned policies' default guard"
+
+
+def test_a_bad_margin_on_the_command_line_is_named_not_a_traceback():
+    import subprocess
+    import sys
+
+    for command in ("eval", "render"):
+        out = subprocess.run([sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene", "squeeze",
+                              "--orca-safety-margin", "-1"], capture_output=True, text=True)
+        assert out.returncode != 0 and "orca_safety_margin must be finite and >= 0, got -1" in out.stderr, out.stderr
+        assert "Traceback" not in out.stderr

@@ -71,9 +71,7 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, safety_margin: fl
     if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
-    if safety_margin is not None:
-        if not (safety_margin >= 0 and math.isfinite(safety_margin)):
-            raise SystemExit(f"error: --orca-safety-margin must be finite and >= 0, got {safety_margin}")
+    if safety_margin is not None:  # the world checks the value when the policy runs
         policy.guard = dataclasses.replace(policy.guard, safety_margin=safety_margin)
     return policy
 
@@ -159,8 +157,11 @@ def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, args.orca_safety_margin)
-    traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
-                          robot_visible=args.robot_visible)
+    try:
+        traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
+                              robot_visible=args.robot_visible)
+    except ValueError as e:
+        raise SystemExit(f"error: {e}") from None
     out = Path(args.out)
     draw_png(traj, out.with_suffix(".png"))
     draw_gif(traj, out.with_suffix(".gif"))
