@@ -147,3 +147,17 @@ def test_a_safety_margin_is_kept_by_its_agent_alone():
     assert closest(0.0) < 0.7 <= 0.85 - 1e-9 <= closest(0.25)
     with pytest.raises(ValueError, match="safety_margin"):
         Simulator(0.25, safety_margin=-0.1)
+
+
+def test_a_margin_scaled_by_speed_leaves_a_gap_between_standing_agents_open():
+    def progress(scaled):
+        sim = Simulator(0.25)
+        sim.add_agent((-3.0, 0.0), responsibility=1.0, safety_margin=0.4, margin_scales_with_speed=scaled)
+        sim.add_agent((0.0, -0.7))
+        sim.add_agent((0.0, 0.7))
+        for _ in range(60):
+            sim.set_pref_velocities([[1.0, 0.0], [0.0, 0.0], [0.0, 0.0]])
+            sim.step()
+        return sim.positions()[0, 0]
+
+    assert progress(False) < 0.0 < 2.0 < progress(True)

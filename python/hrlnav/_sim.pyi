@@ -22,6 +22,7 @@ class Simulator:
         max_speed: float = 1.0,
         responsibility: float = 0.5,
         safety_margin: float = 0.0,
+        margin_scales_with_speed: bool = False,
     ) -> None: ...
     def add_agent(
         self,
@@ -36,6 +37,7 @@ class Simulator:
         max_speed: float | None = None,
         responsibility: float | None = None,
         safety_margin: float | None = None,
+        margin_scales_with_speed: bool | None = None,
     ) -> int: ...
     def add_obstacle(self, vertices: ArrayLike) -> int: ...
     def process_obstacles(self) -> None: ...

@@ -146,6 +146,10 @@ pub struct SceneConfig {
     /// see it; 0 is the spec's protection. The humans' velocities change every step,
     /// so a guard planned on this step's velocities needs slack to stay clear.
     pub orca_safety_margin: f64,
+    /// Whether that margin against a human grows with the human's speed (full at the
+    /// robot's `v_pref`, none for one standing still). A full margin around standing
+    /// humans walls off gaps the robot fits through and can keep it from its goal.
+    pub orca_margin_scales_with_speed: bool,
 
     /// Human disc radius (m).
     pub human_radius: f64,
@@ -225,6 +229,7 @@ impl SceneConfig {
             orca_protection: true,
             orca_responsibility: None,
             orca_safety_margin: 0.0,
+            orca_margin_scales_with_speed: false,
             human_radius: 0.3,
             human_v_pref: 1.0,
             neighbor_dist: 10.0,
@@ -294,6 +299,7 @@ impl SceneConfig {
             max_speed: self.human_max_speed,
             responsibility: self.human_responsibility,
             safety_margin: 0.0,
+            margin_scales_with_speed: false,
         }
     }
 
@@ -305,6 +311,7 @@ impl SceneConfig {
             max_speed: self.robot_v_pref,
             responsibility: self.effective_responsibility(),
             safety_margin: self.orca_safety_margin,
+            margin_scales_with_speed: self.orca_margin_scales_with_speed,
             ..self.human_params()
         }
     }
@@ -379,7 +386,7 @@ impl SceneConfig {
     }
 
     /// The names [`SceneConfig::set`] accepts, in declaration order.
-    pub const FIELDS: [&'static str; 35] = [
+    pub const FIELDS: [&'static str; 36] = [
         "scene",
         "size",
         "humans",
@@ -395,6 +402,7 @@ impl SceneConfig {
         "orca_protection",
         "orca_responsibility",
         "orca_safety_margin",
+        "orca_margin_scales_with_speed",
         "human_radius",
         "human_v_pref",
         "neighbor_dist",
@@ -475,6 +483,10 @@ impl SceneConfig {
             }
             "orca_responsibility" => opt_num!("orca_responsibility", self.orca_responsibility),
             "orca_safety_margin" => num!("orca_safety_margin", self.orca_safety_margin),
+            "orca_margin_scales_with_speed" => {
+                self.orca_margin_scales_with_speed = flag("orca_margin_scales_with_speed", value)?;
+                Ok(())
+            }
             "human_radius" => num!("human_radius", self.human_radius),
             "human_v_pref" => num!("human_v_pref", self.human_v_pref),
             "neighbor_dist" => num!("neighbor_dist", self.neighbor_dist),

@@ -45,3 +45,40 @@ fn only_the_robot_carries_the_margin() {
 fn the_default_is_the_specs_protection() {
     assert_eq!(SceneConfig::new("circle").unwrap().orca_safety_margin, 0.0);
 }
+
+/// The ORCA baseline on square val seeds `0..episodes` with a 0.3 m margin: timeouts.
+fn square_timeouts(scaled: bool, episodes: u64) -> usize {
+    let mut config = SceneConfig::new("square").unwrap();
+    config.orca_safety_margin = 0.3;
+    config.orca_margin_scales_with_speed = scaled;
+    let mut timeouts = 0;
+    for seed in 0..episodes {
+        let mut world = World::new(config.clone(), Stream::Val, seed).unwrap();
+        while world.outcome() == Outcome::Running {
+            let to_goal = world.robot_goal() - world.robot_position();
+            let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
+        }
+        timeouts += usize::from(world.outcome() == Outcome::Timeout);
+    }
+    timeouts
+}
+
+#[test]
+fn a_speed_scaled_margin_does_not_wedge_the_robot_between_standing_humans() {
+    // Humans stand still at their goals; a fixed margin around them closes gaps the
+    // robot fits through, and straight-at-the-goal ORCA waits there until time runs out.
+    let (fixed, scaled) = (square_timeouts(false, 60), square_timeouts(true, 60));
+    assert!(fixed >= 2, "a fixed margin times out in the gaps: {fixed}");
+    assert_eq!(scaled, 0, "scaled by speed, standing humans get no margin");
+}
+
+#[test]
+fn only_the_robot_scales_its_margin_and_the_default_does_not() {
+    let mut config = SceneConfig::new("square").unwrap();
+    assert!(!config.orca_margin_scales_with_speed, "the default keeps a fixed margin");
+    config.set("orca_margin_scales_with_speed", true).unwrap();
+    assert!(config.robot_params().margin_scales_with_speed);
+    assert!(!config.human_params().margin_scales_with_speed);
+    let err = config.set("orca_margin_scales_with_speed", 1.0).unwrap_err();
+    assert!(err.to_string().contains("orca_margin_scales_with_speed"), "{err}");
+}

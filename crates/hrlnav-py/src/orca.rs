@@ -26,7 +26,8 @@ pub struct PySimulator {
 impl PySimulator {
     #[new]
     #[pyo3(signature = (time_step, *, neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0,
-        time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5, safety_margin=0.0))]
+        time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5, safety_margin=0.0,
+        margin_scales_with_speed=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         time_step: f64,
@@ -38,6 +39,7 @@ impl PySimulator {
         max_speed: f64,
         responsibility: f64,
         safety_margin: f64,
+        margin_scales_with_speed: bool,
     ) -> PyResult<Self> {
         let defaults = AgentParams {
             neighbor_dist,
@@ -48,6 +50,7 @@ impl PySimulator {
             max_speed,
             responsibility,
             safety_margin,
+            margin_scales_with_speed,
         };
         Ok(PySimulator { sim: Simulator::new(time_step, defaults).map_err(value_error)? })
     }
@@ -56,7 +59,7 @@ impl PySimulator {
     /// override the constructor's parameters for this agent. Returns its index.
     #[pyo3(signature = (position, velocity=None, *, neighbor_dist=None, max_neighbors=None,
         time_horizon=None, time_horizon_obst=None, radius=None, max_speed=None, responsibility=None,
-        safety_margin=None))]
+        safety_margin=None, margin_scales_with_speed=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_agent(
         &mut self,
@@ -70,6 +73,7 @@ impl PySimulator {
         max_speed: Option<f64>,
         responsibility: Option<f64>,
         safety_margin: Option<f64>,
+        margin_scales_with_speed: Option<bool>,
     ) -> PyResult<usize> {
         let position = point(position, "position")?;
         let velocity = velocity.map(|v| point(v, "velocity")).transpose()?.unwrap_or_else(Vec2::zeros);
@@ -83,6 +87,7 @@ impl PySimulator {
             max_speed: max_speed.unwrap_or(d.max_speed),
             responsibility: responsibility.unwrap_or(d.responsibility),
             safety_margin: safety_margin.unwrap_or(d.safety_margin),
+            margin_scales_with_speed: margin_scales_with_speed.unwrap_or(d.margin_scales_with_speed),
         };
         self.sim.add_agent_with(position, velocity, params).map_err(value_error)
     }

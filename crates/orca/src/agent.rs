@@ -27,6 +27,12 @@ pub struct AgentParams {
     /// against neighbours whose velocities change between steps, as CrowdNav's
     /// `safety_space` does for its ORCA robot.
     pub safety_margin: f64,
+    /// Whether the margin against another agent grows with that agent's speed:
+    /// `safety_margin * min(1, |v| / max_speed)`. The slack is there because a moving
+    /// neighbour's velocity changes between steps; a standing one's does not, and a
+    /// full margin around it only walls off gaps the disc itself fits through.
+    /// Obstacle edges always get the full margin.
+    pub margin_scales_with_speed: bool,
 }
 
 impl Default for AgentParams {
@@ -40,6 +46,7 @@ impl Default for AgentParams {
             max_speed: 1.0,
             responsibility: 0.5,
             safety_margin: 0.0,
+            margin_scales_with_speed: false,
         }
     }
 }
@@ -48,6 +55,15 @@ impl AgentParams {
     /// The radius this agent plans its own avoidance with: its disc plus its margin.
     pub fn planning_radius(&self) -> f64 {
         self.radius + self.safety_margin
+    }
+
+    /// The radius this agent plans its avoidance of a neighbour moving at `speed` with.
+    pub fn planning_radius_against(&self, speed: f64) -> f64 {
+        if !self.margin_scales_with_speed {
+            return self.planning_radius();
+        }
+        let share = if self.max_speed > 0.0 { (speed / self.max_speed).min(1.0) } else { 1.0 };
+        self.radius + self.safety_margin * share
     }
 
     /// Checks every field's domain.
