@@ -5,6 +5,7 @@ import json
 import numpy as np
 import pytest
 
+from hrlnav.config import TrainConfig
 from hrlnav.evaluate import Episode, Report, evaluate, wilson_interval
 from hrlnav.policy import Guard, OrcaPolicy
 
@@ -65,14 +66,25 @@ def test_a_policy_runs_under_its_own_guard():
     unguarded = evaluate(OrcaPolicy(Guard(protect=False)), "circle", episodes=40)
     rate = lambda r: r.summary()["collision"]["rate"]  # noqa: E731
     assert rate(padded) < rate(bare) < rate(unguarded)
-    assert padded.summary()["protection"] == "ORCA protection with a 0.3 m margin"
+    assert padded.summary()["protection"] == "ORCA protection with a 0.3 m margin, scaled by each human's speed"
     assert "no ORCA protection" in unguarded.table()
 
 
 def test_a_runs_guard_comes_from_its_saved_config():
-    assert Guard.of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2)
-    assert Guard.of_run({"protect": True}) == Guard(True, 0.0), "runs from before the margin trained without one"
-    assert OrcaPolicy().guard == Guard(True, 0.2), "the baseline shares the learned policies' default guard"
+    assert Guard.of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2, False)
+    assert Guard.of_run({"protect": True}) == Guard(True, 0.0, False), "runs from before the margin trained without one"
+    assert Guard.of_run({"orca_safety_margin": 0.4, "orca_margin_scales_with_speed": True}) == Guard(True, 0.4, True)
+    assert OrcaPolicy().guard == Guard.of_config(TrainConfig()), "the baseline shares the learned policies' default guard"
+
+
+def test_a_guard_that_scales_its_margin_says_so_and_differs_from_a_fixed_one():
+    fixed = evaluate(OrcaPolicy(Guard(safety_margin=0.4, scales_with_speed=False)), "square", episodes=100,
+                     stream="val").summary()
+    scaled = evaluate(OrcaPolicy(Guard(safety_margin=0.4, scales_with_speed=True)), "square", episodes=100,
+                      stream="val").summary()
+    assert scaled["protection"] == "ORCA protection with a 0.4 m margin, scaled by each human's speed"
+    assert fixed["protection"] == "ORCA protection with a 0.4 m margin"
+    assert scaled["timeout"]["rate"] < fixed["timeout"]["rate"], "standing humans no longer wall the robot off"
 
 
 def test_a_bad_margin_on_the_command_line_is_named_not_a_traceback():

@@ -6,7 +6,7 @@ import torch
 
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor
-from hrlnav.policy import Guard, LearnedPolicy, option_pace
+from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, option_pace
 from hrlnav.train import Trainer
 
 from test_training import tiny
@@ -35,7 +35,7 @@ class ShortSubgoals(torch.nn.Module):
 
 def paced_policy(share: float, paced: bool) -> LearnedPolicy:
     torch.manual_seed(0)
-    return LearnedPolicy(Actor(6.0, 1.0), ShortSubgoals(share), "hrl", Guard(), paced=paced)
+    return LearnedPolicy(Actor(6.0, 1.0), ShortSubgoals(share), "hrl", Guard(), SubgoalRule(paced, goal_snap_distance=0.0))
 
 
 def test_a_paced_policy_drives_no_faster_than_its_subgoal_allows():
@@ -67,4 +67,4 @@ def test_training_with_the_pace_stores_and_obeys_each_options_cap(tmp_path):
     speed = np.concatenate([np.linalg.norm(b.action[: len(b)], axis=1) for b in stored])
     assert pace.min() < 0.9, "noisy sub-goals give slower options"
     assert np.all(speed <= pace * 1.0 + 1e-5), "no action beats its option's cap"
-    assert LearnedPolicy.load(tmp_path / "p" / "best.pt").paced
+    assert LearnedPolicy.load(tmp_path / "p" / "best.pt").rule.paced

@@ -76,11 +76,28 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     t.run()
     export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
     full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
-    assert small.guard == full.guard == Guard(True, 0.2), "the policy keeps the guard it trained under"
+    assert small.guard == full.guard == Guard(True, 0.4, True), "the policy keeps the guard it trained under"
     assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
     laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
     with torch.no_grad():
         torch.testing.assert_close(small.low(laser, vector), full.low(laser, vector), atol=2e-2, rtol=0)
+
+
+def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path):
+    t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
+    t.run()
+    meta = export_policy(tmp_path / "h" / "best.pt", tmp_path / "d.pt",
+                         {"orca_safety_margin": "0.3", "orca_margin_scales_with_speed": False, "goal_snap_distance": 1})
+    assert meta["deployment"] == {"orca_safety_margin": 0.3, "orca_margin_scales_with_speed": False,
+                                  "goal_snap_distance": 1.0}
+    deployed = LearnedPolicy.load(tmp_path / "d.pt")
+    assert deployed.guard == Guard(True, 0.3, False) and deployed.rule.goal_snap_distance == 1.0
+    assert checkpoint.load(tmp_path / "d.pt")["config"]["orca_safety_margin"] == 0.4, "the training record stays"
+    with pytest.raises(ValueError, match="cannot deploy with gamma"):
+        export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"gamma": 0.9})
+    with pytest.raises(ValueError, match="orca_safety_margin must be finite and >= 0, got -1"):
+        export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"orca_safety_margin": -1})
+    assert not (tmp_path / "x.pt").exists(), "a refused export leaves no file"
 
 
 SHIPPED = sorted((pathlib.Path(hrlnav.__file__).parent / "policies").glob("*.pt"))
@@ -152,3 +169,19 @@ def test_a_collision_penalty_reaches_the_high_levels_memory_only_for_collided_op
     assert plain.min() > -50, "the spec's option reward is a few tenths at worst"
     hit = penalised < -50
     assert 0 < hit.sum() < len(penalised), "some options collided, most did not"
+
+
+def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_path):
+    t = Trainer(tiny(steps=300, checkpoint_every=1000, high_gamma=0.5), tmp_path / "g")
+    t.run()
+    n = len(t.high_replay)
+    end, next_laser = t.high_replay.end[:n], t.high_replay.next_laser[:n]
+    goes_on = end == 0
+    assert 0 < goes_on.sum() < n, "some options are followed by another, some end their episode"
+    assert np.all(next_laser[goes_on].max(axis=(1, 2)) > 0), "an option that goes on knows the next start"
+    assert np.all(next_laser[~goes_on] == 0), "an episode's last option has none"
+    one_step = Trainer(tiny(steps=300, checkpoint_every=1000), tmp_path / "s")
+    one_step.run()
+    assert np.all(one_step.high_replay.end[: len(one_step.high_replay)] == 1), "the spec's scheme never bootstraps"
+    with pytest.raises(ValueError, match="high_gamma must be in"):
+        tiny(high_gamma=1.0)

@@ -172,12 +172,21 @@ def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.policy import export_policy
 
     try:
-        meta = export_policy(Path(args.checkpoint), Path(args.out))
+        deployment = dict(_setting(text) for text in args.deploy)
+        meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
     c = meta["config"]
+    deployed = "".join(f", deployed with {k} = {v}" for k, v in meta["deployment"].items())
     print(f"wrote {args.out}: {c['policy']} on {c['scene']}, {meta['env_steps']} env-steps, "
-          f"validation success {meta['val_success']}")
+          f"validation success {meta['val_success']}{deployed}")
+
+
+def _setting(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise ValueError(f"--deploy takes NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -221,6 +230,9 @@ def main(argv: list[str] | None = None) -> None:
     x = sub.add_parser("export", help="write a run's actors as a small inference file")
     x.add_argument("--checkpoint", required=True, help="best.pt or checkpoint.pt of a run")
     x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
+    x.add_argument("--deploy", action="append", default=[], metavar="NAME=VALUE",
+                   help="run the policy with this setting instead of the one it trained with (repeatable; "
+                        "protect, orca_safety_margin, orca_margin_scales_with_speed, goal_snap_distance)")
     args = parser.parse_args(argv)
     if args.command == "export":
         cmd_export(args)

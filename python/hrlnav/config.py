@@ -11,6 +11,18 @@ from pathlib import Path
 from typing import Any
 
 
+# What a run saved before each of these settings existed trained with; a saved config
+# that lacks one gets this value, not today's default, so old runs resume and evaluate
+# as they trained.
+SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
+    "orca_safety_margin": 0.0,
+    "orca_margin_scales_with_speed": False,
+    "subgoal_pace": False,
+    "goal_snap_distance": 0.0,
+    "high_collision_reward": 0.0,
+}
+
+
 @dataclasses.dataclass
 class TrainConfig:
     """Hierarchical (or mono-layer) DDPG on one scene. Field docstrings follow each field."""
@@ -25,13 +37,19 @@ class TrainConfig:
     """Whether humans see the robot (the CrowdNav benchmark convention is not)."""
     protect: bool = True
     """ORCA protection of the low level's velocity (off: the paper's ablation)."""
-    orca_safety_margin: float = 0.2
+    orca_safety_margin: float = 0.4
     """Clearance (m) the ORCA protection keeps beyond contact (the world's
     ``orca_safety_margin``; the spec's protection is 0). It is part of the robot, so the
     policy file keeps it and every evaluation of the policy applies it. The humans change
     velocity every step, and a guard planned on this step's velocities needs slack: on
     200 val episodes the policies trained without it collided 0.19 -> 0.04 (concentric
-    hrl) and 0.29 -> 0.16 (circle hrl) with 0.2 m at evaluation."""
+    hrl) and 0.29 -> 0.16 (circle hrl) with a fixed 0.2 m at evaluation."""
+    orca_margin_scales_with_speed: bool = True
+    """The margin against each human grows with its speed, the full margin at ``v_pref``
+    and none for a human standing at its goal (the world's
+    ``orca_margin_scales_with_speed``). A fixed margin walls the robot off from gaps
+    between standing humans that it fits through: on square (500 val episodes) the ORCA
+    baseline with a fixed 0.3 m timed out 0.022, wedged in such gaps, and 0.000 scaled."""
     policy: str = "hrl"
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
     seed: int = 0
@@ -99,6 +117,19 @@ class TrainConfig:
     its first 6 s. Off: the spec's low level, always free to drive at full speed. Mono
     ignores it."""
 
+    high_gamma: float = 0.0
+    """Discount of a bootstrapped high level, per option: its critic's target becomes
+    ``R + high_gamma * Critic_target(s', Actor(s'))`` with ``s'`` the next option's start
+    (none after the episode ends). 0 is the spec's one-step scheme, which cannot see
+    that a collision also ends every later option's reward, so it has little reason to
+    wait for a crowd to pass."""
+    goal_snap_distance: float = 2.0
+    """Hierarchical: an option that begins with the final goal nearer than this (m) aims
+    at the goal itself, at full pace. A learned sub-goal near the goal tends to lie past
+    it, and the option ends at the sub-goal: on circle the shipped hierarchy of the
+    previous round circled its goal in most of its timeouts. 0: the high level decides
+    every option. Mono ignores it."""
+
     high_collision_reward: float = 0.0
     """Added to the option reward of an option that ended in a collision (0: the spec's
     reward, where a collision costs the high level only the CloseDist of its last
@@ -112,6 +143,12 @@ class TrainConfig:
     100-episode validations read 0.72 and the same actors scored 0.58 on 500."""
     checkpoint_every: int = 50_000
     """Environment steps between checkpoints."""
+
+    @classmethod
+    def of_saved(cls, values: dict[str, Any], source: str) -> "TrainConfig":
+        """The config a run saved (checkpoint or policy file), with settings it predates
+        at their old values (``SETTINGS_BEFORE_THEY_EXISTED``)."""
+        return cls().updated({**SETTINGS_BEFORE_THEY_EXISTED, **values}, source)
 
     @classmethod
     def field_types(cls) -> dict[str, type]:
@@ -141,6 +178,10 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (self.orca_safety_margin >= 0 and math.isfinite(self.orca_safety_margin)):
             raise ValueError(f"orca_safety_margin must be finite and >= 0, got {self.orca_safety_margin}")
+        if not (self.goal_snap_distance >= 0 and math.isfinite(self.goal_snap_distance)):
+            raise ValueError(f"goal_snap_distance must be finite and >= 0, got {self.goal_snap_distance}")
+        if not 0 <= self.high_gamma < 1:
+            raise ValueError(f"high_gamma must be in [0, 1), got {self.high_gamma}")
         if not 0 < self.gamma < 1:
             raise ValueError(f"gamma must be in (0, 1), got {self.gamma}")
 

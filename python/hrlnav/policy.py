@@ -32,21 +32,59 @@ class Guard:
 
     protect: bool = True
     safety_margin: float = TrainConfig.orca_safety_margin
+    scales_with_speed: bool = TrainConfig.orca_margin_scales_with_speed
+
+    @classmethod
+    def of_config(cls, config: TrainConfig) -> "Guard":
+        return cls(config.protect, config.orca_safety_margin, config.orca_margin_scales_with_speed)
 
     @classmethod
     def of_run(cls, config: dict[str, Any]) -> "Guard":
-        """The guard a run trained under, from its saved config. Runs from before the
-        margin existed trained without one."""
-        return cls(bool(config.get("protect", True)), float(config.get("orca_safety_margin", 0.0)))
+        """The guard a run trained under, from its saved config."""
+        return cls.of_config(TrainConfig.of_saved(config, "the run's saved config"))
 
     def sim_settings(self) -> dict[str, Any]:
         """The ``BatchSim`` settings that put this guard between policy and world."""
-        return {"protect": self.protect, "orca_safety_margin": self.safety_margin}
+        return {"protect": self.protect, "orca_safety_margin": self.safety_margin,
+                "orca_margin_scales_with_speed": self.scales_with_speed}
 
     def describe(self) -> str:
         if not self.protect:
             return "no ORCA protection"
-        return f"ORCA protection with a {self.safety_margin:g} m margin"
+        scaling = ", scaled by each human's speed" if self.scales_with_speed and self.safety_margin > 0 else ""
+        return f"ORCA protection with a {self.safety_margin:g} m margin{scaling}"
+
+
+@dataclasses.dataclass(frozen=True)
+class SubgoalRule:
+    """How a hierarchical policy turns its high actor's offsets into options, the same
+    in training and at evaluation: ``paced`` (``TrainConfig.subgoal_pace``) and
+    ``goal_snap_distance`` (``TrainConfig.goal_snap_distance``)."""
+
+    paced: bool = TrainConfig.subgoal_pace
+    goal_snap_distance: float = TrainConfig.goal_snap_distance
+
+    @classmethod
+    def of_config(cls, config: TrainConfig) -> "SubgoalRule":
+        return cls(config.subgoal_pace, config.goal_snap_distance)
+
+    @classmethod
+    def of_run(cls, config: dict[str, Any]) -> "SubgoalRule":
+        """The rule a run trained under, from its saved config."""
+        return cls.of_config(TrainConfig.of_saved(config, "the run's saved config"))
+
+    def options(self, offsets: np.ndarray, goal_distance: np.ndarray,
+                subgoal_radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """(sub-goal offsets in the goal frame, speed caps as shares of ``v_pref``) for
+        new options from the high actor's ``offsets``: the goal itself, at full pace,
+        where it is within ``goal_snap_distance``."""
+        offsets = offsets.copy()
+        near = goal_distance <= self.goal_snap_distance
+        offsets[near, 0] = 0.0
+        offsets[near, 1] = np.minimum(goal_distance[near], subgoal_radius)
+        if not self.paced:
+            return offsets, np.ones(len(offsets), np.float32)
+        return offsets, option_pace(offsets, goal_distance, subgoal_radius)
 
 
 def option_pace(offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float) -> np.ndarray:
@@ -100,14 +138,13 @@ class OrcaPolicy:
 class LearnedPolicy:
     """Trained actors, acting deterministically. With ``high`` (hierarchical), each new
     option's sub-goal is the high actor's offset in the goal frame; without (mono), the
-    sub-goal stays the final goal. ``guard`` is the protection it was trained under;
-    with ``paced`` each option's sub-goal also caps the low level's speed
-    (``option_pace``)."""
+    sub-goal stays the final goal. ``guard`` is the protection it was trained under and
+    ``rule`` how its offsets became options (``SubgoalRule``)."""
 
-    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard, paced: bool = False):
+    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard,
+                 rule: SubgoalRule = SubgoalRule(paced=False, goal_snap_distance=0.0)):
         self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
-        self.guard = guard
-        self.paced = paced and high is not None
+        self.guard, self.rule = guard, rule
         self.pace: np.ndarray | None = None  # per env, set as options begin
 
     @torch.no_grad()
@@ -116,17 +153,16 @@ class LearnedPolicy:
             return
         obs = sim.observe()
         offsets = self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        offsets, pace = self.rule.options(offsets, obs["goal_distance"][:, 0], sim.subgoal_radius)
         sim.set_subgoal_offsets(offsets, mask)
-        if self.paced:
-            if self.pace is None or len(self.pace) != sim.num_envs:
-                self.pace = np.ones(sim.num_envs, np.float32)
-            pace = option_pace(offsets, obs["goal_distance"][:, 0], sim.subgoal_radius)
-            self.pace[mask] = pace[mask]
+        if self.pace is None or len(self.pace) != sim.num_envs:
+            self.pace = np.ones(sim.num_envs, np.float32)
+        self.pace[mask] = pace[mask]
 
     @torch.no_grad()
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
         velocity = self.low(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
-        return velocity * self.pace[:, None] if self.paced and self.pace is not None else velocity
+        return velocity * self.pace[:, None] if self.pace is not None else velocity
 
     @classmethod
     def load(cls, path: Path) -> "LearnedPolicy":
@@ -136,7 +172,7 @@ class LearnedPolicy:
         payload = checkpoint.load(path)
         try:
             nets = payload["actors"]
-            config = payload["config"]
+            config = {**payload["config"], **payload.get("deployment", {})}
             low = Actor(nets["laser_range"], nets["low_scale"])
             low.load_state_dict(nets["low"])
             high = None
@@ -145,7 +181,7 @@ class LearnedPolicy:
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
-        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config), bool(config.get("subgoal_pace", False)))
+        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config), SubgoalRule.of_run(config))
 
 
 SHIPPED = Path(__file__).resolve().parent / "policies"
@@ -161,22 +197,36 @@ def shipped_policy(kind: str, scene: str) -> Policy:
     return LearnedPolicy.load(path)
 
 
-def export_policy(source: Path, destination: Path) -> dict:
+#: The settings that sit between the actors and the world rather than in the weights, so
+#: a policy can be deployed with values other than those it trained with.
+DEPLOYMENT_SETTINGS = ("protect", "orca_safety_margin", "orca_margin_scales_with_speed", "goal_snap_distance")
+
+
+def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | None = None) -> dict:
     """Writes the inference part of a run's checkpoint (``best.pt`` or ``checkpoint.pt``):
     the actors in float16 (half the bytes; inference runs them in float32 again) with
     the run's config and validation score, for shipping under ``hrlnav/policies``.
-    Returns what was written, less the weights."""
+    ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` for every use of the file; the
+    file keeps it apart from the config the run trained with. Returns what was
+    written, less the weights."""
     from hrlnav import checkpoint
 
     payload = checkpoint.load(source)
     if "actors" not in payload:
         raise ValueError(f"{source} holds no actors")
+    deployment = dict(deployment or {})
+    unknown = sorted(set(deployment) - set(DEPLOYMENT_SETTINGS))
+    if unknown:
+        raise ValueError(f"cannot deploy with {', '.join(unknown)}: only {', '.join(DEPLOYMENT_SETTINGS)} "
+                         "sit outside the weights")
+    deployed = TrainConfig.of_saved({**payload["config"], **deployment}, "the deployment settings")
+    deployment = {name: getattr(deployed, name) for name in deployment}
     actors = dict(payload["actors"])
     for level in ("low", "high"):
         if actors.get(level) is not None:
             actors[level] = {k: v.half() if v.is_floating_point() else v for k, v in actors[level].items()}
     meta = {"config": payload["config"], "val_success": payload.get("val_success"),
-            "env_steps": payload.get("env_steps")}
+            "env_steps": payload.get("env_steps"), "deployment": deployment}
     checkpoint.save({**meta, "actors": actors}, destination)
     LearnedPolicy.load(destination)  # refuse to leave a file that does not load
     return meta

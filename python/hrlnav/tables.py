@@ -3,7 +3,7 @@
 Each table is a list of cells, one per (column, method); a cell names the shipped
 policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
 on, and the paper's figures for "Our model" (or the mono-layer ablation) where the
-paper has them. Two ORCA baseline rows: ``orca`` under the learned policies' guard
+paper has them. Two ORCA baseline rows: ``orca`` under the shipped hierarchy's guard
 (the same safety margin), and ``orca, no margin``, the spec's bare protection. Neither
 has paper figures: the paper's tables do not list plain ORCA.
 """
@@ -84,6 +84,8 @@ def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) 
 def _policy(method: str, trained_on: str) -> Policy:
     if method == "orca, no margin":
         return OrcaPolicy(Guard(safety_margin=0.0))
+    if method == "orca":
+        return OrcaPolicy(shipped_policy("hrl", trained_on).guard)
     return shipped_policy(method, trained_on)
 
 

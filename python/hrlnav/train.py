@@ -18,7 +18,9 @@ The method (SPEC 4):
   ``(Critic(s, g) - R)^2``, actor loss ``-Critic_target(s, Actor(s))``, target copied
   every ``high_target_every`` updates; the actor starts learning at the first copy, and
   its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
-  straight-at-the-goal, which keeps it where the critic has data.
+  straight-at-the-goal, which keeps it where the critic has data. With ``high_gamma``
+  the critic bootstraps from the next option's start instead (not the spec's scheme).
+  Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
 - Mono: no high level; the sub-goal is the final goal, all else as the low level.
@@ -46,7 +48,7 @@ from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.policy import Guard, LearnedPolicy, option_pace, replan_mask
+from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
@@ -78,11 +80,11 @@ class Trainer:
         torch.use_deterministic_algorithms(True)
         torch.manual_seed(c.seed)
         self.rng = np.random.default_rng(c.seed)
+        self.guard, self.rule = Guard.of_config(c), SubgoalRule.of_config(c)
 
         # Worlds: the train stream, episode seeds from seed * 1e6 on.
         self.sim = BatchSim(c.scene, c.num_envs, size=c.size, humans=c.humans, robot_visible=c.robot_visible,
-                            protect=c.protect, orca_safety_margin=c.orca_safety_margin, stream="train",
-                            seed=c.seed * 1_000_000)
+                            **self.guard.sim_settings(), stream="train", seed=c.seed * 1_000_000)
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
@@ -133,6 +135,7 @@ class Trainer:
         obs = self.sim.reset(seeds)
         self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
         self.pending_high: list[tuple | None] = [None] * self.config.num_envs
+        self.awaiting_next: list[tuple | None] = [None] * self.config.num_envs  # finished, next start unknown
         self.pace = np.ones(self.config.num_envs, np.float32)  # each option's speed cap / v_pref
         self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
@@ -154,9 +157,13 @@ class Trainer:
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
+            if self.awaiting_next[i] is not None:
+                self.high_replay.add(*self.awaiting_next[i], obs["laser"][i][None], vector[i][None], 0.0)
+                self.awaiting_next[i] = None
+        offsets, pace = self.rule.options(offsets, vector[:, 4], self.subgoal_radius)
+        for i in np.flatnonzero(mask):
             self.pending_high[i] = (obs["laser"][i], vector[i], offsets[i])
-        if self.config.subgoal_pace:
-            self.pace[mask] = option_pace(offsets, vector[:, 4], self.subgoal_radius)[mask]
+        self.pace[mask] = pace[mask]
         self.sim.set_subgoal_offsets(offsets, mask)
 
     def _noise_std(self) -> float:
@@ -187,7 +194,8 @@ class Trainer:
                                          float(terminal[i]), pace[i]))
             if option_done[i]:
                 self._finish_option(i, collided=event[i] == "collision",
-                                    option_reward=float(info["option"]["reward"][i]))
+                                    option_reward=float(info["option"]["reward"][i]),
+                                    episode_ended=bool(terminated[i] or truncated[i]))
                 finished_options += 1
             if terminated[i] or truncated[i]:
                 self.episodes += 1
@@ -199,7 +207,11 @@ class Trainer:
         self.obs = self._copy_obs(obs)
         return finished_options
 
-    def _finish_option(self, i: int, collided: bool, option_reward: float | None) -> None:
+    def _finish_option(self, i: int, collided: bool, option_reward: float | None, episode_ended: bool = False) -> None:
+        """Stores env ``i``'s finished option. Its high-level sample waits for the next
+        option's start when the high level bootstraps and the episode goes on; an
+        episode's end (a timeout too: its last observation is gone after the reset)
+        ends the bootstrap. ``option_reward`` None (a checkpoint's cut) drops it."""
         steps = self.option_steps[i]
         if steps:
             cols = list(zip(*steps))
@@ -216,7 +228,11 @@ class Trainer:
             if collided:
                 option_reward += self.config.high_collision_reward
             laser, vector, offset = pending
-            self.high_replay.add(laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
+            sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
+            if self.config.high_gamma == 0 or episode_ended:
+                self.high_replay.add(*sample)
+            else:
+                self.awaiting_next[i] = sample
 
     # -- learning ----------------------------------------------------------------------
 
@@ -248,7 +264,13 @@ class Trainer:
     def update_high(self) -> None:
         c = self.config
         b = tensors(self.high_replay.sample(c.high_batch_size, self.rng))
-        critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), b["reward"])
+        target = b["reward"]
+        if c.high_gamma > 0:
+            with torch.no_grad():
+                next_offset = self.high_actor(b["next_laser"], b["next_vector"])
+                target = target + c.high_gamma * (1 - b["end"]) * self.high_critic_target(
+                    b["next_laser"], b["next_vector"], next_offset)
+        critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), target)
         self.high_critic_opt.zero_grad()
         critic_loss.backward()
         self.high_critic_opt.step()
@@ -292,7 +314,7 @@ class Trainer:
 
     def policy(self) -> LearnedPolicy:
         return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy,
-                             Guard(self.config.protect, self.config.orca_safety_margin), self.config.subgoal_pace)
+                             self.guard, self.rule)
 
     def validate(self) -> float:
         c = self.config
@@ -442,7 +464,7 @@ def resume(out: Path, steps: int | None = None) -> Trainer:
     """Continues the run in ``out`` from its checkpoint. With the same step total the
     continuation is exact; a new total also stretches the exploration-noise schedule."""
     payload = checkpoint.load(Path(out) / "checkpoint.pt")
-    config = TrainConfig().updated(payload["config"], f"{out}/checkpoint.pt")
+    config = TrainConfig.of_saved(payload["config"], f"{out}/checkpoint.pt")
     if steps is not None:
         config = config.updated({"steps": steps}, "--steps")
     trainer = Trainer(config, out, resume=payload)

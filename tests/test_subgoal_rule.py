@@ -1,0 +1,46 @@
+"""``SubgoalRule``: how a hierarchy turns its high actor's offsets into options, the same
+in training and at evaluation. Near the goal (``goal_snap_distance``) the option aims at
+the goal itself at full pace; elsewhere the offsets stand, paced or not."""
+
+import numpy as np
+
+from hrlnav.config import TrainConfig
+from hrlnav.policy import SubgoalRule
+
+
+def test_an_option_that_begins_near_the_goal_aims_at_it_at_full_pace():
+    offsets = np.array([[1.0, 0.5], [-2.0, 3.0], [0.5, 0.5]], np.float32)  # goal frame: the goal is on +y
+    goal_distance = np.array([1.5, 6.0, 2.0], np.float32)
+    snapped, pace = SubgoalRule(paced=True, goal_snap_distance=2.0).options(offsets, goal_distance, 5.0)
+    np.testing.assert_array_equal(snapped[0], [0.0, 1.5])
+    np.testing.assert_array_equal(snapped[2], [0.0, 2.0]), "the threshold itself snaps"
+    np.testing.assert_array_equal(snapped[1], offsets[1]), "far from the goal the high level decides"
+    assert pace[0] == pace[2] == 1.0 and pace[1] < 1.0
+    np.testing.assert_array_equal(offsets[0], [1.0, 0.5]), "the caller's array is left alone"
+
+
+def test_without_pace_every_option_runs_at_full_speed_and_zero_never_snaps():
+    offsets = np.array([[0.0, 0.5], [1.0, 1.0]], np.float32)
+    goal_distance = np.array([0.5, 9.0], np.float32)
+    snapped, pace = SubgoalRule(paced=False, goal_snap_distance=0.0).options(offsets, goal_distance, 5.0)
+    np.testing.assert_array_equal(snapped, offsets)
+    np.testing.assert_array_equal(pace, [1.0, 1.0])
+
+
+def test_a_snapped_subgoal_stays_inside_the_disc():
+    snapped, _ = SubgoalRule(paced=True, goal_snap_distance=8.0).options(
+        np.zeros((1, 2), np.float32), np.array([7.0], np.float32), 5.0)
+    np.testing.assert_array_equal(snapped[0], [0.0, 5.0])
+
+
+def test_a_runs_rule_comes_from_its_saved_config_and_old_runs_keep_theirs():
+    assert SubgoalRule.of_run({"subgoal_pace": True, "goal_snap_distance": 1.0}) == SubgoalRule(True, 1.0)
+    assert SubgoalRule.of_run({}) == SubgoalRule(False, 0.0), "runs from before either setting had neither"
+    assert SubgoalRule() == SubgoalRule.of_config(TrainConfig())
+
+
+def test_a_negative_snap_distance_is_refused_by_name():
+    import pytest
+
+    with pytest.raises(ValueError, match="goal_snap_distance"):
+        TrainConfig().updated({"goal_snap_distance": -1.0}, "test")
