@@ -185,3 +185,21 @@ def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_
     assert np.all(one_step.high_replay.end[: len(one_step.high_replay)] == 1), "the spec's scheme never bootstraps"
     with pytest.raises(ValueError, match="high_gamma must be in"):
         tiny(high_gamma=1.0)
+
+
+def test_export_deploy_flags_are_checked_by_name(tmp_path):
+    import subprocess
+    import sys
+
+    source = SHIPPED[0]
+    run = lambda *flags: subprocess.run([sys.executable, "-m", "hrlnav.cli", "export", "--checkpoint", str(source),  # noqa: E731
+                                         "--out", str(tmp_path / "p.pt"), *flags], capture_output=True, text=True)
+    for flag, message in (("goal_snap_distance", "--deploy takes NAME=VALUE, got 'goal_snap_distance'"),
+                          ("gamma=0.9", "cannot deploy with gamma"),
+                          ("orca_margin_scales_with_speed=maybe", "orca_margin_scales_with_speed must be bool")):
+        out = run("--deploy", flag)
+        assert out.returncode != 0 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
+    assert not (tmp_path / "p.pt").exists()
+    out = run("--deploy", "orca_safety_margin=0.35")
+    assert out.returncode == 0 and "deployed with orca_safety_margin = 0.35" in out.stdout, out.stderr
+    assert LearnedPolicy.load(tmp_path / "p.pt").guard.safety_margin == 0.35

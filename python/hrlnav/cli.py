@@ -177,7 +177,8 @@ def cmd_export(args: argparse.Namespace) -> None:
     except ValueError as e:
         raise SystemExit(f"error: {e}") from None
     c = meta["config"]
-    deployed = "".join(f", deployed with {k} = {v}" for k, v in meta["deployment"].items())
+    settings = ", ".join(f"{k} = {v}" for k, v in meta["deployment"].items())
+    deployed = f", deployed with {settings}" if settings else ""
     print(f"wrote {args.out}: {c['policy']} on {c['scene']}, {meta['env_steps']} env-steps, "
           f"validation success {meta['val_success']}{deployed}")
 

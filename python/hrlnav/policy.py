@@ -28,7 +28,8 @@ from hrlnav.sim import BatchSim
 
 @dataclasses.dataclass(frozen=True)
 class Guard:
-    """The robot's ORCA protection: on or off, and the clearance it keeps beyond contact."""
+    """The robot's ORCA protection: on or off, the clearance it keeps beyond contact,
+    and whether that clearance shrinks for slower humans (none for a standing one)."""
 
     protect: bool = True
     safety_margin: float = TrainConfig.orca_safety_margin
