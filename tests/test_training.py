@@ -182,7 +182,8 @@ def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_
     assert np.all(next_laser[~goes_on] == 0), "an episode's last option has none"
     one_step = Trainer(tiny(steps=300, checkpoint_every=1000), tmp_path / "s")
     one_step.run()
-    assert np.all(one_step.high_replay.end[: len(one_step.high_replay)] == 1), "the spec's scheme never bootstraps"
+    assert not one_step.high_replay.bootstrapped and "next_laser" not in one_step.high_replay.state_dict(), \
+        "the spec's scheme keeps no next starts"
     with pytest.raises(ValueError, match="high_gamma must be in"):
         tiny(high_gamma=1.0)
 

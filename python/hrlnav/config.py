@@ -20,6 +20,7 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
     "subgoal_pace": False,
     "goal_snap_distance": 0.0,
     "high_collision_reward": 0.0,
+    "high_gamma": 0.0,
 }
 
 
@@ -126,9 +127,10 @@ class TrainConfig:
     goal_snap_distance: float = 2.0
     """Hierarchical: an option that begins with the final goal nearer than this (m) aims
     at the goal itself, at full pace. A learned sub-goal near the goal tends to lie past
-    it, and the option ends at the sub-goal: on circle the shipped hierarchy of the
-    previous round circled its goal in most of its timeouts. 0: the high level decides
-    every option. Mono ignores it."""
+    it, and the option ends at the sub-goal, so the robot can circle its goal until time
+    runs out: on circle (500 val episodes) the previous round's hierarchy timed out 0.028
+    without the snap and 0.002 with 2 m. 0: the high level decides every option. Mono
+    ignores it."""
 
     high_collision_reward: float = 0.0
     """Added to the option reward of an option that ended in a collision (0: the spec's

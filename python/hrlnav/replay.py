@@ -107,17 +107,20 @@ class OptionReplay:
 class SubgoalReplay:
     """The high level's memory of options ``(obs, sub-goal offset, option reward)``, with
     the next option's start and whether the episode ended there, for a bootstrapped
-    high level (``TrainConfig.high_gamma``; the spec's one-step one ignores them)."""
+    high level (``TrainConfig.high_gamma``). The spec's one-step high level keeps none
+    of the three (``bootstrapped`` False), which halves the memory's size."""
 
-    def __init__(self, capacity: int):
+    def __init__(self, capacity: int, bootstrapped: bool = False):
         self.capacity = capacity
         self.laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
         self.vector = np.zeros((capacity, VECTOR), np.float32)
         self.offset = np.zeros((capacity, 2), np.float32)
         self.reward = np.zeros(capacity, np.float32)
-        self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
-        self.next_vector = np.zeros((capacity, VECTOR), np.float32)
-        self.end = np.zeros(capacity, np.float32)
+        self.bootstrapped = bootstrapped
+        if bootstrapped:
+            self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+            self.next_vector = np.zeros((capacity, VECTOR), np.float32)
+            self.end = np.zeros(capacity, np.float32)
         self.size = 0
         self.cursor = 0
 
@@ -125,23 +128,29 @@ class SubgoalReplay:
         return self.size
 
     def add(self, laser, vector, offset, reward, next_laser=0.0, next_vector=0.0, end=1.0) -> None:
+        """Options whose episode ended (``end`` 1) need no next start."""
         n = len(offset)
         idx = (self.cursor + np.arange(n)) % self.capacity
         self.laser[idx], self.vector[idx], self.offset[idx], self.reward[idx] = laser, vector, offset, reward
-        self.next_laser[idx], self.next_vector[idx], self.end[idx] = next_laser, next_vector, end
+        if self.bootstrapped:
+            self.next_laser[idx], self.next_vector[idx], self.end[idx] = next_laser, next_vector, end
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
 
     def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
         idx = rng.integers(0, self.size, n)
-        return {"laser": self.laser[idx].astype(np.float32), "vector": self.vector[idx],
-                "offset": self.offset[idx], "reward": self.reward[idx],
-                "next_laser": self.next_laser[idx].astype(np.float32), "next_vector": self.next_vector[idx],
-                "end": self.end[idx]}
+        batch = {"laser": self.laser[idx].astype(np.float32), "vector": self.vector[idx],
+                 "offset": self.offset[idx], "reward": self.reward[idx]}
+        if self.bootstrapped:
+            batch.update(next_laser=self.next_laser[idx].astype(np.float32), next_vector=self.next_vector[idx],
+                         end=self.end[idx])
+        return batch
 
     def state_dict(self) -> dict:
-        return {k: getattr(self, k) for k in ("laser", "vector", "offset", "reward", "next_laser", "next_vector",
-                                              "end", "size", "cursor", "capacity")}
+        names = ["laser", "vector", "offset", "reward", "size", "cursor", "capacity"]
+        if self.bootstrapped:
+            names += ["next_laser", "next_vector", "end"]
+        return {k: getattr(self, k) for k in names}
 
     def load_state_dict(self, state: dict) -> None:
         for k, v in state.items():

@@ -109,7 +109,7 @@ class Trainer:
 
         # Memories.
         self.replay = OptionReplay(c.replay_size, c.success_share)
-        self.high_replay = SubgoalReplay(c.high_replay_size)
+        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=c.high_gamma > 0)
 
         # Counters and running statistics.
         self.env_steps = 0
