@@ -3,21 +3,29 @@
 
 use crowdsim::{Outcome, SceneConfig, Stream, World};
 
-/// Straight-at-the-goal preferred velocity (the ORCA baseline) on circle test seeds
-/// `0..episodes`: (collisions, mean of each episode's smallest surface distance).
+/// The ORCA baseline (straight-at-the-goal preferred velocity) played to the end on
+/// seeds `0..episodes` of `stream`: the finished worlds.
+fn orca_baseline_episodes(config: &SceneConfig, stream: Stream, episodes: u64) -> Vec<World> {
+    (0..episodes)
+        .map(|seed| {
+            let mut world = World::new(config.clone(), stream, seed).unwrap();
+            while world.outcome() == Outcome::Running {
+                let to_goal = world.robot_goal() - world.robot_position();
+                let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
+            }
+            world
+        })
+        .collect()
+}
+
+/// The ORCA baseline on circle test seeds `0..episodes`: (collisions, mean of each
+/// episode's smallest surface distance).
 fn orca_baseline(margin: f64, episodes: u64) -> (usize, f64) {
     let mut config = SceneConfig::new("circle").unwrap();
     config.orca_safety_margin = margin;
-    let (mut collisions, mut closest) = (0, 0.0);
-    for seed in 0..episodes {
-        let mut world = World::new(config.clone(), Stream::Test, seed).unwrap();
-        while world.outcome() == Outcome::Running {
-            let to_goal = world.robot_goal() - world.robot_position();
-            let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
-        }
-        collisions += usize::from(world.outcome() == Outcome::Collision);
-        closest += world.metrics().min_distance.max(-0.6);
-    }
+    let worlds = orca_baseline_episodes(&config, Stream::Test, episodes);
+    let collisions = worlds.iter().filter(|w| w.outcome() == Outcome::Collision).count();
+    let closest: f64 = worlds.iter().map(|w| w.metrics().min_distance.max(-0.6)).sum();
     (collisions, closest / episodes as f64)
 }
 
@@ -51,16 +59,8 @@ fn square_timeouts(scaled: bool, episodes: u64) -> usize {
     let mut config = SceneConfig::new("square").unwrap();
     config.orca_safety_margin = 0.3;
     config.orca_margin_scales_with_speed = scaled;
-    let mut timeouts = 0;
-    for seed in 0..episodes {
-        let mut world = World::new(config.clone(), Stream::Val, seed).unwrap();
-        while world.outcome() == Outcome::Running {
-            let to_goal = world.robot_goal() - world.robot_position();
-            let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
-        }
-        timeouts += usize::from(world.outcome() == Outcome::Timeout);
-    }
-    timeouts
+    let worlds = orca_baseline_episodes(&config, Stream::Val, episodes);
+    worlds.iter().filter(|w| w.outcome() == Outcome::Timeout).count()
 }
 
 #[test]
