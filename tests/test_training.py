@@ -93,6 +93,8 @@ def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path
     deployed = LearnedPolicy.load(tmp_path / "d.pt")
     assert deployed.guard == Guard(True, 0.3, False) and deployed.rule.goal_snap_distance == 1.0
     assert checkpoint.load(tmp_path / "d.pt")["config"]["orca_safety_margin"] == 0.4, "the training record stays"
+    again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"goal_snap_distance": 0.5})
+    assert again["deployment"] == {**meta["deployment"], "goal_snap_distance": 0.5}, "a re-export keeps the rest"
     with pytest.raises(ValueError, match="cannot deploy with gamma"):
         export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"gamma": 0.9})
     with pytest.raises(ValueError, match="orca_safety_margin must be finite and >= 0, got -1"):

@@ -207,15 +207,15 @@ def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | 
     """Writes the inference part of a run's checkpoint (``best.pt`` or ``checkpoint.pt``):
     the actors in float16 (half the bytes; inference runs them in float32 again) with
     the run's config and validation score, for shipping under ``hrlnav/policies``.
-    ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` for every use of the file; the
-    file keeps it apart from the config the run trained with. Returns what was
-    written, less the weights."""
+    ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` for every use of the file, on top
+    of any the source already had; the file keeps it apart from the config the run
+    trained with. Returns what was written, less the weights."""
     from hrlnav import checkpoint
 
     payload = checkpoint.load(source)
     if "actors" not in payload:
         raise ValueError(f"{source} holds no actors")
-    deployment = dict(deployment or {})
+    deployment = {**payload.get("deployment", {}), **(deployment or {})}
     unknown = sorted(set(deployment) - set(DEPLOYMENT_SETTINGS))
     if unknown:
         raise ValueError(f"cannot deploy with {', '.join(unknown)}: only {', '.join(DEPLOYMENT_SETTINGS)} "
