@@ -57,12 +57,14 @@ impl AgentParams {
         self.radius + self.safety_margin
     }
 
-    /// The radius this agent plans its avoidance of a neighbour moving at `speed` with.
-    pub fn planning_radius_against(&self, speed: f64) -> f64 {
+    /// The radius this agent plans its avoidance of a neighbour moving at `velocity`
+    /// with. The neighbour's speed is only computed when the margin scales with it:
+    /// this runs for every agent pair on every step.
+    pub fn planning_radius_against(&self, velocity: Vec2) -> f64 {
         if !self.margin_scales_with_speed {
             return self.planning_radius();
         }
-        let share = if self.max_speed > 0.0 { (speed / self.max_speed).min(1.0) } else { 1.0 };
+        let share = if self.max_speed > 0.0 { (velocity.norm() / self.max_speed).min(1.0) } else { 1.0 };
         self.radius + self.safety_margin * share
     }
 

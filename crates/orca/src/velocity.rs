@@ -112,7 +112,7 @@ fn agent_line(agent: &Agent, me: usize, other: &Agent, j: usize, time_step: f64)
     let relative_position = other.position - agent.position;
     let relative_velocity = agent.velocity - other.velocity;
     let dist_sq = relative_position.norm_squared();
-    let combined_radius = agent.params.planning_radius_against(other.velocity.norm()) + other.params.radius;
+    let combined_radius = agent.params.planning_radius_against(other.velocity) + other.params.radius;
     let combined_radius_sq = combined_radius * combined_radius;
 
     let (direction, u);

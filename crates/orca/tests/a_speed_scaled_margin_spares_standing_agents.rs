@@ -54,9 +54,9 @@ fn a_neighbour_at_full_speed_gets_the_whole_margin() {
 #[test]
 fn planning_radius_against_grows_with_speed_up_to_the_full_margin() {
     let params = AgentParams { safety_margin: 0.4, margin_scales_with_speed: true, ..AgentParams::default() };
-    assert_eq!(params.planning_radius_against(0.0), params.radius);
-    assert!((params.planning_radius_against(0.5) - (params.radius + 0.2)).abs() < 1e-12);
-    assert_eq!(params.planning_radius_against(3.0), params.planning_radius());
+    assert_eq!(params.planning_radius_against(Vec2::new(0.0, 0.0)), params.radius);
+    assert!((params.planning_radius_against(Vec2::new(0.5, 0.0)) - (params.radius + 0.2)).abs() < 1e-12);
+    assert_eq!(params.planning_radius_against(Vec2::new(3.0, 0.0)), params.planning_radius());
     let fixed = AgentParams { margin_scales_with_speed: false, ..params };
-    assert_eq!(fixed.planning_radius_against(0.0), fixed.planning_radius());
+    assert_eq!(fixed.planning_radius_against(Vec2::new(0.0, 0.0)), fixed.planning_radius());
 }
