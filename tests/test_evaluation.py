@@ -71,9 +71,10 @@ def test_a_policy_runs_under_its_own_guard():
 
 
 def test_a_runs_guard_comes_from_its_saved_config():
-    assert Guard.of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2, False)
-    assert Guard.of_run({"protect": True}) == Guard(True, 0.0, False), "runs from before the margin trained without one"
-    assert Guard.of_run({"orca_safety_margin": 0.4, "orca_margin_scales_with_speed": True}) == Guard(True, 0.4, True)
+    of_run = lambda saved: Guard.of_config(TrainConfig.of_saved(saved, "test"))  # noqa: E731
+    assert of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2, False)
+    assert of_run({"protect": True}) == Guard(True, 0.0, False), "runs from before the margin trained without one"
+    assert of_run({"orca_safety_margin": 0.4, "orca_margin_scales_with_speed": True}) == Guard(True, 0.4, True)
     assert OrcaPolicy().guard == Guard.of_config(TrainConfig()), "the baseline shares the learned policies' default guard"
 
 

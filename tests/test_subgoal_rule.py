@@ -13,10 +13,10 @@ def test_an_option_that_begins_near_the_goal_aims_at_it_at_full_pace():
     goal_distance = np.array([1.5, 6.0, 2.0], np.float32)
     snapped, pace = SubgoalRule(paced=True, goal_snap_distance=2.0).options(offsets, goal_distance, 5.0)
     np.testing.assert_array_equal(snapped[0], [0.0, 1.5])
-    np.testing.assert_array_equal(snapped[2], [0.0, 2.0]), "the threshold itself snaps"
-    np.testing.assert_array_equal(snapped[1], offsets[1]), "far from the goal the high level decides"
+    np.testing.assert_array_equal(snapped[2], [0.0, 2.0])  # the threshold itself snaps
+    np.testing.assert_array_equal(snapped[1], offsets[1])  # far from the goal the high level decides
     assert pace[0] == pace[2] == 1.0 and pace[1] < 1.0
-    np.testing.assert_array_equal(offsets[0], [1.0, 0.5]), "the caller's array is left alone"
+    np.testing.assert_array_equal(offsets[0], [1.0, 0.5])  # the caller's array is left alone
 
 
 def test_without_pace_every_option_runs_at_full_speed_and_zero_never_snaps():
@@ -34,8 +34,9 @@ def test_a_snapped_subgoal_stays_inside_the_disc():
 
 
 def test_a_runs_rule_comes_from_its_saved_config_and_old_runs_keep_theirs():
-    assert SubgoalRule.of_run({"subgoal_pace": True, "goal_snap_distance": 1.0}) == SubgoalRule(True, 1.0)
-    assert SubgoalRule.of_run({}) == SubgoalRule(False, 0.0), "runs from before either setting had neither"
+    of_run = lambda saved: SubgoalRule.of_config(TrainConfig.of_saved(saved, "test"))  # noqa: E731
+    assert of_run({"subgoal_pace": True, "goal_snap_distance": 1.0}) == SubgoalRule(True, 1.0)
+    assert of_run({}) == SubgoalRule(False, 0.0), "runs from before either setting had neither"
     assert SubgoalRule() == SubgoalRule.of_config(TrainConfig())
 
 

@@ -39,11 +39,6 @@ class Guard:
     def of_config(cls, config: TrainConfig) -> "Guard":
         return cls(config.protect, config.orca_safety_margin, config.orca_margin_scales_with_speed)
 
-    @classmethod
-    def of_run(cls, config: dict[str, Any]) -> "Guard":
-        """The guard a run trained under, from its saved config."""
-        return cls.of_config(TrainConfig.of_saved(config, "the run's saved config"))
-
     def sim_settings(self) -> dict[str, Any]:
         """The ``BatchSim`` settings that put this guard between policy and world."""
         return {"protect": self.protect, "orca_safety_margin": self.safety_margin,
@@ -68,11 +63,6 @@ class SubgoalRule:
     @classmethod
     def of_config(cls, config: TrainConfig) -> "SubgoalRule":
         return cls(config.subgoal_pace, config.goal_snap_distance)
-
-    @classmethod
-    def of_run(cls, config: dict[str, Any]) -> "SubgoalRule":
-        """The rule a run trained under, from its saved config."""
-        return cls.of_config(TrainConfig.of_saved(config, "the run's saved config"))
 
     def options(self, offsets: np.ndarray, goal_distance: np.ndarray,
                 subgoal_radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -173,7 +163,7 @@ class LearnedPolicy:
         payload = checkpoint.load(path)
         try:
             nets = payload["actors"]
-            config = {**payload["config"], **payload.get("deployment", {})}
+            saved = TrainConfig.of_saved({**payload["config"], **payload.get("deployment", {})}, str(path))
             low = Actor(nets["laser_range"], nets["low_scale"])
             low.load_state_dict(nets["low"])
             high = None
@@ -182,7 +172,7 @@ class LearnedPolicy:
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
-        return cls(low, high, config.get("policy", "hrl"), Guard.of_run(config), SubgoalRule.of_run(config))
+        return cls(low, high, saved.policy, Guard.of_config(saved), SubgoalRule.of_config(saved))
 
 
 SHIPPED = Path(__file__).resolve().parent / "policies"

@@ -146,8 +146,9 @@ class Trainer:
         return obs["laser"].copy(), vector_of(obs).numpy()
 
     def _plan(self, mask: np.ndarray) -> None:
-        """New options for the envs in ``mask``: explored high-level sub-goals (hrl), with
-        the pace they set when ``subgoal_pace``, or the final goal kept (mono)."""
+        """New options for the envs in ``mask``: explored high-level sub-goals made options
+        by ``self.rule`` (hrl), or the final goal kept (mono). Options waiting for their
+        next start (``high_gamma``) get it here."""
         if not self.hierarchical:
             return
         obs = self.sim.observe()
