@@ -161,3 +161,22 @@ def test_a_margin_scaled_by_speed_leaves_a_gap_between_standing_agents_open():
         return sim.positions()[0, 0]
 
     assert progress(False) < 0.0 < 2.0 < progress(True)
+
+
+def test_an_imminent_horizon_keeps_a_chased_agent_off_a_standing_one():
+    # A chaser at full speed 2 m behind pushes the mover on, a walker beside it blocks
+    # the dodge, and an agent stands 0.1 m ahead: plain ORCA trades them off alike.
+    def clearance_after_one_step(imminent_horizon):
+        sim = Simulator(0.25)
+        sim.add_agent((0.0, 0.0), (1.0, 0.0), responsibility=1.0, safety_margin=0.4, margin_scales_with_speed=True,
+                      imminent_horizon=imminent_horizon)
+        sim.add_agent((0.7, 0.0))
+        sim.add_agent((-2.0, -0.2), (1.0, 0.0))
+        sim.add_agent((0.1, 0.9), (1.0, 0.0))
+        sim.set_pref_velocities([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+        sim.step()
+        return np.linalg.norm(sim.positions()[0] - [0.7, 0.0]) - 0.6
+
+    assert clearance_after_one_step(0.0) < 0.0 < clearance_after_one_step(0.5)
+    with pytest.raises(ValueError, match="imminent_horizon"):
+        Simulator(0.25, imminent_horizon=-1.0)

@@ -21,7 +21,7 @@ def test_every_table_names_its_cells_and_the_papers_figures():
 
 def test_table_3_runs_the_shipped_concentric_policies():
     results = run_table(3, episodes=4)
-    assert [c.method for c, _ in results] == ["hrl", "mono", "orca", "orca, no margin"]
+    assert [c.method for c, _ in results] == ["hrl", "mono", "orca", "orca, bare"]
     assert all(s["episodes"] == 4 and s["scene"] == "concentric" for _, s in results)
     guards = [s["protection"] for _, s in results]
     assert guards[2] == guards[0] != guards[3], "ORCA runs under the hierarchy's guard"

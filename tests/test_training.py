@@ -76,7 +76,7 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     t.run()
     export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
     full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
-    assert small.guard == full.guard == Guard(True, 0.4, True), "the policy keeps the guard it trained under"
+    assert small.guard == full.guard == Guard(True, 0.4, True, 0.5), "the policy keeps the guard it trained under"
     assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
     laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
     with torch.no_grad():
@@ -87,11 +87,12 @@ def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path
     t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
     t.run()
     meta = export_policy(tmp_path / "h" / "best.pt", tmp_path / "d.pt",
-                         {"orca_safety_margin": "0.3", "orca_margin_scales_with_speed": False, "goal_snap_distance": 1})
+                         {"orca_safety_margin": "0.3", "orca_margin_scales_with_speed": False,
+                          "orca_imminent_horizon": 1, "goal_snap_distance": 1})
     assert meta["deployment"] == {"orca_safety_margin": 0.3, "orca_margin_scales_with_speed": False,
-                                  "goal_snap_distance": 1.0}
+                                  "orca_imminent_horizon": 1.0, "goal_snap_distance": 1.0}
     deployed = LearnedPolicy.load(tmp_path / "d.pt")
-    assert deployed.guard == Guard(True, 0.3, False) and deployed.rule.goal_snap_distance == 1.0
+    assert deployed.guard == Guard(True, 0.3, False, 1.0) and deployed.rule.goal_snap_distance == 1.0
     assert checkpoint.load(tmp_path / "d.pt")["config"]["orca_safety_margin"] == 0.4, "the training record stays"
     again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"goal_snap_distance": 0.5})
     assert again["deployment"] == {**meta["deployment"], "goal_snap_distance": 0.5}, "a re-export keeps the rest"

@@ -23,6 +23,7 @@ class Simulator:
         responsibility: float = 0.5,
         safety_margin: float = 0.0,
         margin_scales_with_speed: bool = False,
+        imminent_horizon: float = 0.0,
     ) -> None: ...
     def add_agent(
         self,
@@ -38,6 +39,7 @@ class Simulator:
         responsibility: float | None = None,
         safety_margin: float | None = None,
         margin_scales_with_speed: bool | None = None,
+        imminent_horizon: float | None = None,
     ) -> int: ...
     def add_obstacle(self, vertices: ArrayLike) -> int: ...
     def process_obstacles(self) -> None: ...

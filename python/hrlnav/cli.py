@@ -233,7 +233,8 @@ def main(argv: list[str] | None = None) -> None:
     x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
     x.add_argument("--deploy", action="append", default=[], metavar="NAME=VALUE",
                    help="run the policy with this setting instead of the one it trained with (repeatable; "
-                        "protect, orca_safety_margin, orca_margin_scales_with_speed, goal_snap_distance)")
+                        "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
+                        "goal_snap_distance)")
     args = parser.parse_args(argv)
     if args.command == "export":
         cmd_export(args)

@@ -17,6 +17,7 @@ from typing import Any
 SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
     "orca_safety_margin": 0.0,
     "orca_margin_scales_with_speed": False,
+    "orca_imminent_horizon": 0.0,
     "subgoal_pace": False,
     "goal_snap_distance": 0.0,
     "high_collision_reward": 0.0,
@@ -51,6 +52,13 @@ class TrainConfig:
     ``orca_margin_scales_with_speed``). A fixed margin walls the robot off from gaps
     between standing humans that it fits through: on square (500 val episodes) the ORCA
     baseline with a fixed 0.3 m timed out 0.022, wedged in such gaps, and 0.000 scaled."""
+    orca_imminent_horizon: float = 0.5
+    """Seconds ahead within which the ORCA protection rules out contact outright (the
+    world's ``orca_imminent_horizon``; the spec's protection is 0). Without it, ORCA
+    trades all its constraints off alike when they conflict, and a robot dodging a human
+    seconds away steps into one it is about to touch. The shipped policies' collisions
+    on val fell 0.0095 -> 0.0055 (square hrl, 2000 episodes) and 0.047 -> 0.024
+    (concentric hrl, 1000 episodes) with 0.5 s."""
     policy: str = "hrl"
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
     seed: int = 0
@@ -180,6 +188,8 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (self.orca_safety_margin >= 0 and math.isfinite(self.orca_safety_margin)):
             raise ValueError(f"orca_safety_margin must be finite and >= 0, got {self.orca_safety_margin}")
+        if not (self.orca_imminent_horizon >= 0 and math.isfinite(self.orca_imminent_horizon)):
+            raise ValueError(f"orca_imminent_horizon must be finite and >= 0, got {self.orca_imminent_horizon}")
         if not (self.goal_snap_distance >= 0 and math.isfinite(self.goal_snap_distance)):
             raise ValueError(f"goal_snap_distance must be finite and >= 0, got {self.goal_snap_distance}")
         if not 0 <= self.high_gamma < 1:

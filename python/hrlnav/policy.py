@@ -29,26 +29,36 @@ from hrlnav.sim import BatchSim
 @dataclasses.dataclass(frozen=True)
 class Guard:
     """The robot's ORCA protection: on or off, the clearance it keeps beyond contact,
-    and whether that clearance shrinks for slower humans (none for a standing one)."""
+    whether that clearance shrinks for slower humans (none for a standing one), and how
+    far ahead contact is ruled out outright (``TrainConfig.orca_imminent_horizon``)."""
 
     protect: bool = True
     safety_margin: float = TrainConfig.orca_safety_margin
     scales_with_speed: bool = TrainConfig.orca_margin_scales_with_speed
+    imminent_horizon: float = TrainConfig.orca_imminent_horizon
 
     @classmethod
     def of_config(cls, config: TrainConfig) -> "Guard":
-        return cls(config.protect, config.orca_safety_margin, config.orca_margin_scales_with_speed)
+        return cls(config.protect, config.orca_safety_margin, config.orca_margin_scales_with_speed,
+                   config.orca_imminent_horizon)
+
+    @classmethod
+    def bare(cls) -> "Guard":
+        """The spec's protection: plain ORCA, no margin, every constraint alike."""
+        return cls(True, 0.0, False, 0.0)
 
     def sim_settings(self) -> dict[str, Any]:
         """The ``BatchSim`` settings that put this guard between policy and world."""
         return {"protect": self.protect, "orca_safety_margin": self.safety_margin,
-                "orca_margin_scales_with_speed": self.scales_with_speed}
+                "orca_margin_scales_with_speed": self.scales_with_speed,
+                "orca_imminent_horizon": self.imminent_horizon}
 
     def describe(self) -> str:
         if not self.protect:
             return "no ORCA protection"
         scaling = ", scaled by each human's speed" if self.scales_with_speed and self.safety_margin > 0 else ""
-        return f"ORCA protection with a {self.safety_margin:g} m margin{scaling}"
+        imminent = (f", contact within {self.imminent_horizon:g} s ruled out" if self.imminent_horizon > 0 else "")
+        return f"ORCA protection with a {self.safety_margin:g} m margin{scaling}{imminent}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -190,7 +200,8 @@ def shipped_policy(kind: str, scene: str) -> Policy:
 
 #: The settings that sit between the actors and the world rather than in the weights, so
 #: a policy can be deployed with values other than those it trained with.
-DEPLOYMENT_SETTINGS = ("protect", "orca_safety_margin", "orca_margin_scales_with_speed", "goal_snap_distance")
+DEPLOYMENT_SETTINGS = ("protect", "orca_safety_margin", "orca_margin_scales_with_speed", "orca_imminent_horizon",
+                       "goal_snap_distance")
 
 
 def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | None = None) -> dict:

@@ -4,7 +4,7 @@ Each table is a list of cells, one per (column, method); a cell names the shippe
 policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
 on, and the paper's figures for "Our model" (or the mono-layer ablation) where the
 paper has them. Two ORCA baseline rows: ``orca`` under the shipped hierarchy's guard
-(the same safety margin), and ``orca, no margin``, the spec's bare protection. Neither
+(the same safety margin), and ``orca, bare``, the spec's bare protection (``Guard.bare``). Neither
 has paper figures: the paper's tables do not list plain ORCA.
 """
 
@@ -18,7 +18,7 @@ from hrlnav.evaluate import evaluate
 from hrlnav.policy import Guard, OrcaPolicy, Policy, shipped_policy
 
 #: The rows of every column: the shipped hierarchical and mono policies, then ORCA.
-METHODS = ("hrl", "mono", "orca", "orca, no margin")
+METHODS = ("hrl", "mono", "orca", "orca, bare")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,8 +82,8 @@ def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) 
 
 
 def _policy(method: str, trained_on: str) -> Policy:
-    if method == "orca, no margin":
-        return OrcaPolicy(Guard(safety_margin=0.0))
+    if method == "orca, bare":
+        return OrcaPolicy(Guard.bare())
     if method == "orca":
         return OrcaPolicy(shipped_policy("hrl", trained_on).guard)
     return shipped_policy(method, trained_on)

@@ -150,6 +150,10 @@ pub struct SceneConfig {
     /// robot's `v_pref`, none for one standing still). A full margin around standing
     /// humans walls off gaps the robot fits through and can keep it from its goal.
     pub orca_margin_scales_with_speed: bool,
+    /// Seconds ahead within which the robot's protection rules out contact outright
+    /// (`orca::AgentParams::imminent_horizon`); 0 is the spec's protection. Without
+    /// it, a robot dodging a human seconds away may step into one it is about to touch.
+    pub orca_imminent_horizon: f64,
 
     /// Human disc radius (m).
     pub human_radius: f64,
@@ -230,6 +234,7 @@ impl SceneConfig {
             orca_responsibility: None,
             orca_safety_margin: 0.0,
             orca_margin_scales_with_speed: false,
+            orca_imminent_horizon: 0.0,
             human_radius: 0.3,
             human_v_pref: 1.0,
             neighbor_dist: 10.0,
@@ -300,6 +305,7 @@ impl SceneConfig {
             responsibility: self.human_responsibility,
             safety_margin: 0.0,
             margin_scales_with_speed: false,
+            imminent_horizon: 0.0,
         }
     }
 
@@ -312,6 +318,7 @@ impl SceneConfig {
             responsibility: self.effective_responsibility(),
             safety_margin: self.orca_safety_margin,
             margin_scales_with_speed: self.orca_margin_scales_with_speed,
+            imminent_horizon: self.orca_imminent_horizon,
             ..self.human_params()
         }
     }
@@ -351,6 +358,7 @@ impl SceneConfig {
             }
         }
         non_negative("orca_safety_margin", self.orca_safety_margin)?;
+        non_negative("orca_imminent_horizon", self.orca_imminent_horizon)?;
         positive("human_radius", self.human_radius)?;
         non_negative("human_v_pref", self.human_v_pref)?;
         non_negative("neighbor_dist", self.neighbor_dist)?;
@@ -386,7 +394,7 @@ impl SceneConfig {
     }
 
     /// The names [`SceneConfig::set`] accepts, in declaration order.
-    pub const FIELDS: [&'static str; 36] = [
+    pub const FIELDS: [&'static str; 37] = [
         "scene",
         "size",
         "humans",
@@ -403,6 +411,7 @@ impl SceneConfig {
         "orca_responsibility",
         "orca_safety_margin",
         "orca_margin_scales_with_speed",
+        "orca_imminent_horizon",
         "human_radius",
         "human_v_pref",
         "neighbor_dist",
@@ -487,6 +496,7 @@ impl SceneConfig {
                 self.orca_margin_scales_with_speed = flag("orca_margin_scales_with_speed", value)?;
                 Ok(())
             }
+            "orca_imminent_horizon" => num!("orca_imminent_horizon", self.orca_imminent_horizon),
             "human_radius" => num!("human_radius", self.human_radius),
             "human_v_pref" => num!("human_v_pref", self.human_v_pref),
             "neighbor_dist" => num!("neighbor_dist", self.neighbor_dist),

@@ -4,18 +4,19 @@
 use crowdsim::{Outcome, SceneConfig, Stream, World};
 
 /// The ORCA baseline (straight-at-the-goal preferred velocity) played to the end on
-/// seeds `0..episodes` of `stream`: the finished worlds.
+/// `(stream, seed)`: the finished world.
+fn orca_baseline_episode(config: &SceneConfig, stream: Stream, seed: u64) -> World {
+    let mut world = World::new(config.clone(), stream, seed).unwrap();
+    while world.outcome() == Outcome::Running {
+        let to_goal = world.robot_goal() - world.robot_position();
+        let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
+    }
+    world
+}
+
+/// [`orca_baseline_episode`] on seeds `0..episodes`.
 fn orca_baseline_episodes(config: &SceneConfig, stream: Stream, episodes: u64) -> Vec<World> {
-    (0..episodes)
-        .map(|seed| {
-            let mut world = World::new(config.clone(), stream, seed).unwrap();
-            while world.outcome() == Outcome::Running {
-                let to_goal = world.robot_goal() - world.robot_position();
-                let _ = world.step(to_goal / to_goal.norm().max(1e-9)).unwrap();
-            }
-            world
-        })
-        .collect()
+    (0..episodes).map(|seed| orca_baseline_episode(config, stream, seed)).collect()
 }
 
 /// The ORCA baseline on circle test seeds `0..episodes`: (collisions, mean of each
@@ -81,4 +82,34 @@ fn only_the_robot_scales_its_margin_and_the_default_does_not() {
     assert!(!config.human_params().margin_scales_with_speed);
     let err = config.set("orca_margin_scales_with_speed", 1.0).unwrap_err();
     assert!(err.to_string().contains("orca_margin_scales_with_speed"), "{err}");
+}
+
+/// Straight-at-the-goal ORCA on square val seed 852 under a 0.4 m margin scaled by
+/// speed, looking `imminent_horizon` ahead: how the episode ends.
+fn square_val_852(imminent_horizon: f64) -> Outcome {
+    let mut config = SceneConfig::new("square").unwrap();
+    config.orca_safety_margin = 0.4;
+    config.orca_margin_scales_with_speed = true;
+    config.set("orca_imminent_horizon", imminent_horizon).unwrap();
+    orca_baseline_episode(&config, Stream::Val, 852).outcome()
+}
+
+#[test]
+fn an_imminent_horizon_keeps_a_chased_robot_off_a_standing_human() {
+    // A human at full speed behind the robot pushes it on; plain ORCA trades that off
+    // against the human standing just ahead, and walks into it.
+    assert_eq!(square_val_852(0.0), Outcome::Collision);
+    assert_eq!(square_val_852(0.5), Outcome::Success);
+}
+
+#[test]
+fn only_the_robot_looks_for_imminent_contacts_and_the_default_does_not() {
+    let mut config = SceneConfig::new("square").unwrap();
+    assert_eq!(config.orca_imminent_horizon, 0.0, "the spec's protection");
+    config.set("orca_imminent_horizon", 0.5).unwrap();
+    assert_eq!(config.robot_params().imminent_horizon, 0.5);
+    assert_eq!(config.human_params().imminent_horizon, 0.0);
+    config.orca_imminent_horizon = -1.0;
+    let err = config.validate().unwrap_err();
+    assert!(err.to_string().starts_with("orca_imminent_horizon"), "{err}");
 }

@@ -27,7 +27,7 @@ impl PySimulator {
     #[new]
     #[pyo3(signature = (time_step, *, neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0,
         time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5, safety_margin=0.0,
-        margin_scales_with_speed=false))]
+        margin_scales_with_speed=false, imminent_horizon=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         time_step: f64,
@@ -40,6 +40,7 @@ impl PySimulator {
         responsibility: f64,
         safety_margin: f64,
         margin_scales_with_speed: bool,
+        imminent_horizon: f64,
     ) -> PyResult<Self> {
         let defaults = AgentParams {
             neighbor_dist,
@@ -51,6 +52,7 @@ impl PySimulator {
             responsibility,
             safety_margin,
             margin_scales_with_speed,
+            imminent_horizon,
         };
         Ok(PySimulator { sim: Simulator::new(time_step, defaults).map_err(value_error)? })
     }
@@ -59,7 +61,7 @@ impl PySimulator {
     /// override the constructor's parameters for this agent. Returns its index.
     #[pyo3(signature = (position, velocity=None, *, neighbor_dist=None, max_neighbors=None,
         time_horizon=None, time_horizon_obst=None, radius=None, max_speed=None, responsibility=None,
-        safety_margin=None, margin_scales_with_speed=None))]
+        safety_margin=None, margin_scales_with_speed=None, imminent_horizon=None))]
     #[allow(clippy::too_many_arguments)]
     fn add_agent(
         &mut self,
@@ -74,6 +76,7 @@ impl PySimulator {
         responsibility: Option<f64>,
         safety_margin: Option<f64>,
         margin_scales_with_speed: Option<bool>,
+        imminent_horizon: Option<f64>,
     ) -> PyResult<usize> {
         let position = point(position, "position")?;
         let velocity = velocity.map(|v| point(v, "velocity")).transpose()?.unwrap_or_else(Vec2::zeros);
@@ -88,6 +91,7 @@ impl PySimulator {
             responsibility: responsibility.unwrap_or(d.responsibility),
             safety_margin: safety_margin.unwrap_or(d.safety_margin),
             margin_scales_with_speed: margin_scales_with_speed.unwrap_or(d.margin_scales_with_speed),
+            imminent_horizon: imminent_horizon.unwrap_or(d.imminent_horizon),
         };
         self.sim.add_agent_with(position, velocity, params).map_err(value_error)
     }

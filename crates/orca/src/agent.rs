@@ -33,6 +33,13 @@ pub struct AgentParams {
     /// full margin around it only walls off gaps the disc itself fits through.
     /// Obstacle edges always get the full margin.
     pub margin_scales_with_speed: bool,
+    /// Seconds ahead within which contact with a neighbour's bare disc is ruled out
+    /// outright; 0 gives RVO2's behaviour. RVO2 weighs all its neighbours' half-planes
+    /// alike when they cannot all be met, so an agent that must dodge someone seconds
+    /// away may step into someone it is about to touch. With a horizon, those imminent
+    /// contacts become hard constraints, like obstacle edges, and only the rest are
+    /// traded off. When the hard ones cannot all be met either, the answer is RVO2's.
+    pub imminent_horizon: f64,
 }
 
 impl Default for AgentParams {
@@ -47,6 +54,7 @@ impl Default for AgentParams {
             responsibility: 0.5,
             safety_margin: 0.0,
             margin_scales_with_speed: false,
+            imminent_horizon: 0.0,
         }
     }
 }
@@ -79,6 +87,7 @@ impl AgentParams {
         non_negative("radius", self.radius)?;
         non_negative("max_speed", self.max_speed)?;
         non_negative("safety_margin", self.safety_margin)?;
+        non_negative("imminent_horizon", self.imminent_horizon)?;
         let in_domain = self.responsibility > 0.0 && self.responsibility <= 1.0;
         if !in_domain {
             return Err(OrcaError::InvalidParameter {

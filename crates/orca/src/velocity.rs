@@ -1,5 +1,6 @@
 //! One agent's new velocity: its ORCA lines from obstacles and neighbours, then the
-//! linear programs. Mirrors RVO2's `Agent::computeNewVelocity` branch for branch.
+//! linear programs. Mirrors RVO2's `Agent::computeNewVelocity` branch for branch; the
+//! imminent horizon (`AgentParams::imminent_horizon`, off by default) is ours.
 
 use crate::geometry::{det, normalize_or_zero, perp};
 use crate::linear_program::{linear_program2, linear_program3, Line};
@@ -94,25 +95,51 @@ pub fn new_velocity(
     let agent = &agents[me];
     lines.clear();
     obstacle_lines(agent, obstacle_neighbors, obstacles, lines);
-    let num_obst_lines = lines.len();
+    // Obstacle edges are hard constraints. With an imminent horizon so is contact with
+    // any neighbour that soon, unless those cannot all be met: then RVO2's answer.
+    let mut num_hard_lines = lines.len();
+    if agent.params.imminent_horizon > 0.0 {
+        let inv_imminent_horizon = 1.0 / agent.params.imminent_horizon;
+        for &(_, j) in agent_neighbors {
+            let other = &agents[j];
+            let contact = agent.params.radius + other.params.radius;
+            lines.push(agent_line(agent, me, other, j, time_step, contact, inv_imminent_horizon));
+        }
+        let (fail, _) = linear_program2(lines, agent.params.max_speed, agent.pref_velocity, false);
+        if fail == lines.len() {
+            num_hard_lines = lines.len();
+        } else {
+            lines.truncate(num_hard_lines);
+        }
+    }
+    let inv_time_horizon = 1.0 / agent.params.time_horizon;
     for &(_, j) in agent_neighbors {
-        lines.push(agent_line(agent, me, &agents[j], j, time_step));
+        let other = &agents[j];
+        let combined_radius = agent.params.planning_radius_against(other.velocity) + other.params.radius;
+        lines.push(agent_line(agent, me, other, j, time_step, combined_radius, inv_time_horizon));
     }
     let max_speed = agent.params.max_speed;
     let (fail, mut result) = linear_program2(lines, max_speed, agent.pref_velocity, false);
     if fail < lines.len() {
-        linear_program3(lines, num_obst_lines, fail, max_speed, &mut result, projected);
+        linear_program3(lines, num_hard_lines, fail, max_speed, &mut result, projected);
     }
     result
 }
 
-/// The ORCA half-plane that agent `me` gets from agent `j`.
-fn agent_line(agent: &Agent, me: usize, other: &Agent, j: usize, time_step: f64) -> Line {
-    let inv_time_horizon = 1.0 / agent.params.time_horizon;
+/// The ORCA half-plane that agent `me` gets from agent `j`: no contact between discs
+/// `combined_radius` apart (centre to centre) within `1 / inv_time_horizon` seconds.
+fn agent_line(
+    agent: &Agent,
+    me: usize,
+    other: &Agent,
+    j: usize,
+    time_step: f64,
+    combined_radius: f64,
+    inv_time_horizon: f64,
+) -> Line {
     let relative_position = other.position - agent.position;
     let relative_velocity = agent.velocity - other.velocity;
     let dist_sq = relative_position.norm_squared();
-    let combined_radius = agent.params.planning_radius_against(other.velocity) + other.params.radius;
     let combined_radius_sq = combined_radius * combined_radius;
 
     let (direction, u);
