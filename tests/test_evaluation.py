@@ -90,12 +90,14 @@ def test_a_guard_that_scales_its_margin_says_so_and_differs_from_a_fixed_one():
     assert scaled["timeout"]["rate"] < fixed["timeout"]["rate"], "standing humans no longer wall the robot off"
 
 
-def test_a_bad_margin_on_the_command_line_is_named_not_a_traceback():
+def test_a_bad_guard_value_on_the_command_line_is_named_not_a_traceback():
     import subprocess
     import sys
 
     for command in ("eval", "render"):
-        out = subprocess.run([sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene", "squeeze",
-                              "--orca-safety-margin", "-1"], capture_output=True, text=True)
-        assert out.returncode != 0 and "orca_safety_margin must be finite and >= 0, got -1" in out.stderr, out.stderr
-        assert "Traceback" not in out.stderr
+        for flag in ("--orca-safety-margin", "--orca-imminent-horizon"):
+            out = subprocess.run([sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene",
+                                  "squeeze", flag, "-1"], capture_output=True, text=True)
+            name = flag[2:].replace("-", "_")
+            assert out.returncode != 0 and f"{name} must be finite and >= 0, got -1" in out.stderr, out.stderr
+            assert "Traceback" not in out.stderr

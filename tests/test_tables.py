@@ -25,7 +25,7 @@ def test_table_3_runs_the_shipped_concentric_policies():
     assert all(s["episodes"] == 4 and s["scene"] == "concentric" for _, s in results)
     guards = [s["protection"] for _, s in results]
     assert guards[2] == guards[0] != guards[3], "ORCA runs under the hierarchy's guard"
-    assert guards[3] == "ORCA protection with a 0 m margin"
+    assert guards[3] == "plain ORCA protection (the spec's)"
     text = format_table(3, results, robot_visible=False)
     assert "4 test episodes per cell, robot invisible to humans" in text
     assert "| concentric | hrl |" in text and "| 0.99 | 0.00 | 20.21 |" in text

@@ -55,9 +55,9 @@ def demo(agents: int, radius: float, steps: int) -> int:
     return 0 if ok else 1
 
 
-def load_policy(kind: str, checkpoint: str | None, scene: str, safety_margin: float | None = None):
+def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: dict | None = None):
     """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one, under
-    its own guard or, with ``safety_margin``, that guard with this margin."""
+    its own guard with ``guard_changes`` (``Guard`` fields) applied."""
     import dataclasses
 
     from hrlnav.policy import LearnedPolicy, shipped_policy
@@ -71,9 +71,15 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, safety_margin: fl
     if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
-    if safety_margin is not None:  # the world checks the value when the policy runs
-        policy.guard = dataclasses.replace(policy.guard, safety_margin=safety_margin)
+    if guard_changes:  # the world checks the values when the policy runs
+        policy.guard = dataclasses.replace(policy.guard, **guard_changes)
     return policy
+
+
+def guard_changes(args: argparse.Namespace) -> dict:
+    """The guard flags of ``eval`` and ``render`` that were given."""
+    given = {"safety_margin": args.orca_safety_margin, "imminent_horizon": args.orca_imminent_horizon}
+    return {name: value for name, value in given.items() if value is not None}
 
 
 def add_config_flags(parser: argparse.ArgumentParser) -> None:
@@ -130,7 +136,7 @@ def write_text(path: str, text: str) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluate import evaluate
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, args.orca_safety_margin)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
     try:
         report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
                           robot_visible=args.robot_visible)
@@ -156,7 +162,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, args.orca_safety_margin)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
     try:
         traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
                               robot_visible=args.robot_visible)
@@ -211,6 +217,9 @@ def main(argv: list[str] | None = None) -> None:
         e.add_argument("--orca-safety-margin", type=float, metavar="M",
                        help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
                             "they trained with; orca: %g)" % TrainConfig.orca_safety_margin)
+        e.add_argument("--orca-imminent-horizon", type=float, metavar="S",
+                       help="run the policy with contact this many seconds ahead ruled out instead of its own "
+                            "horizon (0: plain ORCA; orca: %g)" % TrainConfig.orca_imminent_horizon)
         if name == "eval":
             e.add_argument("--episodes", type=int, default=500)
             e.add_argument("--json", help="also write the report and every episode here")

@@ -56,9 +56,13 @@ class Guard:
     def describe(self) -> str:
         if not self.protect:
             return "no ORCA protection"
-        scaling = ", scaled by each human's speed" if self.scales_with_speed and self.safety_margin > 0 else ""
-        imminent = (f", contact within {self.imminent_horizon:g} s ruled out" if self.imminent_horizon > 0 else "")
-        return f"ORCA protection with a {self.safety_margin:g} m margin{scaling}{imminent}"
+        parts = []
+        if self.safety_margin > 0:
+            scaling = ", scaled by each human's speed" if self.scales_with_speed else ""
+            parts.append(f"a {self.safety_margin:g} m margin{scaling}")
+        if self.imminent_horizon > 0:
+            parts.append(f"contact within {self.imminent_horizon:g} s ruled out")
+        return "ORCA protection with " + ", ".join(parts) if parts else "plain ORCA protection (the spec's)"
 
 
 @dataclasses.dataclass(frozen=True)
