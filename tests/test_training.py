@@ -205,5 +205,5 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
         assert out.returncode != 0 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
     assert not (tmp_path / "p.pt").exists()
     out = run("--deploy", "orca_safety_margin=0.35")
-    assert out.returncode == 0 and "deployed with orca_safety_margin = 0.35" in out.stdout, out.stderr
+    assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, out.stderr
     assert LearnedPolicy.load(tmp_path / "p.pt").guard.safety_margin == 0.35

@@ -56,9 +56,9 @@ class TrainConfig:
     """Seconds ahead within which the ORCA protection rules out contact outright (the
     world's ``orca_imminent_horizon``; the spec's protection is 0). Without it, ORCA
     trades all its constraints off alike when they conflict, and a robot dodging a human
-    seconds away steps into one it is about to touch. The shipped policies' collisions
-    on val fell 0.0095 -> 0.0055 (square hrl, 2000 episodes) and 0.047 -> 0.024
-    (concentric hrl, 1000 episodes) with 0.5 s."""
+    seconds away steps into one it is about to touch. The previous shipped policies'
+    collisions on val fell 0.0095 -> 0.0055 (square hrl, 2000 episodes) and 0.047 ->
+    0.024 (concentric hrl, 1000 episodes) with 0.5 s."""
     policy: str = "hrl"
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
     seed: int = 0
@@ -186,12 +186,10 @@ class TrainConfig:
                      "val_every", "checkpoint_every", "torch_threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if not (self.orca_safety_margin >= 0 and math.isfinite(self.orca_safety_margin)):
-            raise ValueError(f"orca_safety_margin must be finite and >= 0, got {self.orca_safety_margin}")
-        if not (self.orca_imminent_horizon >= 0 and math.isfinite(self.orca_imminent_horizon)):
-            raise ValueError(f"orca_imminent_horizon must be finite and >= 0, got {self.orca_imminent_horizon}")
-        if not (self.goal_snap_distance >= 0 and math.isfinite(self.goal_snap_distance)):
-            raise ValueError(f"goal_snap_distance must be finite and >= 0, got {self.goal_snap_distance}")
+        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance"):
+            value = getattr(self, name)
+            if not (value >= 0 and math.isfinite(value)):
+                raise ValueError(f"{name} must be finite and >= 0, got {value}")
         if not 0 <= self.high_gamma < 1:
             raise ValueError(f"high_gamma must be in [0, 1), got {self.high_gamma}")
         if not 0 < self.gamma < 1:
