@@ -64,10 +64,7 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
 
     if kind == "orca" and checkpoint is not None:
         raise SystemExit("error: --checkpoint is for learned policies (hrl, mono), not orca")
-    try:
-        policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
     if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
@@ -109,21 +106,18 @@ def cmd_train(args: argparse.Namespace) -> None:
     from hrlnav.train import resume, train
 
     flags = {k: v for k, v in vars(args).items() if k in TrainConfig.field_types() and v is not None}
-    try:
-        if args.resume:
-            unknown = set(flags) - {"steps"}
-            if unknown or args.config:
-                raise SystemExit("error: --resume continues a run as configured; only --steps may change")
-            steps = int(flags["steps"]) if "steps" in flags else None
-            resume(Path(args.resume), steps)
-            return
-        if args.out is None:
-            raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
-        config = TrainConfig.from_toml(Path(args.config)) if args.config else TrainConfig()
-        config = config.updated(flags, "command line")
-        train(config, Path(args.out))
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    if args.resume:
+        unknown = set(flags) - {"steps"}
+        if unknown or args.config:
+            raise SystemExit("error: --resume continues a run as configured; only --steps may change")
+        steps = int(flags["steps"]) if "steps" in flags else None
+        resume(Path(args.resume), steps)
+        return
+    if args.out is None:
+        raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
+    config = TrainConfig.from_toml(Path(args.config)) if args.config else TrainConfig()
+    config = config.updated(flags, "command line")
+    train(config, Path(args.out))
 
 
 def write_text(path: str, text: str) -> None:
@@ -137,11 +131,8 @@ def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluate import evaluate
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
-    try:
-        report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
-                          robot_visible=args.robot_visible)
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
+                      robot_visible=args.robot_visible)
     print(report.table())
     if args.json:
         write_text(args.json, report.to_json())
@@ -150,10 +141,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
 def cmd_table(args: argparse.Namespace) -> None:
     from hrlnav.tables import format_table, run_table, to_json
 
-    try:
-        results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible)
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible)
     print(format_table(args.number, results, args.robot_visible))
     if args.json:
         write_text(args.json, to_json(args.number, results))
@@ -163,11 +151,8 @@ def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
-    try:
-        traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
-                              robot_visible=args.robot_visible)
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
+                          robot_visible=args.robot_visible)
     out = Path(args.out)
     draw_png(traj, out.with_suffix(".png"))
     draw_gif(traj, out.with_suffix(".gif"))
@@ -177,11 +162,8 @@ def cmd_render(args: argparse.Namespace) -> None:
 def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.policy import export_policy
 
-    try:
-        deployment = dict(_setting(text) for text in args.deploy)
-        meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
-    except ValueError as e:
-        raise SystemExit(f"error: {e}") from None
+    deployment = dict(_setting(text) for text in args.deploy)
+    meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
     c = meta["config"]
     settings = ", ".join(f"{k} = {v}" for k, v in meta["deployment"].items())
     deployed = f", deployed with {settings}" if settings else ""
@@ -245,16 +227,12 @@ def main(argv: list[str] | None = None) -> None:
                         "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
                         "goal_snap_distance)")
     args = parser.parse_args(argv)
-    if args.command == "export":
-        cmd_export(args)
-    elif args.command == "train":
-        cmd_train(args)
-    elif args.command == "eval":
-        cmd_eval(args)
-    elif args.command == "table":
-        cmd_table(args)
-    elif args.command == "render":
-        cmd_render(args)
+    commands = {"export": cmd_export, "train": cmd_train, "eval": cmd_eval, "table": cmd_table, "render": cmd_render}
+    if args.command in commands:
+        try:
+            commands[args.command](args)
+        except ValueError as e:  # bad input, named by whoever refused it: one line, no traceback
+            raise SystemExit(f"error: {e}") from None
     elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
     elif args.command == "bench":
