@@ -4,8 +4,9 @@ Each table is a list of cells, one per (column, method); a cell names the shippe
 policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
 on, and the paper's figures for "Our model" (or the mono-layer ablation) where the
 paper has them. Two ORCA baseline rows: ``orca`` under the shipped hierarchy's guard
-(the same safety margin), and ``orca, bare``, the spec's bare protection (``Guard.bare``). Neither
-has paper figures: the paper's tables do not list plain ORCA.
+(the same margin and imminent horizon), and ``orca, bare`` under the spec's bare
+protection (``Guard.bare``). Neither has paper figures: the paper's tables do not list
+plain ORCA.
 """
 
 from __future__ import annotations

@@ -95,23 +95,9 @@ pub fn new_velocity(
     let agent = &agents[me];
     lines.clear();
     obstacle_lines(agent, obstacle_neighbors, obstacles, lines);
-    // Obstacle edges are hard constraints. With an imminent horizon so is contact with
-    // any neighbour that soon, unless those cannot all be met: then RVO2's answer.
-    let mut num_hard_lines = lines.len();
-    if agent.params.imminent_horizon > 0.0 {
-        let inv_imminent_horizon = 1.0 / agent.params.imminent_horizon;
-        for &(_, j) in agent_neighbors {
-            let other = &agents[j];
-            let contact = agent.params.radius + other.params.radius;
-            lines.push(agent_line(agent, me, other, j, time_step, contact, inv_imminent_horizon));
-        }
-        let (fail, _) = linear_program2(lines, agent.params.max_speed, agent.pref_velocity, false);
-        if fail == lines.len() {
-            num_hard_lines = lines.len();
-        } else {
-            lines.truncate(num_hard_lines);
-        }
-    }
+    // Obstacle edges are hard constraints; so is imminent contact, where it can be avoided.
+    push_imminent_lines(agents, me, agent_neighbors, time_step, lines);
+    let num_hard_lines = lines.len();
     let inv_time_horizon = 1.0 / agent.params.time_horizon;
     for &(_, j) in agent_neighbors {
         let other = &agents[j];
@@ -124,6 +110,33 @@ pub fn new_velocity(
         linear_program3(lines, num_hard_lines, fail, max_speed, &mut result, projected);
     }
     result
+}
+
+/// With `AgentParams::imminent_horizon` set, appends to the obstacle lines in `lines`
+/// one line per neighbour against contact with its bare disc within that horizon, if
+/// all of them can be met; else leaves `lines` as it was.
+fn push_imminent_lines(
+    agents: &[Agent],
+    me: usize,
+    agent_neighbors: &[(f64, usize)],
+    time_step: f64,
+    lines: &mut Vec<Line>,
+) {
+    let agent = &agents[me];
+    if agent.params.imminent_horizon <= 0.0 {
+        return;
+    }
+    let num_obst_lines = lines.len();
+    let inv_imminent_horizon = 1.0 / agent.params.imminent_horizon;
+    for &(_, j) in agent_neighbors {
+        let other = &agents[j];
+        let contact = agent.params.radius + other.params.radius;
+        lines.push(agent_line(agent, me, other, j, time_step, contact, inv_imminent_horizon));
+    }
+    let (fail, _) = linear_program2(lines, agent.params.max_speed, agent.pref_velocity, false);
+    if fail < lines.len() {
+        lines.truncate(num_obst_lines);
+    }
 }
 
 /// The ORCA half-plane that agent `me` gets from agent `j`: no contact between discs
