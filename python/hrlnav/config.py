@@ -21,6 +21,7 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
     "subgoal_pace": False,
     "goal_snap_distance": 0.0,
     "high_collision_reward": 0.0,
+    "high_timeout_reward": 0.0,
     "high_gamma": 0.0,
 }
 
@@ -144,6 +145,10 @@ class TrainConfig:
     """Added to the option reward of an option that ended in a collision (0: the spec's
     reward, where a collision costs the high level only the CloseDist of its last
     steps, a few tenths, about what one option of full progress earns)."""
+    high_timeout_reward: float = 0.0
+    """Added to the option reward of the option that ran into the time limit (0: the
+    spec's reward, where running out of time costs the high level nothing, so a critic
+    that has learned to fear collisions can settle on waiting until time runs out)."""
 
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""

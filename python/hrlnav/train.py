@@ -196,7 +196,8 @@ class Trainer:
             if option_done[i]:
                 self._finish_option(i, collided=event[i] == "collision",
                                     option_reward=float(info["option"]["reward"][i]),
-                                    episode_ended=bool(terminated[i] or truncated[i]))
+                                    episode_ended=bool(terminated[i] or truncated[i]),
+                                    timed_out=event[i] == "timeout")
                 finished_options += 1
             if terminated[i] or truncated[i]:
                 self.episodes += 1
@@ -208,7 +209,8 @@ class Trainer:
         self.obs = self._copy_obs(obs)
         return finished_options
 
-    def _finish_option(self, i: int, collided: bool, option_reward: float | None, episode_ended: bool = False) -> None:
+    def _finish_option(self, i: int, collided: bool, option_reward: float | None, episode_ended: bool = False,
+                       timed_out: bool = False) -> None:
         """Stores env ``i``'s finished option. Its high-level sample waits for the next
         option's start when the high level bootstraps and the episode goes on; an
         episode's end (a timeout too: its last observation is gone after the reset)
@@ -228,6 +230,8 @@ class Trainer:
         if pending is not None and option_reward is not None:
             if collided:
                 option_reward += self.config.high_collision_reward
+            if timed_out:
+                option_reward += self.config.high_timeout_reward
             laser, vector, offset = pending
             sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
             if self.config.high_gamma == 0 or episode_ended:
