@@ -96,8 +96,9 @@ pub fn new_velocity(
     lines.clear();
     obstacle_lines(agent, obstacle_neighbors, obstacles, lines);
     // Obstacle edges are hard constraints; so is imminent contact, where it can be avoided.
+    let num_obst_lines = lines.len();
     push_imminent_lines(agents, me, agent_neighbors, time_step, lines);
-    let num_hard_lines = lines.len();
+    let mut num_hard_lines = lines.len();
     let inv_time_horizon = 1.0 / agent.params.time_horizon;
     for &(_, j) in agent_neighbors {
         let other = &agents[j];
@@ -105,16 +106,21 @@ pub fn new_velocity(
         lines.push(agent_line(agent, me, other, j, time_step, combined_radius, inv_time_horizon));
     }
     let max_speed = agent.params.max_speed;
-    let (fail, mut result) = linear_program2(lines, max_speed, agent.pref_velocity, false);
+    let (mut fail, mut result) = linear_program2(lines, max_speed, agent.pref_velocity, false);
+    if fail < num_hard_lines && num_hard_lines > num_obst_lines {
+        // The imminent contacts cannot all be avoided: RVO2's answer without them.
+        let _ = lines.drain(num_obst_lines..num_hard_lines);
+        num_hard_lines = num_obst_lines;
+        (fail, result) = linear_program2(lines, max_speed, agent.pref_velocity, false);
+    }
     if fail < lines.len() {
         linear_program3(lines, num_hard_lines, fail, max_speed, &mut result, projected);
     }
     result
 }
 
-/// With `AgentParams::imminent_horizon` set, appends to the obstacle lines in `lines`
-/// one line per neighbour against contact with its bare disc within that horizon, if
-/// all of them can be met; else leaves `lines` as it was.
+/// With `AgentParams::imminent_horizon` set, appends one line per neighbour against
+/// contact with its bare disc within that horizon.
 fn push_imminent_lines(
     agents: &[Agent],
     me: usize,
@@ -126,16 +132,11 @@ fn push_imminent_lines(
     if agent.params.imminent_horizon <= 0.0 {
         return;
     }
-    let num_obst_lines = lines.len();
     let inv_imminent_horizon = 1.0 / agent.params.imminent_horizon;
     for &(_, j) in agent_neighbors {
         let other = &agents[j];
         let contact = agent.params.radius + other.params.radius;
         lines.push(agent_line(agent, me, other, j, time_step, contact, inv_imminent_horizon));
-    }
-    let (fail, _) = linear_program2(lines, agent.params.max_speed, agent.pref_velocity, false);
-    if fail < lines.len() {
-        lines.truncate(num_obst_lines);
     }
 }
 
