@@ -177,9 +177,9 @@ def test_a_collision_penalty_reaches_the_high_levels_memory_only_for_collided_op
 def test_a_timeout_penalty_reaches_only_the_option_that_ran_out_of_time(tmp_path):
     t = Trainer(tiny(steps=100, checkpoint_every=1000, high_timeout_reward=-100.0), tmp_path / "t")
     start = (np.zeros((9, 360), np.float32), np.zeros(5, np.float32), np.zeros(2, np.float32))
-    for timed_out in (False, True):
+    for event in ("success", "timeout"):
         t.pending_high[0] = start
-        t._finish_option(0, collided=False, option_reward=0.5, episode_ended=True, timed_out=timed_out)
+        t._finish_option(0, event, option_reward=0.5)
     stored = t.high_replay.reward[: len(t.high_replay)]
     assert stored.tolist() == [0.5, -99.5]
 

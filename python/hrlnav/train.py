@@ -53,6 +53,7 @@ from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
+EPISODE_ENDS = ("success", "collision", "timeout")  # the events (``EVENT_NAMES``) that end an episode
 
 
 def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
@@ -194,10 +195,7 @@ class Trainer:
             self.option_steps[i].append((laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i],
                                          float(terminal[i]), pace[i]))
             if option_done[i]:
-                self._finish_option(i, collided=event[i] == "collision",
-                                    option_reward=float(info["option"]["reward"][i]),
-                                    episode_ended=bool(terminated[i] or truncated[i]),
-                                    timed_out=event[i] == "timeout")
+                self._finish_option(i, str(event[i]), float(info["option"]["reward"][i]))
                 finished_options += 1
             if terminated[i] or truncated[i]:
                 self.episodes += 1
@@ -209,12 +207,13 @@ class Trainer:
         self.obs = self._copy_obs(obs)
         return finished_options
 
-    def _finish_option(self, i: int, collided: bool, option_reward: float | None, episode_ended: bool = False,
-                       timed_out: bool = False) -> None:
-        """Stores env ``i``'s finished option. Its high-level sample waits for the next
-        option's start when the high level bootstraps and the episode goes on; an
-        episode's end (a timeout too: its last observation is gone after the reset)
-        ends the bootstrap. ``option_reward`` None (a checkpoint's cut) drops it."""
+    def _finish_option(self, i: int, event: str, option_reward: float | None) -> None:
+        """Stores env ``i``'s finished option; ``event`` is how its last step ended
+        (``EVENT_NAMES``). Its high-level sample waits for the next option's start when
+        the high level bootstraps and the episode goes on; an episode's end (a timeout
+        too: its last observation is gone after the reset) ends the bootstrap.
+        ``option_reward`` None (a checkpoint's cut) drops it."""
+        collided = event == "collision"
         steps = self.option_steps[i]
         if steps:
             cols = list(zip(*steps))
@@ -230,11 +229,11 @@ class Trainer:
         if pending is not None and option_reward is not None:
             if collided:
                 option_reward += self.config.high_collision_reward
-            if timed_out:
+            if event == "timeout":
                 option_reward += self.config.high_timeout_reward
             laser, vector, offset = pending
             sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
-            if self.config.high_gamma == 0 or episode_ended:
+            if self.config.high_gamma == 0 or event in EPISODE_ENDS:
                 self.high_replay.add(*sample)
             else:
                 self.awaiting_next[i] = sample
@@ -380,7 +379,7 @@ class Trainer:
         # Flush running options as truncated (non-terminal transitions are kept), save,
         # then restart the worlds: the resumed run restarts them identically.
         for i in range(self.config.num_envs):
-            self._finish_option(i, collided=False, option_reward=None)
+            self._finish_option(i, "none", option_reward=None)
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
 
