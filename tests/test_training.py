@@ -217,3 +217,40 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
     out = run("--deploy", "orca_safety_margin=0.35")
     assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, out.stderr
     assert LearnedPolicy.load(tmp_path / "p.pt").guard.safety_margin == 0.35
+
+
+def test_an_episode_shift_keeps_every_explored_subgoal_of_an_episode_on_one_side(tmp_path):
+    def sideways_by_episode(**changes) -> dict[tuple[int, int], list[float]]:
+        t = Trainer(tiny(steps=10_000, scene="circle", high_noise=0.0, goal_snap_distance=0.0,
+                         high_learning_starts=10**6, **changes), tmp_path / str(changes))
+        seen: dict[tuple[int, int], list[float]] = {}
+        for _ in range(300):
+            t.collect_step()
+            seeds = t.sim.state()["seed"]
+            for i, pending in enumerate(t.pending_high):
+                if pending is not None:
+                    seen.setdefault((i, int(seeds[i])), []).append(float(pending[2][0]))
+        return seen
+
+    plain = sideways_by_episode()
+    assert max(abs(x) for xs in plain.values() for x in xs) < 0.1, "untrained and noiseless: straight at the goal"
+    shifted = sideways_by_episode(high_episode_noise=2.0)
+    sides = {key: np.sign(xs) for key, xs in shifted.items()}
+    assert len(sides) > 8, "several episodes ran"
+    assert all(np.all(s == s[0]) and s[0] != 0 for s in sides.values()), "one side per episode"
+    assert {s[0] for s in sides.values()} == {-1.0, 1.0}, "episodes differ in side"
+
+
+def test_an_episode_return_high_level_learns_each_option_s_discounted_return_to_the_episode_s_end(tmp_path):
+    t = Trainer(tiny(steps=400, checkpoint_every=1000, high_gamma=0.5, high_episode_return=True), tmp_path / "r")
+    start = (np.zeros((9, 360), np.float32), np.zeros(5, np.float32), np.zeros(2, np.float32))
+    for event, reward in (("none", 1.0), ("none", 2.0)):
+        t.pending_high[0] = start
+        t._finish_option(0, event, option_reward=reward)
+    assert len(t.high_replay) == 0, "the return is not known before the episode ends"
+    t.pending_high[0] = start
+    t._finish_option(0, "collision", option_reward=4.0)
+    assert sorted(t.high_replay.reward[:3].tolist()) == [3.0, 4.0, 4.0]  # 1 + 0.5 * 4, 2 + 0.5 * 4, 4
+    assert not t.high_replay.bootstrapped, "no next starts kept: nothing bootstraps"
+    t.run()
+    assert t.high_updates > 0
