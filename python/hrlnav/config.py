@@ -111,11 +111,6 @@ class TrainConfig:
     """High-level updates between copies of the critic into its target."""
     high_noise: float = 1.0
     """Std of Gaussian noise on sub-goal offsets (m)."""
-    high_episode_noise: float = 0.0
-    """Std (m) of a sideways shift drawn once per episode and added to every sub-goal the
-    high level explores in it, on top of ``high_noise``. Noise drawn afresh each option
-    averages out over an episode, so a route that keeps to one side of a crowd for the
-    whole crossing is never tried; this tries such routes (0: per-option noise only)."""
     high_prior_weight: float = 0.3
     """Weight of the high actor's penalty for leaving "straight at the goal", per unit of
     squared distance in 5 m units: a one-step critic is only trusted near the sub-goals
@@ -138,11 +133,6 @@ class TrainConfig:
     (none after the episode ends). 0 is the spec's one-step scheme, which cannot see
     that a collision also ends every later option's reward, so it has little reason to
     wait for a crowd to pass."""
-    high_episode_return: bool = False
-    """With ``high_gamma``: the critic's target is the option's discounted return to the
-    end of its episode, the option rewards the episode actually earned, instead of a
-    bootstrap from the target critic. Slower to propagate than a bootstrap, but nothing
-    the critic overrates feeds back into its own targets."""
     goal_snap_distance: float = 2.0
     """Hierarchical: an option that begins with the final goal nearer than this (m) aims
     at the goal itself, at full pace. A learned sub-goal near the goal tends to lie past
@@ -201,7 +191,7 @@ class TrainConfig:
                      "val_every", "checkpoint_every", "torch_threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance", "high_episode_noise"):
+        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance"):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")

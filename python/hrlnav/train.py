@@ -19,10 +19,7 @@ The method (SPEC 4):
   every ``high_target_every`` updates; the actor starts learning at the first copy, and
   its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
   straight-at-the-goal, which keeps it where the critic has data. With ``high_gamma``
-  the critic bootstraps from the next option's start instead, or with
-  ``high_episode_return`` regresses on the option's discounted return to its episode's
-  end (neither is the spec's scheme). ``high_episode_noise`` explores whole-episode
-  routes to one side.
+  the critic bootstraps from the next option's start instead (not the spec's scheme).
   Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
@@ -113,8 +110,7 @@ class Trainer:
 
         # Memories.
         self.replay = OptionReplay(c.replay_size, c.success_share)
-        self.bootstraps = c.high_gamma > 0 and not c.high_episode_return
-        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=self.bootstraps)
+        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=c.high_gamma > 0)
 
         # Counters and running statistics.
         self.env_steps = 0
@@ -141,10 +137,7 @@ class Trainer:
         self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
         self.pending_high: list[tuple | None] = [None] * self.config.num_envs
         self.awaiting_next: list[tuple | None] = [None] * self.config.num_envs  # finished, next start unknown
-        self.episode_options: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]  # return unknown
         self.pace = np.ones(self.config.num_envs, np.float32)  # each option's speed cap / v_pref
-        self.episode_shift = np.zeros(self.config.num_envs)  # sideways, per episode (high_episode_noise)
-        self._draw_episode_shifts(np.ones(self.config.num_envs, bool))
         self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
 
@@ -152,12 +145,6 @@ class Trainer:
     def _copy_obs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """(laser, vector) copies: ``obs`` is overwritten by the next step."""
         return obs["laser"].copy(), vector_of(obs).numpy()
-
-    def _draw_episode_shifts(self, mask: np.ndarray) -> None:
-        """Each new episode's sideways sub-goal shift (``high_episode_noise``); without it
-        the generator is not touched, so runs without it are as before."""
-        if self.hierarchical and self.config.high_episode_noise > 0:
-            self.episode_shift[mask] = self.rng.normal(0, self.config.high_episode_noise, int(mask.sum()))
 
     def _plan(self, mask: np.ndarray) -> None:
         """New options for the envs in ``mask``: explored high-level sub-goals made options
@@ -169,7 +156,6 @@ class Trainer:
         with torch.no_grad():
             offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
         noisy = offsets + self.rng.normal(0, self.config.high_noise, offsets.shape)
-        noisy[:, 0] += self.episode_shift
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
@@ -215,7 +201,6 @@ class Trainer:
                 self.episodes += 1
                 self.recent = (self.recent + [str(event[i])])[-100:]
         self.env_steps += int(np.sum(event != "reset"))
-        self._draw_episode_shifts(terminated | truncated)  # for the episodes the autoreset begins
         replan = replan_mask(terminated, truncated, info)
         if replan.any():
             self._plan(replan)  # re-renders ``obs`` in place
@@ -248,25 +233,10 @@ class Trainer:
                 option_reward += self.config.high_timeout_reward
             laser, vector, offset = pending
             sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
-            if self.config.high_gamma == 0:
-                self.high_replay.add(*sample)
-            elif self.config.high_episode_return:
-                self.episode_options[i].append(sample)
-                if event in EPISODE_ENDS:
-                    self._store_episode_returns(i)
-            elif event in EPISODE_ENDS:
+            if self.config.high_gamma == 0 or event in EPISODE_ENDS:
                 self.high_replay.add(*sample)
             else:
                 self.awaiting_next[i] = sample
-
-    def _store_episode_returns(self, i: int) -> None:
-        """Env ``i``'s ended episode's options, each with its discounted return to the end
-        (``high_episode_return``)."""
-        episode_return = 0.0
-        for laser, vector, offset, reward in reversed(self.episode_options[i]):
-            episode_return = float(reward[0]) + self.config.high_gamma * episode_return
-            self.high_replay.add(laser, vector, offset, np.array([episode_return], np.float32))
-        self.episode_options[i] = []
 
     # -- learning ----------------------------------------------------------------------
 
@@ -299,7 +269,7 @@ class Trainer:
         c = self.config
         b = tensors(self.high_replay.sample(c.high_batch_size, self.rng))
         target = b["reward"]
-        if self.bootstraps:
+        if c.high_gamma > 0:
             with torch.no_grad():
                 next_offset = self.high_actor(b["next_laser"], b["next_vector"])
                 target = target + c.high_gamma * (1 - b["end"]) * self.high_critic_target(
