@@ -217,3 +217,16 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
     out = run("--deploy", "orca_safety_margin=0.35")
     assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, out.stderr
     assert LearnedPolicy.load(tmp_path / "p.pt").guard.safety_margin == 0.35
+
+
+def test_a_run_can_start_from_a_policy_file_s_actors(tmp_path):
+    source = Trainer(tiny(steps=200, checkpoint_every=1000, seed=1), tmp_path / "source")
+    source.run()
+    export_policy(tmp_path / "source" / "checkpoint.pt", tmp_path / "p.pt")
+    t = Trainer(tiny(steps=200, init_actors=str(tmp_path / "p.pt")), tmp_path / "t")
+    for mine, theirs in ((t.actor, source.actor), (t.actor_target, source.actor), (t.high_actor, source.high_actor)):
+        for x, y in zip(mine.parameters(), theirs.parameters()):
+            assert torch.allclose(x, y, atol=1e-2), "the file's float16 weights"
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="junk.pt"):
+        Trainer(tiny(init_actors=str(tmp_path / "junk.pt")), tmp_path / "u")

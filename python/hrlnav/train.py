@@ -108,6 +108,9 @@ class Trainer:
         self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high_actor_lr)
         self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high_critic_lr)
 
+        if c.init_actors and resume is None:
+            self._start_from_actors(Path(c.init_actors))
+
         # Memories.
         self.replay = OptionReplay(c.replay_size, c.success_share)
         self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=c.high_gamma > 0)
@@ -126,6 +129,15 @@ class Trainer:
         if resume is not None:
             self._restore(resume)
         self._start_episodes()
+
+    def _start_from_actors(self, path: Path) -> None:
+        """Loads ``init_actors``: the low actor (and its target), and the high actor where
+        the file has one and this run is hierarchical."""
+        policy = LearnedPolicy.load(path)
+        self.actor.load_state_dict(policy.low.state_dict())
+        hard_update(self.actor_target, self.actor)
+        if self.hierarchical and policy.high is not None:
+            self.high_actor.load_state_dict(policy.high.state_dict())
 
     # -- collecting ------------------------------------------------------------------
 
