@@ -101,3 +101,14 @@ def test_a_bad_guard_value_on_the_command_line_is_named_not_a_traceback():
             name = flag[2:].replace("-", "_")
             assert out.returncode != 0 and f"{name} must be finite and >= 0, got -1" in out.stderr, out.stderr
             assert "Traceback" not in out.stderr
+
+
+def test_a_report_that_cannot_be_written_is_named_not_a_traceback(tmp_path):
+    import subprocess
+    import sys
+
+    target = tmp_path / "missing" / "report.json"
+    out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--policy", "orca", "--scene", "squeeze",
+                          "--episodes", "1", "--json", str(target)], capture_output=True, text=True)
+    assert out.returncode != 0 and f"cannot write {target}: No such file or directory" in out.stderr, out.stderr
+    assert "Traceback" not in out.stderr

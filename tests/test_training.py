@@ -124,6 +124,29 @@ def test_shipped_policies_load_and_run(path):
     assert report["success"]["rate"] >= validated - 0.2
 
 
+def test_a_checkpoint_that_cannot_be_written_in_full_says_so_and_leaves_the_old_one(tmp_path):
+    """A file-size limit stands in for a full disk: the write stops short."""
+    script = f"""
+import resource, signal, sys
+import numpy as np
+from hrlnav import checkpoint
+path = {str(tmp_path / "run.pt")!r}
+checkpoint.save({{"x": np.arange(3)}}, path)
+signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+resource.setrlimit(resource.RLIMIT_FSIZE, (1 << 20, 1 << 20))
+try:
+    checkpoint.save({{"x": np.zeros(1 << 20)}}, path)
+except OSError as e:
+    print(e)
+    sys.exit(3)
+"""
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert out.returncode == 3, out.stderr
+    assert "could not write checkpoint" in out.stdout and "run.pt" in out.stdout and "disk full" in out.stdout
+    assert checkpoint.load(tmp_path / "run.pt")["x"].tolist() == [0, 1, 2], "the old checkpoint stays whole"
+    assert [p.name for p in tmp_path.iterdir()] == ["run.pt"], "no temporary file is left behind"
+
+
 def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):
     good = tmp_path / "good.pt"
     checkpoint.save({"config": {}, "x": np.arange(3)}, good)

@@ -13,7 +13,10 @@ def write_atomic(target: str | os.PathLike[str], write: Callable[[str], None]) -
     gives it the mode a plain ``open()`` would, and moves it over ``target``. On any
     error the temporary file is removed and ``target`` is untouched."""
     directory, name = os.path.split(os.path.abspath(target))
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
+    except OSError as e:  # name the file asked for, not the temporary one
+        raise OSError(f"cannot write {target}: {e.strerror} ({directory})") from None
     os.close(fd)
     try:
         write(tmp)

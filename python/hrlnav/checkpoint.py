@@ -47,7 +47,14 @@ def save(payload: dict[str, Any], path: Path) -> None:
     """Writes ``payload`` to ``path`` through a temporary file in the same folder and a
     rename, so ``path`` is always either the old checkpoint or the whole new one."""
     payload = {"format": FORMAT, **to_storable(payload)}
-    write_atomic(path, lambda tmp: torch.save(payload, tmp))
+
+    def write(tmp: str) -> None:
+        try:
+            torch.save(payload, tmp)
+        except RuntimeError as e:  # torch's word for a write that stopped short
+            raise OSError(f"could not write checkpoint {path}; is the disk full? ({e})") from None
+
+    write_atomic(path, write)
 
 
 def load(path: Path) -> dict[str, Any]:

@@ -231,7 +231,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.command in commands:
         try:
             commands[args.command](args)
-        except ValueError as e:  # bad input, named by whoever refused it: one line, no traceback
+        except (ValueError, OSError) as e:  # bad input, or a file that cannot be written: one line
             raise SystemExit(f"error: {e}") from None
     elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
