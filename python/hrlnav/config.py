@@ -77,8 +77,8 @@ class TrainConfig:
     actor too, where both runs are hierarchical): with ``updates_per_step 0`` and no
     low-level noise (``noise_start``, ``noise_end`` 0) the high level learns over a fixed,
     trained low level, five times as fast as training both (concentric, two runs side by
-    side: 670 against 135 steps/s). The run's own settings
-    (guard, pace, snap) apply, not the file's. Empty: fresh networks."""
+    side: 670 against 135 steps/s). The run's own settings (guard, pace, snap) apply, not
+    the file's. Empty: fresh networks."""
 
     gamma: float = 0.6
     """Low-level discount (the paper: collisions need not matter far ahead)."""
