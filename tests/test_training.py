@@ -250,6 +250,8 @@ def test_a_run_can_start_from_a_policy_file_s_actors(tmp_path):
     for mine, theirs in ((t.actor, source.actor), (t.actor_target, source.actor), (t.high_actor, source.high_actor)):
         for x, y in zip(mine.parameters(), theirs.parameters()):
             assert torch.allclose(x, y, atol=1e-2), "the file's float16 weights"
+    fresh = Trainer(tiny(steps=200), tmp_path / "f")
+    assert not all(torch.allclose(x, y, atol=1e-2) for x, y in zip(fresh.actor.parameters(), source.actor.parameters()))
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match="junk.pt"):
         Trainer(tiny(init_actors=str(tmp_path / "junk.pt")), tmp_path / "u")
