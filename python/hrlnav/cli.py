@@ -73,7 +73,7 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
     return policy
 
 
-def guard_changes(args: argparse.Namespace) -> dict:
+def guard_flags(args: argparse.Namespace) -> dict:
     """The guard flags of ``eval`` and ``render`` that were given."""
     given = {"safety_margin": args.orca_safety_margin, "imminent_horizon": args.orca_imminent_horizon}
     return {name: value for name, value in given.items() if value is not None}
@@ -130,7 +130,7 @@ def write_text(path: str, text: str) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluate import evaluate
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
     report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
                       robot_visible=args.robot_visible)
     print(report.table())
@@ -150,7 +150,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.render import draw_gif, draw_png, record_episode
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_changes(args))
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
     traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
                           robot_visible=args.robot_visible)
     out = Path(args.out)
