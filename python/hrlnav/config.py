@@ -124,6 +124,21 @@ class TrainConfig:
     squared distance in 5 m units: a one-step critic is only trusted near the sub-goals
     it has seen, and a small error far from them would otherwise pull every sub-goal
     sideways (0: plain DDPG actor loss)."""
+    high_via_spread: float = 0.0
+    """Std (m) of a via point's sideways distance from the midpoint of the robot's start
+    and goal; 0: no via points. A share of the episodes (``high_via_share``) steers its
+    sub-goals to one before the high actor takes over (``hrlnav.explore``): per-option
+    noise averages out, so a route around a crowd is otherwise never tried."""
+    high_via_share: float = 0.5
+    """Share of the episodes that follow a via point, when ``high_via_spread`` > 0."""
+    high_mirror: bool = False
+    """Train the high critic and actor on each sampled option and its mirror image
+    (``hrlnav.symmetry``): every scene is left-right symmetric, so this doubles the data
+    and keeps the critic from rating the two sides of a crowd differently."""
+    high_actor_starts: int = 0
+    """High-level updates before the actor follows the critic (it waits for the first
+    target copy in any case): a critic that ranks routes needs thousands of episodes,
+    and an actor that follows it sooner walks off after its early errors."""
 
     subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
@@ -148,6 +163,12 @@ class TrainConfig:
     runs out: on circle (500 val episodes) the previous round's hierarchy timed out 0.028
     without the snap and 0.002 with 2 m. 0: the high level decides every option. Mono
     ignores it."""
+
+    high_episode_return: bool = False
+    """With ``high_gamma``: the critic's target is the option's discounted return to the
+    end of its episode, the option rewards the episode actually earned, instead of a
+    bootstrap from the target critic. Slower to propagate than a bootstrap, but nothing
+    the critic overrates feeds back into its own targets."""
 
     high_collision_reward: float = 0.0
     """Added to the option reward of an option that ended in a collision (0: the spec's
@@ -199,10 +220,16 @@ class TrainConfig:
                      "val_every", "checkpoint_every", "torch_threads"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance"):
+        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance", "high_via_spread"):
             value = getattr(self, name)
             if not (value >= 0 and math.isfinite(value)):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
+        if not 0 <= self.high_via_share <= 1:
+            raise ValueError(f"high_via_share must be in [0, 1], got {self.high_via_share}")
+        if self.high_actor_starts < 0:
+            raise ValueError(f"high_actor_starts must be >= 0, got {self.high_actor_starts}")
+        if self.high_episode_return and self.high_gamma == 0:
+            raise ValueError("high_episode_return needs high_gamma > 0: with 0 the return is the option reward")
         if not 0 <= self.high_gamma < 1:
             raise ValueError(f"high_gamma must be in [0, 1), got {self.high_gamma}")
         if not 0 < self.gamma < 1:

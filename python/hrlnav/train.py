@@ -19,7 +19,11 @@ The method (SPEC 4):
   every ``high_target_every`` updates; the actor starts learning at the first copy, and
   its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
   straight-at-the-goal, which keeps it where the critic has data. With ``high_gamma``
-  the critic bootstraps from the next option's start instead (not the spec's scheme).
+  the critic bootstraps from the next option's start instead, or with
+  ``high_episode_return`` regresses on the option's discounted return to its episode's
+  end (neither is the spec's scheme). ``high_via_spread`` explores whole routes
+  (``hrlnav.explore``), ``high_mirror`` trains the critic on each option's mirror image
+  too (``hrlnav.symmetry``), and ``high_actor_starts`` lets the critic learn alone first.
   Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
@@ -47,10 +51,12 @@ from torch import nn
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
 from hrlnav.evaluate import evaluate
+from hrlnav.explore import ViaPoints
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim import BatchSim
+from hrlnav.symmetry import with_mirror_images
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
 EPISODE_ENDS = ("success", "collision", "timeout")  # the events (``EVENT_NAMES``) that end an episode
@@ -113,7 +119,9 @@ class Trainer:
 
         # Memories.
         self.replay = OptionReplay(c.replay_size, c.success_share)
-        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=c.high_gamma > 0)
+        self.bootstraps = c.high_gamma > 0 and not c.high_episode_return
+        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=self.bootstraps)
+        self.via = ViaPoints(c.num_envs, c.high_via_spread, c.high_via_share, self.subgoal_radius)
 
         # Counters and running statistics.
         self.env_steps = 0
@@ -149,6 +157,7 @@ class Trainer:
         self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
         self.pending_high: list[tuple | None] = [None] * self.config.num_envs
         self.awaiting_next: list[tuple | None] = [None] * self.config.num_envs  # finished, next start unknown
+        self.episode_options: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]  # return unknown
         self.pace = np.ones(self.config.num_envs, np.float32)  # each option's speed cap / v_pref
         self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
@@ -167,6 +176,8 @@ class Trainer:
         obs = self.sim.observe()
         with torch.no_grad():
             offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        if self.via.active:
+            offsets = self.via.steer(offsets, mask, self.sim.state(), self.rng)
         noisy = offsets + self.rng.normal(0, self.config.high_noise, offsets.shape)
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
@@ -245,10 +256,25 @@ class Trainer:
                 option_reward += self.config.high_timeout_reward
             laser, vector, offset = pending
             sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
-            if self.config.high_gamma == 0 or event in EPISODE_ENDS:
+            if self.config.high_gamma == 0:
+                self.high_replay.add(*sample)
+            elif self.config.high_episode_return:
+                self.episode_options[i].append(sample)
+                if event in EPISODE_ENDS:
+                    self._store_episode_returns(i)
+            elif event in EPISODE_ENDS:
                 self.high_replay.add(*sample)
             else:
                 self.awaiting_next[i] = sample
+
+    def _store_episode_returns(self, i: int) -> None:
+        """Env ``i``'s ended episode's options, each with its discounted return to the end
+        (``high_episode_return``)."""
+        episode_return = 0.0
+        for laser, vector, offset, reward in reversed(self.episode_options[i]):
+            episode_return = float(reward[0]) + self.config.high_gamma * episode_return
+            self.high_replay.add(laser, vector, offset, np.array([episode_return], np.float32))
+        self.episode_options[i] = []
 
     # -- learning ----------------------------------------------------------------------
 
@@ -280,8 +306,10 @@ class Trainer:
     def update_high(self) -> None:
         c = self.config
         b = tensors(self.high_replay.sample(c.high_batch_size, self.rng))
+        if c.high_mirror:
+            b = with_mirror_images(b)
         target = b["reward"]
-        if c.high_gamma > 0:
+        if self.bootstraps:
             with torch.no_grad():
                 next_offset = self.high_actor(b["next_laser"], b["next_vector"])
                 target = target + c.high_gamma * (1 - b["end"]) * self.high_critic_target(
@@ -293,7 +321,7 @@ class Trainer:
         # The actor follows the target critic only once that is a trained copy: before
         # the first copy it is the random initial critic, whose gradient would walk the
         # actor away from its straight-at-the-goal start for nothing.
-        if self.high_updates >= c.high_target_every:
+        if self.high_updates >= max(c.high_target_every, c.high_actor_starts):
             with torch.no_grad():
                 features = self.high_critic_target.features(b["laser"])
             offset = self.high_actor(b["laser"], b["vector"])
