@@ -255,3 +255,28 @@ def test_a_run_can_start_from_a_policy_file_s_actors(tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError, match="junk.pt"):
         Trainer(tiny(init_actors=str(tmp_path / "junk.pt")), tmp_path / "u")
+
+
+def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
+    from hrlnav.replay import TransitionBuffer
+
+    buffer = TransitionBuffer(1_000)
+    rows = np.full((3, 9, 360), 2.5, np.float16)
+    buffer.add(rows, np.ones((3, 5)), np.ones((3, 2)), np.arange(3), rows, np.ones((3, 5)), np.zeros(3), np.full(3, 0.5))
+    state = buffer.state_dict()
+    assert state["laser"].shape == (3, 9, 360) and state["capacity"] == 1_000
+    again = TransitionBuffer(1)
+    again.load_state_dict(state)
+    assert again.laser.shape == (1_000, 9, 360) and len(again) == 3
+    assert again.reward[:3].tolist() == [0, 1, 2] and again.pace[:4].tolist() == [0.5, 0.5, 0.5, 1.0]
+    full = {k: (np.concatenate([v, np.zeros((997, *v.shape[1:]), v.dtype)]) if isinstance(v, np.ndarray) else v)
+            for k, v in state.items()}
+    older = TransitionBuffer(1)
+    older.load_state_dict(full)  # checkpoints before this kept every row
+    np.testing.assert_array_equal(older.laser, again.laser)
+
+
+def test_a_low_level_that_never_learns_keeps_no_memory(tmp_path):
+    t = Trainer(tiny(steps=300, checkpoint_every=1000, updates_per_step=0.0), tmp_path / "h")
+    t.run()
+    assert len(t.replay) == 0 and len(t.high_replay) > 0

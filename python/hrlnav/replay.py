@@ -6,6 +6,8 @@ memory of the dominant 9 x 360 part; everything else is float32.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from hrlnav.nets import BEAMS, LASER_CHANNELS, VECTOR
@@ -55,14 +57,35 @@ class TransitionBuffer:
             "pace": self.pace[idx],
         }
 
+    ARRAYS = ("laser", "vector", "action", "reward", "next_laser", "next_vector", "terminal", "pace")
+
     def state_dict(self) -> dict:
-        return {k: getattr(self, k) for k in ("laser", "vector", "action", "reward", "next_laser", "next_vector",
-                                               "terminal", "pace", "size", "cursor", "capacity")}
+        return filled_state(self, self.ARRAYS)
 
     def load_state_dict(self, state: dict) -> None:
         self.pace = np.ones(state["capacity"], np.float32)  # runs from before the pace kept none
-        for k, v in state.items():
-            setattr(self, k, v)
+        load_filled_state(self, state)
+
+
+def filled_state(buffer: Any, arrays: tuple[str, ...]) -> dict:
+    """A ring buffer's state with only its filled rows: a checkpoint early in a run, or of
+    a level that never learns, holds what was collected, not the whole capacity."""
+    state = {k: getattr(buffer, k)[: buffer.size] for k in arrays}
+    state.update(size=buffer.size, cursor=buffer.cursor, capacity=buffer.capacity)
+    return state
+
+
+def load_filled_state(buffer: Any, state: dict) -> None:
+    """Restores ``filled_state`` (or a full-length state, as older checkpoints hold) into
+    arrays of the saved capacity."""
+    size, capacity = int(state["size"]), int(state["capacity"])
+    buffer.size, buffer.cursor, buffer.capacity = size, int(state["cursor"]), capacity
+    for k, v in state.items():
+        if k in ("size", "cursor", "capacity"):
+            continue
+        full = np.zeros((capacity, *v.shape[1:]), v.dtype) if k != "pace" else np.ones(capacity, v.dtype)
+        full[:size] = v[:size]
+        setattr(buffer, k, full)
 
 
 class OptionReplay:
@@ -147,11 +170,10 @@ class SubgoalReplay:
         return batch
 
     def state_dict(self) -> dict:
-        names = ["laser", "vector", "offset", "reward", "size", "cursor", "capacity"]
+        names = ("laser", "vector", "offset", "reward")
         if self.bootstrapped:
-            names += ["next_laser", "next_vector", "end"]
-        return {k: getattr(self, k) for k in names}
+            names += ("next_laser", "next_vector", "end")
+        return filled_state(self, names)
 
     def load_state_dict(self, state: dict) -> None:
-        for k, v in state.items():
-            setattr(self, k, v)
+        load_filled_state(self, state)

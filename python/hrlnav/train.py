@@ -235,10 +235,11 @@ class Trainer:
         (``EVENT_NAMES``). Its high-level sample waits for the next option's start when
         the high level bootstraps and the episode goes on; an episode's end (a timeout
         too: its last observation is gone after the reset) ends the bootstrap.
-        ``option_reward`` None (a checkpoint's cut) drops it."""
+        ``option_reward`` None (a checkpoint's cut) drops it. A low level that never
+        learns (``updates_per_step`` 0) keeps no memory."""
         collided = event == "collision"
         steps = self.option_steps[i]
-        if steps:
+        if steps and self.config.updates_per_step > 0:
             cols = list(zip(*steps))
             self.replay.add_option(
                 dict(laser=np.stack(cols[0]), vector=np.stack(cols[1]), action=np.stack(cols[2]),
