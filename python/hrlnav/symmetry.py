@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import torch
 
-BEAMS = 360
+from hrlnav.nets import BEAMS
+
 _MIRRORED_BEAMS = (-torch.arange(BEAMS)) % BEAMS
 # The vector part (``hrlnav.nets.vector_of``): target x, y, velocity x, y, goal distance.
 _VECTOR_SIGNS = torch.tensor([-1.0, 1.0, -1.0, 1.0, 1.0])
