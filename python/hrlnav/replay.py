@@ -63,7 +63,9 @@ class TransitionBuffer:
         return filled_state(self, self.ARRAYS)
 
     def load_state_dict(self, state: dict) -> None:
-        self.pace = np.ones(state["capacity"], np.float32)  # runs from before the pace kept none
+        # Fresh arrays at the saved capacity: runs from before the pace kept none, and
+        # get the fresh buffer's ones.
+        self.__init__(int(state["capacity"]))
         load_filled_state(self, state)
 
 
@@ -76,16 +78,14 @@ def filled_state(buffer: Any, arrays: tuple[str, ...]) -> dict:
 
 
 def load_filled_state(buffer: Any, state: dict) -> None:
-    """Restores ``filled_state`` (or a full-length state, as older checkpoints hold) into
-    arrays of the saved capacity."""
-    size, capacity = int(state["size"]), int(state["capacity"])
-    buffer.size, buffer.cursor, buffer.capacity = size, int(state["cursor"]), capacity
+    """Copies the rows of ``filled_state`` (or of a full-length state, as older
+    checkpoints hold) into ``buffer``'s arrays, which the caller has made afresh at the
+    saved capacity."""
+    size = int(state["size"])
+    buffer.size, buffer.cursor = size, int(state["cursor"])
     for k, v in state.items():
-        if k in ("size", "cursor", "capacity"):
-            continue
-        full = np.zeros((capacity, *v.shape[1:]), v.dtype) if k != "pace" else np.ones(capacity, v.dtype)
-        full[:size] = v[:size]
-        setattr(buffer, k, full)
+        if k not in ("size", "cursor", "capacity"):
+            getattr(buffer, k)[:size] = v[:size]
 
 
 class OptionReplay:
@@ -176,4 +176,5 @@ class SubgoalReplay:
         return filled_state(self, names)
 
     def load_state_dict(self, state: dict) -> None:
+        self.__init__(int(state["capacity"]), self.bootstrapped)  # fresh arrays at the saved capacity
         load_filled_state(self, state)
