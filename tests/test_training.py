@@ -63,6 +63,37 @@ def test_same_seed_gives_the_same_run_and_resume_continues_it_exactly(tmp_path):
         assert torch.equal(x, y), "resume continues the same run"
 
 
+def episode_seeds(trainer: Trainer) -> list[int]:
+    """Every train-stream seed ``trainer`` starts an episode at while it runs."""
+    seeds, reset = [], trainer.sim.reset
+
+    def recording_reset(start):
+        seeds.extend(int(s) for s in start)
+        return reset(start)
+
+    trainer.sim.reset = recording_reset
+    step = trainer.sim.step
+
+    def recording_step(*args, **kwargs):
+        before = trainer.sim.next_seed
+        out = step(*args, **kwargs)
+        seeds.extend(range(before, trainer.sim.next_seed))  # the autoresets of this step
+        return out
+
+    trainer.sim.step = recording_step
+    trainer.run()
+    return seeds
+
+
+def test_the_worlds_restart_at_unused_seeds_after_a_checkpoint(tmp_path):
+    fresh = episode_seeds(Trainer(tiny(scene="square", steps=800, checkpoint_every=200), tmp_path / "fresh"))
+    assert len(fresh) > 12, "several episodes and restarts"
+    assert len(set(fresh)) == len(fresh), "no seed trains twice"
+    old_rule = tiny(scene="square", steps=800, checkpoint_every=200, fresh_seeds_after_checkpoint=False)
+    replayed = episode_seeds(Trainer(old_rule, tmp_path / "old"))
+    assert len(set(replayed)) < len(replayed), "the old rule replays seeds after each checkpoint"
+
+
 def test_mono_trains_without_a_high_level(tmp_path):
     t = Trainer(tiny(policy="mono", steps=120, checkpoint_every=1000), tmp_path / "m")
     t.run()

@@ -23,6 +23,7 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
     "high_collision_reward": 0.0,
     "high_timeout_reward": 0.0,
     "high_gamma": 0.0,
+    "fresh_seeds_after_checkpoint": False,
 }
 
 
@@ -139,6 +140,14 @@ class TrainConfig:
     """High-level updates before the actor follows the critic (it waits for the first
     target copy in any case): a critic that ranks routes needs thousands of episodes,
     and an actor that follows it sooner walks off after its early errors."""
+    high_actor_search: int = 0
+    """Sub-goals the high actor weighs per state against its own, instead of following
+    its critic's gradient: it regresses on the best of them by the target critic
+    (``hrlnav.search``), each drawn ``high_search_spread`` around its own sub-goal. The
+    gradient climbs only the nearest slope, and on concentric straight lies between two
+    better routes round the crowd. 0: DDPG's actor loss."""
+    high_search_spread: float = 2.5
+    """Std (m) of the distance of ``high_actor_search``'s sub-goals from the actor's."""
 
     subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
@@ -187,6 +196,11 @@ class TrainConfig:
     100-episode validations read 0.72 and the same actors scored 0.58 on 500."""
     checkpoint_every: int = 50_000
     """Environment steps between checkpoints."""
+    fresh_seeds_after_checkpoint: bool = True
+    """After a checkpoint the worlds restart at the train stream's next unused seed. False:
+    at the seeds after the previous restart's, as every run before this setting did: the
+    episodes after each checkpoint then replay seeds the run had already trained on (the
+    shipped policies trained that way)."""
 
     @classmethod
     def of_saved(cls, values: dict[str, Any], source: str) -> "TrainConfig":
@@ -226,8 +240,11 @@ class TrainConfig:
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
         if not 0 <= self.high_via_share <= 1:
             raise ValueError(f"high_via_share must be in [0, 1], got {self.high_via_share}")
-        if self.high_actor_starts < 0:
-            raise ValueError(f"high_actor_starts must be >= 0, got {self.high_actor_starts}")
+        for name in ("high_actor_starts", "high_actor_search"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+        if not (self.high_search_spread > 0 and math.isfinite(self.high_search_spread)):
+            raise ValueError(f"high_search_spread must be finite and > 0, got {self.high_search_spread}")
         if self.high_episode_return and self.high_gamma == 0:
             raise ValueError("high_episode_return needs high_gamma > 0: with 0 the return is the option reward")
         if not 0 <= self.high_gamma < 1:

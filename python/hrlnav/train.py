@@ -23,7 +23,9 @@ The method (SPEC 4):
   ``high_episode_return`` regresses on the option's discounted return to its episode's
   end (neither is the spec's scheme). ``high_via_spread`` explores whole routes
   (``hrlnav.explore``), ``high_mirror`` trains the critic on each option's mirror image
-  too (``hrlnav.symmetry``), and ``high_actor_starts`` lets the critic learn alone first.
+  too (``hrlnav.symmetry``), ``high_actor_starts`` lets the critic learn alone first, and
+  ``high_actor_search`` has the actor regress on the best of several sub-goals instead of
+  following the critic's gradient (``hrlnav.search``).
   Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
@@ -55,6 +57,7 @@ from hrlnav.explore import ViaPoints
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
+from hrlnav.search import best_subgoals
 from hrlnav.sim import BatchSim
 from hrlnav.symmetry import with_mirror_images
 
@@ -328,8 +331,15 @@ class Trainer:
             offset = self.high_actor(b["laser"], b["vector"])
             straight = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
             drift = ((offset - straight) / self.subgoal_radius).square().sum(dim=1).mean()
-            actor_loss = -self.high_critic_target.value(features, b["vector"], offset).mean() \
-                + c.high_prior_weight * drift
+            if c.high_actor_search:
+                jumps = torch.as_tensor(self.rng.standard_normal((len(offset), c.high_actor_search, 2)),
+                                        dtype=torch.float32) * c.high_search_spread
+                aim = best_subgoals(self.high_critic_target, features, b["vector"], offset.detach(), jumps,
+                                    self.subgoal_radius)
+                follow = ((offset - aim) / self.subgoal_radius).square().sum(dim=1).mean()
+            else:
+                follow = -self.high_critic_target.value(features, b["vector"], offset).mean()
+            actor_loss = follow + c.high_prior_weight * drift
             self.high_actor_opt.zero_grad()
             actor_loss.backward()
             self.high_actor_opt.step()
@@ -421,6 +431,8 @@ class Trainer:
         # then restart the worlds: the resumed run restarts them identically.
         for i in range(self.config.num_envs):
             self._finish_option(i, "none", option_reward=None)
+        if self.config.fresh_seeds_after_checkpoint:
+            self.next_episode_seed = max(self.next_episode_seed, self.sim.next_seed)
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
 
