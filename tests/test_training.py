@@ -46,21 +46,30 @@ def test_bad_settings_name_themselves(values, fragment):
         TrainConfig().updated(values, "test")
 
 
+def validated_at(run: pathlib.Path) -> list[int]:
+    """The env steps of the validations in a run's progress.csv."""
+    rows = (line.split(",") for line in (run / "progress.csv").read_text().splitlines()[1:])
+    return [int(row[0]) for row in rows if row[8]]
+
+
 def test_same_seed_gives_the_same_run_and_resume_continues_it_exactly(tmp_path):
-    straight = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "a")
+    config = tiny(steps=240, checkpoint_every=120, val_every=100, seed=3)
+    straight = Trainer(config, tmp_path / "a")
     straight.run()
-    again = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "b")
+    again = Trainer(config, tmp_path / "b")
     again.run()
     for x, y in zip(weights(straight), weights(again)):
         assert torch.equal(x, y), "same seed, same bits"
     assert straight.updates > 0 and straight.high_updates > 0, "both levels learned something"
 
-    interrupted = Trainer(tiny(steps=240, checkpoint_every=120, seed=3), tmp_path / "c")
+    interrupted = Trainer(config, tmp_path / "c")
     interrupted.run(until=120)  # as if killed right after its first checkpoint
     resumed = resume(tmp_path / "c")
     assert resumed.env_steps == straight.env_steps
     for x, y in zip(weights(straight), weights(resumed)):
         assert torch.equal(x, y), "resume continues the same run"
+    assert len(validated_at(tmp_path / "a")) == 3
+    assert validated_at(tmp_path / "c") == validated_at(tmp_path / "a"), "and validates where it would have"
 
 
 def episode_seeds(trainer: Trainer) -> list[int]:

@@ -130,6 +130,7 @@ class Trainer:
         self.env_steps = 0
         self.updates = 0
         self.high_updates = 0
+        self.last_validation = 0  # env steps at the last validation (or the run's start)
         self.update_credit = 0.0
         self.high_credit = 0.0
         self.episodes = 0
@@ -406,7 +407,7 @@ class Trainer:
             "high_replay": self.high_replay.state_dict(),
             "counters": {k: getattr(self, k) for k in ("env_steps", "updates", "high_updates", "update_credit",
                                                          "high_credit", "episodes", "best_val",
-                                                         "next_episode_seed")},
+                                                         "next_episode_seed", "last_validation")},
             "recent": list(self.recent),
             "numpy_rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
@@ -420,6 +421,8 @@ class Trainer:
             self.high_replay.load_state_dict(checkpoint.from_storable(payload["high_replay"]))
             for k, v in payload["counters"].items():
                 setattr(self, k, v)
+            if "last_validation" not in payload["counters"]:  # older checkpoints: count from here
+                self.last_validation = self.env_steps
             self.recent = list(payload["recent"])
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
@@ -455,14 +458,14 @@ class Trainer:
         if new_log:
             log.writeheader()
         writer = _tensorboard(self.out)
-        start, last_log, last_val, last_ckpt = time.perf_counter(), self.env_steps, self.env_steps, self.env_steps
+        start, last_log, last_ckpt = time.perf_counter(), self.env_steps, self.env_steps
         steps_at_start = self.env_steps
         try:
             while self.env_steps < stop:
                 self.learn(self.collect_step())
                 val = None
-                if self.env_steps - last_val >= c.val_every or self.env_steps >= c.steps:
-                    val, last_val = self.validate(), self.env_steps
+                if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
+                    val, self.last_validation = self.validate(), self.env_steps
                 if self.env_steps - last_log >= LOG_EVERY or val is not None:
                     success, collision = self._rates()
                     elapsed = time.perf_counter() - start
