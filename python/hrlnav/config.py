@@ -145,7 +145,8 @@ class TrainConfig:
     its critic's gradient: it regresses on the best of them by the target critic
     (``hrlnav.search``), each drawn ``high_search_spread`` around its own sub-goal. The
     gradient climbs only the nearest slope, and on concentric straight lies between two
-    better routes round the crowd. 0: DDPG's actor loss."""
+    better routes round the crowd (where it did no better than the gradient: README).
+    0: DDPG's actor loss."""
     high_search_spread: float = 2.5
     """Std (m) of the distance of ``high_actor_search``'s sub-goals from the actor's."""
 
