@@ -23,8 +23,8 @@ class RatesOneSubgoal(Critic):
         return torch.exp(-(action - AIM).square().sum(dim=1) / 0.5)
 
 
-def critic(laser_range: float = 6.0, radius: float = 5.0) -> RatesOneSubgoal:
-    return RatesOneSubgoal(laser_range, radius)
+def critic() -> RatesOneSubgoal:
+    return RatesOneSubgoal(laser_range=6.0, action_scale=5.0)  # neither matters to its values
 
 
 def test_the_search_returns_the_best_rated_candidate_inside_the_disc():
@@ -59,7 +59,7 @@ def trained_high_actor(tmp_path, search: int) -> torch.Tensor:
     laser = (np.random.default_rng(0).random((16, 9, 360)) * 6).astype(np.float16)
     vector = np.tile(np.array([0.0, 9.0, 0.0, 0.9, 9.0], np.float32), (16, 1))
     t.high_replay.add(laser, vector, np.tile(np.float32([0.0, 5.0]), (16, 1)), np.zeros(16, np.float32))
-    t.high_critic_target = critic(t.high_critic.norm.laser_scale.reciprocal().item(), t.subgoal_radius)
+    t.high_critic_target = critic()
     for _ in range(150):
         t.update_high()
     with torch.no_grad():

@@ -1,5 +1,6 @@
 """Training, checkpoints and the command line, on tiny budgets."""
 
+import csv
 import pathlib
 import subprocess
 import sys
@@ -48,8 +49,8 @@ def test_bad_settings_name_themselves(values, fragment):
 
 def validated_at(run: pathlib.Path) -> list[int]:
     """The env steps of the validations in a run's progress.csv."""
-    rows = (line.split(",") for line in (run / "progress.csv").read_text().splitlines()[1:])
-    return [int(row[0]) for row in rows if row[8]]
+    with (run / "progress.csv").open() as f:
+        return [int(row["env_steps"]) for row in csv.DictReader(f) if row["val_success"]]
 
 
 def test_same_seed_gives_the_same_run_and_resume_continues_it_exactly(tmp_path):

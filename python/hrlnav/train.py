@@ -335,7 +335,7 @@ class Trainer:
             if c.high_actor_search:
                 jumps = torch.as_tensor(self.rng.standard_normal((len(offset), c.high_actor_search, 2)),
                                         dtype=torch.float32) * c.high_search_spread
-                aim = best_subgoals(self.high_critic_target, features, b["vector"], offset.detach(), jumps,
+                aim = best_subgoals(self.high_critic_target, features, b["vector"], offset, jumps,
                                     self.subgoal_radius)
                 follow = ((offset - aim) / self.subgoal_radius).square().sum(dim=1).mean()
             else:
@@ -435,7 +435,7 @@ class Trainer:
         for i in range(self.config.num_envs):
             self._finish_option(i, "none", option_reward=None)
         if self.config.fresh_seeds_after_checkpoint:
-            self.next_episode_seed = max(self.next_episode_seed, self.sim.next_seed)
+            self.next_episode_seed = self.sim.next_seed
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
 
