@@ -1,6 +1,7 @@
 """The ``hrlnav`` command line.
 
-``hrlnav train``: hierarchical (or mono) DDPG into a run folder; ``--resume`` continues.
+``hrlnav train``: hierarchical (or mono) DDPG into a run folder; ``--resume`` continues,
+``--branch`` starts a new run from a checkpoint with other settings.
 ``hrlnav eval``: a policy on a fixed test set, SPEC section 5's table.
 ``hrlnav table N``: the paper's Table N (1-3) rerun on the shipped policies.
 ``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
@@ -103,13 +104,21 @@ def _field_docs(cls) -> dict[str, str]:
 
 def cmd_train(args: argparse.Namespace) -> None:
     from hrlnav.config import TrainConfig
-    from hrlnav.train import resume, train
+    from hrlnav.train import branch, resume, train
 
     flags = {k: v for k, v in vars(args).items() if k in TrainConfig.field_types() and v is not None}
+    if args.resume and args.branch:
+        raise SystemExit("error: --resume continues a run and --branch starts a new one from it; pick one")
+    if args.branch:
+        if args.out is None:
+            raise SystemExit("error: --branch needs --out runs/NEW for the new run")
+        branch(Path(args.branch), Path(args.out), flags, Path(args.config) if args.config else None)
+        return
     if args.resume:
         unknown = set(flags) - {"steps"}
         if unknown or args.config:
-            raise SystemExit("error: --resume continues a run as configured; only --steps may change")
+            raise SystemExit("error: --resume continues a run as configured, so only --steps may change; "
+                             "--branch RUN --out NEW starts a new run from it with other settings")
         steps = int(flags["steps"]) if "steps" in flags else None
         resume(Path(args.resume), steps)
         return
@@ -187,6 +196,9 @@ def main(argv: list[str] | None = None) -> None:
     t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
     t.add_argument("--config", help="TOML file with TrainConfig fields; flags override it")
     t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
+    t.add_argument("--branch", metavar="RUN",
+                   help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
+                        "its settings changed by --config and flags; --steps counts its steps too")
     add_config_flags(t)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
         e = sub.add_parser(name, help=helptext)

@@ -149,6 +149,12 @@ class TrainConfig:
     0: DDPG's actor loss."""
     high_search_spread: float = 2.5
     """Std (m) of the distance of ``high_actor_search``'s sub-goals from the actor's."""
+    high_self_imitation: float = 0.0
+    """Weight of the high actor's pull toward replayed sub-goals whose return beat the
+    target critic's value of the actor's own sub-goal, by how much they beat it
+    (``hrlnav.imitation``): what an episode earned corrects a critic that misranks routes
+    it has few episodes of. Needs returns the episodes earned: the one-step scheme or
+    ``high_episode_return``. 0: off."""
 
     subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
@@ -246,6 +252,11 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.high_search_spread > 0 and math.isfinite(self.high_search_spread)):
             raise ValueError(f"high_search_spread must be finite and > 0, got {self.high_search_spread}")
+        if not (self.high_self_imitation >= 0 and math.isfinite(self.high_self_imitation)):
+            raise ValueError(f"high_self_imitation must be finite and >= 0, got {self.high_self_imitation}")
+        if self.high_self_imitation and self.high_gamma > 0 and not self.high_episode_return:
+            raise ValueError("high_self_imitation needs returns the episodes earned: high_gamma 0 or "
+                             "high_episode_return, not a bootstrapped high level")
         if self.high_episode_return and self.high_gamma == 0:
             raise ValueError("high_episode_return needs high_gamma > 0: with 0 the return is the option reward")
         if not 0 <= self.high_gamma < 1:
@@ -254,33 +265,42 @@ class TrainConfig:
             raise ValueError(f"gamma must be in (0, 1), got {self.gamma}")
 
     def to_toml(self) -> str:
-        lines = []
-        for name, value in dataclasses.asdict(self).items():
-            if value is None:
-                lines.append(f"# {name} = (none: the default rule)")
-            elif isinstance(value, bool):
-                lines.append(f"{name} = {'true' if value else 'false'}")
-            elif isinstance(value, str):
-                lines.append(f'{name} = "{value}"')
-            else:
-                lines.append(f"{name} = {value!r}")
-        return "\n".join(lines) + "\n"
+        return "".join(toml_line(name, value) for name, value in dataclasses.asdict(self).items())
 
     @classmethod
     def from_toml(cls, path: Path) -> "TrainConfig":
-        try:
-            text = Path(path).read_text()
-        except OSError as e:
-            raise ValueError(f"cannot read config {path}: {e}") from e
-        return cls.from_toml_text(text, str(path))
+        return cls().updated(read_toml(path), str(path))
 
     @classmethod
     def from_toml_text(cls, text: str, source: str = "config") -> "TrainConfig":
-        try:
-            values = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as e:
-            raise ValueError(f"{source} is not valid TOML: {e}") from e
-        return cls().updated(values, source)
+        return cls().updated(parse_toml(text, source), source)
+
+
+def toml_line(name: str, value: Any) -> str:
+    """One setting as a TOML line (None, which TOML lacks, as a comment)."""
+    if value is None:
+        return f"# {name} = (none: the default rule)\n"
+    if isinstance(value, bool):
+        return f"{name} = {'true' if value else 'false'}\n"
+    if isinstance(value, str):
+        return f'{name} = "{value}"\n'
+    return f"{name} = {value!r}\n"
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """A TOML file's settings, unchecked (``TrainConfig.updated`` checks them)."""
+    try:
+        text = Path(path).read_text()
+    except OSError as e:
+        raise ValueError(f"cannot read config {path}: {e}") from e
+    return parse_toml(text, str(path))
+
+
+def parse_toml(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"{source} is not valid TOML: {e}") from e
 
 
 def _coerce(name: str, value: Any, kind: Any, source: str) -> Any:

@@ -25,7 +25,9 @@ The method (SPEC 4):
   (``hrlnav.explore``), ``high_mirror`` trains the critic on each option's mirror image
   too (``hrlnav.symmetry``), ``high_actor_starts`` lets the critic learn alone first, and
   ``high_actor_search`` has the actor regress on the best of several sub-goals instead of
-  following the critic's gradient (``hrlnav.search``).
+  following the critic's gradient (``hrlnav.search``); ``high_self_imitation`` pulls it
+  toward replayed sub-goals whose return beat the critic's expectation
+  (``hrlnav.imitation``).
   Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
@@ -51,9 +53,11 @@ import torch
 from torch import nn
 
 from hrlnav import checkpoint
-from hrlnav.config import TrainConfig
+from hrlnav.atomic import write_atomic
+from hrlnav.config import TrainConfig, read_toml, toml_line
 from hrlnav.evaluate import evaluate
 from hrlnav.explore import ViaPoints
+from hrlnav.imitation import self_imitation_loss
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
@@ -338,9 +342,17 @@ class Trainer:
                 aim = best_subgoals(self.high_critic_target, features, b["vector"], offset, jumps,
                                     self.subgoal_radius)
                 follow = ((offset - aim) / self.subgoal_radius).square().sum(dim=1).mean()
+                expected = None
             else:
-                follow = -self.high_critic_target.value(features, b["vector"], offset).mean()
+                expected = self.high_critic_target.value(features, b["vector"], offset)
+                follow = -expected.mean()
             actor_loss = follow + c.high_prior_weight * drift
+            if c.high_self_imitation:
+                if expected is None:
+                    with torch.no_grad():
+                        expected = self.high_critic_target.value(features, b["vector"], offset)
+                actor_loss = actor_loss + c.high_self_imitation * self_imitation_loss(
+                    offset, b["offset"], b["reward"], expected, self.subgoal_radius)
             self.high_actor_opt.zero_grad()
             actor_loss.backward()
             self.high_actor_opt.step()
@@ -428,6 +440,14 @@ class Trainer:
             torch.set_rng_state(payload["torch_rng"])
         except (KeyError, RuntimeError, TypeError, ValueError) as e:
             raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: {e})") from None
+        # The optimizers and the low memory come back with the values they were saved
+        # with; the config's own apply (they differ only in a branch).
+        c = self.config
+        for opt, lr in ((self.actor_opt, c.actor_lr), (self.critic_opt, c.critic_lr),
+                        (self.high_actor_opt, c.high_actor_lr), (self.high_critic_opt, c.high_critic_lr)):
+            for group in opt.param_groups:
+                group["lr"] = lr
+        self.replay.success_share = c.success_share
 
     def save_checkpoint(self) -> None:
         # Flush running options as truncated (non-terminal transitions are kept), save,
@@ -516,6 +536,45 @@ def train(config: TrainConfig, out: Path) -> Trainer:
     if (Path(out) / "checkpoint.pt").exists():
         raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
     trainer = Trainer(config, out)
+    trainer.run()
+    return trainer
+
+
+# What a branch keeps from its parent: its identity (policy, seed, whose random streams
+# it continues), the memories' capacities, and what the high memory's values mean.
+KEPT_BY_A_BRANCH = ("policy", "seed", "replay_size", "high_replay_size", "high_gamma", "high_episode_return",
+                    "high_collision_reward", "high_timeout_reward")
+
+
+def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:
+    """A new run in ``out`` that continues the checkpoint of ``source`` (a run folder or
+    a checkpoint file) with other settings: the parent's saved settings, then ``toml``,
+    then ``changes``. It takes over everything a resume would (networks, optimizers at
+    the new learning rates, memories, counters, random state), so ``steps`` counts the
+    parent's steps too, but keeps its own best: ``best.pt`` is its own best validation.
+    ``branched_from.toml`` records the parent and what changed."""
+    source = Path(source)
+    path = source / "checkpoint.pt" if source.is_dir() else source
+    if (Path(out) / "checkpoint.pt").exists():
+        raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
+    payload = checkpoint.load(path)
+    parent = TrainConfig.of_saved(payload["config"], str(path))
+    config = parent.updated(read_toml(toml), str(toml)) if toml is not None else parent
+    config = config.updated(changes, "command line")
+    kept = [f"{name} ({getattr(parent, name)!r} -> {getattr(config, name)!r})"
+            for name in KEPT_BY_A_BRANCH if getattr(config, name) != getattr(parent, name)]
+    if kept:
+        raise ValueError(f"a branch keeps its parent's {', '.join(kept)}; train a new run with --init-actors "
+                         f"{path} instead")
+    if config.init_actors != parent.init_actors:
+        raise ValueError("a branch starts from its parent's networks; init_actors cannot change")
+    changed = {name: value for name, value in dataclasses.asdict(config).items()
+               if value != getattr(parent, name)}
+    trainer = Trainer(config, out, resume=payload)
+    trainer.best_val = -1.0  # the parent's best is in the parent's best.pt
+    record = (toml_line("checkpoint", str(path.resolve())) + toml_line("env_steps", trainer.env_steps) + "\n[changed]\n"
+              + "".join(toml_line(name, value) for name, value in changed.items()))
+    write_atomic(Path(out) / "branched_from.toml", lambda tmp: Path(tmp).write_text(record))
     trainer.run()
     return trainer
 
