@@ -50,7 +50,8 @@ def test_a_branch_learns_at_its_own_rates_and_keeps_its_own_best(tmp_path, paren
 def test_a_branch_keeps_what_its_memories_and_random_streams_depend_on(tmp_path, parent):
     for changes, name in (({"replay_size": "3000"}, "replay_size"), ({"seed": "4"}, "seed"),
                           ({"high_collision_reward": "-5"}, "high_collision_reward"),
-                          ({"init_actors": str(parent / "checkpoint.pt")}, "init_actors")):
+                          ({"init_actors": str(parent / "checkpoint.pt")}, "init_actors"),
+                          ({"steps": "120"}, "parent's steps too")):
         with pytest.raises(ValueError, match=name):
             branch(parent, tmp_path / name, changes)
         assert not (tmp_path / name).exists(), "nothing written"

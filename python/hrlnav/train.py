@@ -568,6 +568,9 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
                          f"{path} instead")
     if config.init_actors != parent.init_actors:
         raise ValueError("a branch starts from its parent's networks; init_actors cannot change")
+    parent_steps = int(payload.get("counters", {}).get("env_steps", 0))
+    if config.steps <= parent_steps:
+        raise ValueError(f"steps counts the parent's steps too: {config.steps} is not past its {parent_steps}")
     changed = {name: value for name, value in dataclasses.asdict(config).items()
                if value != getattr(parent, name)}
     trainer = Trainer(config, out, resume=payload)
