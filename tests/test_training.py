@@ -35,6 +35,8 @@ def test_config_fills_from_defaults_then_toml_then_flags(tmp_path):
     c = TrainConfig.from_toml(path).updated({"steps": "2000"}, "command line")
     assert (c.scene, c.steps, c.gamma, c.humans, c.batch_size) == ("square", 2000, 0.5, 3, 128)
     assert TrainConfig.from_toml_text(c.to_toml()) == c
+    odd = c.updated({"init_actors": 'runs/a "b"\\c.pt'}, "test")
+    assert TrainConfig.from_toml_text(odd.to_toml()) == odd, "a path with quotes and backslashes survives"
 
 
 @pytest.mark.parametrize("values, fragment", [({"gama": 0.5}, "unknown setting 'gama'"),

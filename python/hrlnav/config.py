@@ -4,6 +4,7 @@ defaults, then a TOML file, then command-line flags, and saved with the run."""
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import tomllib
 import typing
@@ -282,8 +283,8 @@ def toml_line(name: str, value: Any) -> str:
         return f"# {name} = (none: the default rule)\n"
     if isinstance(value, bool):
         return f"{name} = {'true' if value else 'false'}\n"
-    if isinstance(value, str):
-        return f'{name} = "{value}"\n'
+    if isinstance(value, str):  # JSON's escapes are TOML's: a path with quotes stays one string
+        return f"{name} = {json.dumps(value)}\n"
     return f"{name} = {value!r}\n"
 
 
