@@ -27,7 +27,8 @@ def test_only_options_that_beat_the_expectation_pull_and_by_how_much():
 
 
 class RatesNothing(Critic):
-    """A critic that rates every sub-goal 0: its gradient moves no actor."""
+    """A critic that rates every sub-goal 0: its gradient moves no actor. (The zero times
+    the action keeps the actor in the graph, so its loss can still be back-propagated.)"""
 
     def value(self, features, vector, action):
         return torch.zeros(len(action)) + 0.0 * action.sum(dim=1)
