@@ -57,7 +57,7 @@ def test_a_branch_keeps_what_its_memories_and_random_streams_depend_on(tmp_path,
         assert not (tmp_path / name).exists(), "nothing written"
 
 
-def test_the_command_line_branches_and_names_its_mistakes(tmp_path, parent, capsys):
+def test_the_command_line_branches_and_names_its_mistakes(tmp_path, parent):
     main(["train", "--branch", str(parent), "--out", str(tmp_path / "child"), "--steps", "200",
           "--high-actor-lr", "0.002"])
     assert tomllib.loads((tmp_path / "child" / "config.toml").read_text())["high_actor_lr"] == 0.002

@@ -531,10 +531,15 @@ def _tensorboard(out: Path):
     return SummaryWriter(str(out / "tensorboard"))
 
 
-def train(config: TrainConfig, out: Path) -> Trainer:
-    """Trains from scratch into ``out``."""
+def _refuse_a_folder_with_a_run(out: Path) -> None:
+    """A new run never writes over another's checkpoint."""
     if (Path(out) / "checkpoint.pt").exists():
         raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
+
+
+def train(config: TrainConfig, out: Path) -> Trainer:
+    """Trains from scratch into ``out``."""
+    _refuse_a_folder_with_a_run(out)
     trainer = Trainer(config, out)
     trainer.run()
     return trainer
@@ -555,8 +560,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     ``branched_from.toml`` records the parent and what changed."""
     source = Path(source)
     path = source / "checkpoint.pt" if source.is_dir() else source
-    if (Path(out) / "checkpoint.pt").exists():
-        raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
+    _refuse_a_folder_with_a_run(out)
     payload = checkpoint.load(path)
     parent = TrainConfig.of_saved(payload["config"], str(path))
     config = parent.updated(read_toml(toml), str(toml)) if toml is not None else parent
