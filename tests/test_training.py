@@ -12,7 +12,7 @@ import torch
 import hrlnav
 from hrlnav import checkpoint
 from hrlnav.config import TrainConfig
-from hrlnav.policy import Guard, LearnedPolicy, export_policy
+from hrlnav.policy import HIERARCHICAL_KINDS, Guard, LearnedPolicy, export_policy
 from hrlnav.train import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
@@ -155,7 +155,7 @@ def test_shipped_policies_load_and_run(path):
 
     scene, kind = path.stem.rsplit("-", 1)
     policy = LearnedPolicy.load(path)
-    assert (policy.high is not None) == (kind == "hrl")
+    assert (policy.high is not None) == (kind in HIERARCHICAL_KINDS)
     # Trained weights, not stray ones: the heads moved well away from their near-zero
     # start, and on 50 test episodes the policy scores near the validation success it
     # was exported with (50 episodes: a binomial spread of up to 0.07).

@@ -61,12 +61,12 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
     its own guard with ``guard_changes`` (``Guard`` fields) applied."""
     import dataclasses
 
-    from hrlnav.policy import LearnedPolicy, shipped_policy
+    from hrlnav.policy import HIERARCHICAL_KINDS, LearnedPolicy, shipped_policy
 
     if kind == "orca" and checkpoint is not None:
-        raise SystemExit("error: --checkpoint is for learned policies (hrl, mono), not orca")
+        raise SystemExit("error: --checkpoint is for learned policies (hrl, route, mono), not orca")
     policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
-    if kind != "orca" and (policy.high is not None) != (kind == "hrl"):
+    if kind != "orca" and (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
     if guard_changes:  # the world checks the values when the policy runs
@@ -202,7 +202,8 @@ def main(argv: list[str] | None = None) -> None:
     add_config_flags(t)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
         e = sub.add_parser(name, help=helptext)
-        e.add_argument("--policy", choices=["hrl", "mono", "orca"], default="hrl")
+        e.add_argument("--policy", choices=["hrl", "route", "mono", "orca"], default="hrl",
+                       help="route: the concentric hierarchy whose high actor began as a scripted route's copy")
         e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
         e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])
         e.add_argument("--size", type=float, default=8.0)

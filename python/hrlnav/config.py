@@ -156,6 +156,19 @@ class TrainConfig:
     (``hrlnav.imitation``): what an episode earned corrects a critic that misranks routes
     it has few episodes of. Needs returns the episodes earned: the one-step scheme or
     ``high_episode_return``. 0: off."""
+    high_demo_via: float = 0.0
+    """Hierarchical: before any training step the high actor learns by imitation to follow
+    a scripted route (``hrlnav.demo``), sub-goals toward a via point this many metres to
+    the left of the start-goal midpoint, then at the goal; DDPG goes on from that copy,
+    and a validation right after it makes the copy a candidate for ``best.pt``. On
+    concentric no learned high level found a route round the crowded centre, and one
+    6 m round it succeeds 0.98-0.99 (README). Not the paper's method: the route is
+    hand-made, for one scene. 0: off."""
+    high_demo_rounds: int = 3
+    """Rounds of ``high_demo_via``'s imitation: the first follows the route, each later
+    one the copy so far, all labelled with the route's sub-goals (DAgger)."""
+    high_demo_episodes: int = 2000
+    """Train-stream episodes per round of ``high_demo_via``'s imitation."""
 
     subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
@@ -253,6 +266,13 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.high_search_spread > 0 and math.isfinite(self.high_search_spread)):
             raise ValueError(f"high_search_spread must be finite and > 0, got {self.high_search_spread}")
+        if not (self.high_demo_via >= 0 and math.isfinite(self.high_demo_via)):
+            raise ValueError(f"high_demo_via must be finite and >= 0, got {self.high_demo_via}")
+        if self.high_demo_via and self.policy != "hrl":
+            raise ValueError("high_demo_via demonstrates sub-goals: it needs policy hrl")
+        for name in ("high_demo_rounds", "high_demo_episodes"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not (self.high_self_imitation >= 0 and math.isfinite(self.high_self_imitation)):
             raise ValueError(f"high_self_imitation must be finite and >= 0, got {self.high_self_imitation}")
         if self.high_self_imitation and self.high_gamma > 0 and not self.high_episode_return:

@@ -40,15 +40,27 @@ class ViaPoints:
         out = offsets.copy()
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
-            ahead = (goal - pos) / np.linalg.norm(goal - pos)
-            right = np.array([ahead[1], -ahead[0]])  # the local +x axis
+            right = sideways(pos, goal)
             if state["steps"][i] == 0:
                 follows = rng.random() < self.share
                 self.points[i] = (pos + goal) / 2 + rng.normal(0, self.spread) * right if follows else np.nan
             if np.isfinite(self.points[i, 0]) and np.linalg.norm(self.points[i] - pos) < self.arrive:
                 self.points[i] = np.nan
             if np.isfinite(self.points[i, 0]):
-                toward = self.points[i] - pos
-                toward *= min(1.0, self.subgoal_radius / np.linalg.norm(toward))
-                out[i] = (toward @ right, toward @ ahead)
+                out[i] = offset_toward(self.points[i], pos, goal, self.subgoal_radius)
         return out
+
+
+def sideways(pos: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The unit vector to the robot's right of its line to the goal: the goal frame's +x."""
+    ahead = (goal - pos) / np.linalg.norm(goal - pos)
+    return np.array([ahead[1], -ahead[0]])
+
+
+def offset_toward(point: np.ndarray, pos: np.ndarray, goal: np.ndarray, radius: float) -> np.ndarray:
+    """The sub-goal offset (goal frame) ``radius`` or less from ``pos`` toward ``point``."""
+    right = sideways(pos, goal)
+    ahead = np.array([-right[1], right[0]])
+    toward = point - pos
+    toward = toward * min(1.0, radius / np.linalg.norm(toward))
+    return np.array([toward @ right, toward @ ahead])

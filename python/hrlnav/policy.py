@@ -157,12 +157,17 @@ class LearnedPolicy:
         if self.high is None:
             return
         obs = sim.observe()
-        offsets = self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
-        offsets, pace = self.rule.options(offsets, obs["goal_distance"][:, 0], sim.subgoal_radius)
+        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), obs["goal_distance"][:, 0],
+                                          sim.subgoal_radius)
         sim.set_subgoal_offsets(offsets, mask)
         if self.pace is None or len(self.pace) != sim.num_envs:
             self.pace = np.ones(sim.num_envs, np.float32)
         self.pace[mask] = pace[mask]
+
+    def offsets(self, sim: BatchSim, obs: dict[str, np.ndarray], mask: np.ndarray) -> np.ndarray:
+        """The high level's sub-goal offsets (B, 2, goal frame) from its observation
+        ``obs``, before ``rule`` makes them options (a demonstration overrides this)."""
+        return self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
 
     @torch.no_grad()
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
@@ -191,9 +196,14 @@ class LearnedPolicy:
 
 SHIPPED = Path(__file__).resolve().parent / "policies"
 
+#: Shipped hierarchies: ``hrl``, the paper's method, and ``route``, whose high actor began
+#: as a copy of a scripted route (``TrainConfig.high_demo_via``; concentric only).
+HIERARCHICAL_KINDS = ("hrl", "route")
+
 
 def shipped_policy(kind: str, scene: str) -> Policy:
-    """The ORCA baseline, or the policy shipped as ``policies/SCENE-KIND.pt``."""
+    """The ORCA baseline, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
+    ``hrl``, ``route`` or ``mono``)."""
     if kind == "orca":
         return OrcaPolicy()
     path = SHIPPED / f"{scene}-{kind}.pt"

@@ -6,7 +6,9 @@ on, and the paper's figures for "Our model" (or the mono-layer ablation) where t
 paper has them. Two ORCA baseline rows: ``orca`` under the shipped hierarchy's guard
 (the same margin and imminent horizon), and ``orca, bare`` under the spec's bare
 protection (``Guard.bare``). Neither has paper figures: the paper's tables do not list
-plain ORCA.
+plain ORCA. Table 3 adds ``hrl, route demo`` (``policies/concentric-route.pt``), the
+concentric hierarchy whose high actor began as a copy of a scripted route; it has no
+paper figures either, as it is not the paper's method.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from hrlnav.policy import Guard, OrcaPolicy, Policy, shipped_policy
 
 #: The rows of every column: the shipped hierarchical and mono policies, then ORCA.
 METHODS = ("hrl", "mono", "orca", "orca, bare")
+#: Table 3 adds the concentric hierarchy that began from a scripted route (not the paper's method).
+ROUTE = "hrl, route demo"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -33,7 +37,7 @@ class PaperFigures:
 @dataclasses.dataclass(frozen=True)
 class Cell:
     column: str
-    method: str  # hrl, mono or orca
+    method: str  # one of METHODS, or ROUTE (Table 3)
     trained_on: str
     scene: str
     size: float
@@ -63,7 +67,7 @@ def _table2() -> list[Cell]:
 def _table3() -> list[Cell]:
     paper = {"hrl": PaperFigures(0.99, 0.0, 20.21), "mono": PaperFigures(0.18, 0.82, 19.05)}
     return [Cell("concentric", method, "concentric", "concentric", 8.0, paper.get(method))
-            for method in METHODS]
+            for method in (METHODS[0], ROUTE, *METHODS[1:])]
 
 
 TABLES = {1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
@@ -87,6 +91,8 @@ def _policy(method: str, trained_on: str) -> Policy:
         return OrcaPolicy(Guard.bare())
     if method == "orca":
         return OrcaPolicy(shipped_policy("hrl", trained_on).guard)
+    if method == ROUTE:
+        return shipped_policy("route", trained_on)
     return shipped_policy(method, trained_on)
 
 

@@ -27,7 +27,8 @@ The method (SPEC 4):
   ``high_actor_search`` has the actor regress on the best of several sub-goals instead of
   following the critic's gradient (``hrlnav.search``); ``high_self_imitation`` pulls it
   toward replayed sub-goals whose return beat the critic's expectation
-  (``hrlnav.imitation``).
+  (``hrlnav.imitation``). ``high_demo_via`` first copies a scripted route round the
+  scene's centre into the high actor (``hrlnav.demo``; not the paper's method).
   Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
@@ -55,6 +56,7 @@ from torch import nn
 from hrlnav import checkpoint
 from hrlnav.atomic import write_atomic
 from hrlnav.config import TrainConfig, read_toml, toml_line
+from hrlnav.demo import Round, clone_route
 from hrlnav.evaluate import evaluate
 from hrlnav.explore import ViaPoints
 from hrlnav.imitation import self_imitation_loss
@@ -154,6 +156,35 @@ class Trainer:
         hard_update(self.actor_target, self.actor)
         if self.hierarchical and policy.high is not None:
             self.high_actor.load_state_dict(policy.high.state_dict())
+
+    def imitate_route(self) -> list[Round]:
+        """``high_demo_via``: the high actor learns to follow the scripted route
+        (``hrlnav.demo``), then validates, so the copy itself may become ``best.pt``;
+        writes ``demo.csv``. The worlds restart at the seeds they started at, their first
+        options planned by the copy."""
+        c = self.config
+        rounds = clone_route(self.high_actor, self.actor, self.guard, self.rule, scene=c.scene,
+                             sim_kwargs=dict(size=c.size, humans=c.humans, robot_visible=c.robot_visible),
+                             via=c.high_demo_via, rounds=c.high_demo_rounds, episodes=c.high_demo_episodes,
+                             seed=c.seed)
+        val = self.validate()
+
+        def write(tmp: str) -> None:
+            with open(tmp, "w", newline="") as f:
+                log = csv.DictWriter(f, fieldnames=[*Round.__dataclass_fields__, "val_success"])
+                log.writeheader()
+                for r in rounds:
+                    log.writerow({**dataclasses.asdict(r), "val_success": val if r is rounds[-1] else None})
+
+        write_atomic(self.out / "demo.csv", write)
+        for r in rounds:
+            print(f"route demo round {r.number} ({r.driver} drove {r.episodes} episodes): success {r.success:.3f}  "
+                  f"collision {r.collision:.3f}  timeout {r.timeout:.3f}  fit {r.fit_loss:.4f} m^2 over "
+                  f"{r.labels} sub-goals", file=sys.stderr)
+        print(f"route demo copied: val success {val:.3f}", file=sys.stderr)
+        self.next_episode_seed = self.sim.seed
+        self._start_episodes()
+        return rounds
 
     # -- collecting ------------------------------------------------------------------
 
@@ -541,14 +572,18 @@ def train(config: TrainConfig, out: Path) -> Trainer:
     """Trains from scratch into ``out``."""
     _refuse_a_folder_with_a_run(out)
     trainer = Trainer(config, out)
+    if config.high_demo_via:
+        trainer.imitate_route()
     trainer.run()
     return trainer
 
 
 # What a branch keeps from its parent: its identity (policy, seed, whose random streams
-# it continues), the memories' capacities, and what the high memory's values mean.
+# it continues), the memories' capacities, what the high memory's values mean, and how
+# the run began.
 KEPT_BY_A_BRANCH = ("policy", "seed", "replay_size", "high_replay_size", "high_gamma", "high_episode_return",
-                    "high_collision_reward", "high_timeout_reward")
+                    "high_collision_reward", "high_timeout_reward", "high_demo_via", "high_demo_rounds",
+                    "high_demo_episodes")
 
 
 def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:

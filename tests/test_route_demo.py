@@ -1,0 +1,80 @@
+"""``high_demo_via``: the high actor starts as a copy of a scripted route round the
+scene's centre (``hrlnav.demo``), then DDPG goes on from it."""
+
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from hrlnav import checkpoint
+from hrlnav.demo import Route, clone_route
+from hrlnav.nets import Actor, subgoal_actor
+from hrlnav.policy import Guard, SubgoalRule
+from hrlnav.train import Trainer, branch, train
+
+from test_training import tiny
+
+
+def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
+    route = Route(3, via=6.0, subgoal_radius=5.0)
+    goal = np.tile([0.0, 16.0], (3, 1))
+    start = {"robot_pos": np.zeros((3, 2)), "robot_goal": goal, "steps": np.zeros(3)}
+    first = route.offsets(start, np.full(3, 16.0), np.array([True, True, False]))
+    np.testing.assert_allclose(route.points[:2], [[-6.0, 8.0]] * 2)  # left (-x) of (0, 8)
+    np.testing.assert_allclose(first[0], [-3.0, 4.0], atol=1e-6)  # 5 m toward it
+    np.testing.assert_array_equal(first[2], [0.0, 0.0]), "not asked"
+
+    # Mid-episode: near the via point, or as near the goal as it, the route turns to the goal.
+    later = {**start, "robot_pos": np.array([[-5.0, 7.5], [-0.5, 12.0], [0.0, 0.0]]), "steps": np.full(3, 40)}
+    distance = np.linalg.norm(goal - later["robot_pos"], axis=1)
+    turned = route.offsets(later, distance, np.array([True, True, False]))
+    np.testing.assert_allclose(turned[:2, 0], 0.0)
+    np.testing.assert_allclose(turned[:2, 1], [5.0, distance[1]], rtol=1e-6)
+    assert not np.isfinite(route.points[:2, 0]).any()
+
+
+def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable():
+    def clone():
+        torch.manual_seed(0)
+        high, low = subgoal_actor(6.0, 5.0), Actor(6.0, 1.0)
+        rounds = clone_route(high, low, Guard(), SubgoalRule(), scene="concentric", sim_kwargs={}, via=6.0,
+                             rounds=2, episodes=6, seed=0)
+        return high, rounds
+
+    high, rounds = clone()
+    assert [(r.number, r.driver, r.episodes) for r in rounds] == [(0, "route", 6), (1, "clone", 6)]
+    assert rounds[1].labels > rounds[0].labels > 6, "every option start of every round is labelled"
+    assert rounds[1].fit_loss < 1.0, "m^2: the copy is within a metre of the route's sub-goals"
+    assert all(abs(r.success + r.collision + r.timeout - 1) < 1e-9 for r in rounds)
+    laser, vector = torch.full((1, 9, 360), 6.0), torch.tensor([[0.0, 16.0, 0.0, 0.0, 16.0]])
+    with torch.no_grad():
+        first = high(laser, vector)[0]  # the start of a crossing with nobody in sight
+    assert first[0] < -1.5, f"it leans left, as the route does ({first.tolist()})"
+    again, _ = clone()
+    for a, b in zip(high.parameters(), again.parameters()):
+        assert torch.equal(a, b)
+
+
+def test_a_run_with_a_route_demo_starts_from_the_copy_and_validates_it(tmp_path):
+    run = tmp_path / "run"
+    trainer = train(tiny(steps=80, scene="concentric", high_demo_via=6.0, high_demo_rounds=1,
+                         high_demo_episodes=4, high_learning_starts=10**6, high_noise=0.0), run)
+    rows = list(csv.DictReader((run / "demo.csv").open()))
+    assert [row["driver"] for row in rows] == ["route"] and rows[0]["val_success"] != ""
+    assert checkpoint.load(run / "best.pt")["val_success"] >= float(rows[0]["val_success"]), \
+        "the copy's validation is one of the run's"
+    plain = Trainer(tiny(steps=80, scene="concentric", high_noise=0.0), tmp_path / "plain")
+    assert abs(trainer.pending_high[0][2][0]) > abs(plain.pending_high[0][2][0]) + 0.5, \
+        "the first options come from the copy, which leans off the straight line"
+
+
+def test_a_route_demo_needs_a_hierarchy_and_is_not_branched_into(tmp_path):
+    with pytest.raises(ValueError, match="policy hrl"):
+        tiny(policy="mono", high_demo_via=6.0)
+    with pytest.raises(ValueError, match="high_demo_via must be"):
+        tiny(high_demo_via=float("nan"))
+    parent = tmp_path / "parent"
+    Trainer(tiny(steps=120, checkpoint_every=60), parent).run(until=60)
+    with pytest.raises(ValueError, match="high_demo_via"):
+        branch(parent, tmp_path / "child", {"high_demo_via": "6"})
