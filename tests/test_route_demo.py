@@ -23,7 +23,7 @@ def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
     first = route.offsets(start, np.full(3, 16.0), np.array([True, True, False]))
     np.testing.assert_allclose(route.points[:2], [[-6.0, 8.0]] * 2)  # left (-x) of (0, 8)
     np.testing.assert_allclose(first[0], [-3.0, 4.0], atol=1e-6)  # 5 m toward it
-    np.testing.assert_array_equal(first[2], [0.0, 0.0]), "not asked"
+    np.testing.assert_array_equal(first[2], [0.0, 0.0], err_msg="a world not asked gets nothing")
 
     # Mid-episode: near the via point, or as near the goal as it, the route turns to the goal.
     later = {**start, "robot_pos": np.array([[-5.0, 7.5], [-0.5, 12.0], [0.0, 0.0]]), "steps": np.full(3, 40)}

@@ -171,7 +171,7 @@ class Trainer:
 
         def write(tmp: str) -> None:
             with open(tmp, "w", newline="") as f:
-                log = csv.DictWriter(f, fieldnames=[*Round.__dataclass_fields__, "val_success"])
+                log = csv.DictWriter(f, fieldnames=[f.name for f in dataclasses.fields(Round)] + ["val_success"])
                 log.writeheader()
                 for r in rounds:
                     log.writerow({**dataclasses.asdict(r), "val_success": val if r is rounds[-1] else None})
