@@ -25,12 +25,11 @@ import numpy as np
 import torch
 
 from hrlnav.evaluate import run_episodes
-from hrlnav.explore import offset_toward, sideways
+from hrlnav.explore import ARRIVE, offset_toward, sideways
 from hrlnav.nets import Actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule
 from hrlnav.sim import BatchSim
 
-ARRIVE = 1.5  # m from the via point at which the route turns to the goal
 EPOCHS = 8  # passes over all labels gathered so far, per round...
 MIN_UPDATES = 200  # ...or more, so that a small demonstration is fitted too
 BATCH = 256
@@ -54,12 +53,12 @@ class Route:
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
             if state["steps"][i] == 0:
                 self.points[i] = (pos + goal) / 2 - self.via * sideways(pos, goal)
-            point = self.points[i]
+            point = self.points[i]  # a view: clearing it clears the world's via point
             if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
                                           or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
-                self.points[i] = np.nan
-            if np.isfinite(self.points[i, 0]):
-                out[i] = offset_toward(self.points[i], pos, goal, self.subgoal_radius)
+                point[:] = np.nan
+            if np.isfinite(point[0]):
+                out[i] = offset_toward(point, pos, goal, self.subgoal_radius)
             else:
                 out[i] = (0.0, min(float(goal_distance[i]), self.subgoal_radius))
         return out

@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import numpy as np
 
+ARRIVE = 1.5  # m from its via point at which a route stops heading for it
+
 
 class ViaPoints:
     """Per-world via points, in world coordinates (NaN: none, the actor decides)."""
 
-    def __init__(self, num_envs: int, spread: float, share: float, subgoal_radius: float, arrive: float = 1.5):
+    def __init__(self, num_envs: int, spread: float, share: float, subgoal_radius: float, arrive: float = ARRIVE):
         if not (spread >= 0 and np.isfinite(spread)):
             raise ValueError(f"via point spread must be finite and >= 0, got {spread}")
         if not 0 <= share <= 1:
