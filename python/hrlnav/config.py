@@ -126,6 +126,12 @@ class TrainConfig:
     squared distance in 5 m units: a one-step critic is only trusted near the sub-goals
     it has seen, and a small error far from them would otherwise pull every sub-goal
     sideways (0: plain DDPG actor loss)."""
+    high_prior_toward: str = "straight"
+    """Where ``high_prior_weight`` pulls the high actor: ``straight`` at the goal, or
+    ``start``: the sub-goal of the high actor this run began with (its ``init_actors``
+    file's, the route copy of ``high_demo_via``, or a branch's parent's), which keeps a
+    fine-tune near a policy that was already good instead of near straight (on concentric
+    DDPG pulled toward straight unlearns the route copy: README)."""
     high_via_spread: float = 0.0
     """Std (m) of a via point's sideways distance from the midpoint of the robot's start
     and goal; 0: no via points. A share of the episodes (``high_via_share``) steers its
@@ -266,6 +272,8 @@ class TrainConfig:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not (self.high_search_spread > 0 and math.isfinite(self.high_search_spread)):
             raise ValueError(f"high_search_spread must be finite and > 0, got {self.high_search_spread}")
+        if self.high_prior_toward not in ("straight", "start"):
+            raise ValueError(f"high_prior_toward must be straight or start, got {self.high_prior_toward!r}")
         if not (self.high_demo_via >= 0 and math.isfinite(self.high_demo_via)):
             raise ValueError(f"high_demo_via must be finite and >= 0, got {self.high_demo_via}")
         if self.high_demo_via and self.policy != "hrl":

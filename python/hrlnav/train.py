@@ -18,7 +18,8 @@ The method (SPEC 4):
   ``(Critic(s, g) - R)^2``, actor loss ``-Critic_target(s, Actor(s))``, target copied
   every ``high_target_every`` updates; the actor starts learning at the first copy, and
   its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
-  straight-at-the-goal, which keeps it where the critic has data. With ``high_gamma``
+  straight-at-the-goal (``high_prior_toward start``: from the sub-goal of the high
+  actor the run began with), which keeps it where the critic has data. With ``high_gamma``
   the critic bootstraps from the next option's start instead, or with
   ``high_episode_return`` regresses on the option's discounted return to its episode's
   end (neither is the spec's scheme). ``high_via_spread`` explores whole routes
@@ -122,6 +123,8 @@ class Trainer:
         hard_update(self.high_critic_target, self.high_critic)
         self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high_actor_lr)
         self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high_critic_lr)
+        # ``high_prior_toward start``: a frozen copy of the high actor the run began with.
+        self.high_anchor = subgoal_actor(laser_range, self.subgoal_radius) if c.high_prior_toward == "start" else None
 
         if c.init_actors and resume is None:
             self._start_from_actors(Path(c.init_actors))
@@ -146,7 +149,15 @@ class Trainer:
         self.next_episode_seed = self.sim.seed
         if resume is not None:
             self._restore(resume)
+        if self.high_anchor is not None and (resume is None or "high_anchor" not in resume["nets"]):
+            self.anchor_high_prior()  # a fresh run or a branch: where it starts from
         self._start_episodes()
+
+    def anchor_high_prior(self) -> None:
+        """``high_prior_toward start``: the prior pulls toward the high actor as it is now."""
+        hard_update(self.high_anchor, self.high_actor)
+        self.high_anchor.eval()
+        self.high_anchor.requires_grad_(False)
 
     def _start_from_actors(self, path: Path) -> None:
         """Loads ``init_actors``: the low actor (and its target), and the high actor where
@@ -167,6 +178,8 @@ class Trainer:
                              sim_kwargs=dict(size=c.size, humans=c.humans, robot_visible=c.robot_visible),
                              via=c.high_demo_via, rounds=c.high_demo_rounds, episodes=c.high_demo_episodes,
                              seed=c.seed)
+        if self.high_anchor is not None:
+            self.anchor_high_prior()
         val = self.validate()
 
         def write(tmp: str) -> None:
@@ -365,8 +378,12 @@ class Trainer:
             with torch.no_grad():
                 features = self.high_critic_target.features(b["laser"])
             offset = self.high_actor(b["laser"], b["vector"])
-            straight = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
-            drift = ((offset - straight) / self.subgoal_radius).square().sum(dim=1).mean()
+            if self.high_anchor is None:
+                prior = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
+            else:
+                with torch.no_grad():
+                    prior = self.high_anchor(b["laser"], b["vector"])
+            drift = ((offset - prior) / self.subgoal_radius).square().sum(dim=1).mean()
             if c.high_actor_search:
                 jumps = torch.as_tensor(self.rng.standard_normal((len(offset), c.high_actor_search, 2)),
                                         dtype=torch.float32) * c.high_search_spread
@@ -442,6 +459,8 @@ class Trainer:
         nets = {name: getattr(self, name).state_dict() for name in (
             "actor", "critic", "actor_target", "critic_target", "high_actor", "high_critic", "high_critic_target",
             "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")}
+        if self.high_anchor is not None:
+            nets["high_anchor"] = self.high_anchor.state_dict()
         return {
             "config": dataclasses.asdict(self.config),
             "actors": self._actors(),
@@ -459,6 +478,8 @@ class Trainer:
     def _restore(self, payload: dict[str, Any]) -> None:
         try:
             for name, value in payload["nets"].items():
+                if name == "high_anchor" and self.high_anchor is None:
+                    continue  # a branch that went back to the prior toward straight
                 getattr(self, name).load_state_dict(value)
             self.replay.load_state_dict(checkpoint.from_storable(payload["replay"]))
             self.high_replay.load_state_dict(checkpoint.from_storable(payload["high_replay"]))
