@@ -8,7 +8,7 @@ import torch
 from hrlnav import checkpoint
 from hrlnav.train import Trainer, branch
 
-from test_self_imitation import RatesNothing
+from test_self_imitation import sub_goals_before_and_after_updates
 from test_training import tiny
 
 LEAN = -0.3  # the leaning actor's head bias: its sub-goals point well to the left of straight
@@ -28,17 +28,7 @@ def starts_and_ends(tmp_path, toward: str) -> tuple[torch.Tensor, torch.Tensor]:
     under a critic that rates every sub-goal alike, so only the prior moves it."""
     t = Trainer(tiny(init_actors=leaning_run(tmp_path), high_prior_toward=toward, high_prior_weight=1.0,
                      high_target_every=1, high_batch_size=16, high_actor_lr=1e-3), tmp_path / toward)
-    laser = (np.random.default_rng(0).random((16, 9, 360)) * 6).astype(np.float16)
-    vector = np.tile(np.array([0.0, 9.0, 0.0, 0.9, 9.0], np.float32), (16, 1))
-    t.high_replay.add(laser, vector, np.zeros((16, 2), np.float32), np.zeros(16, np.float32))
-    t.high_critic_target = RatesNothing(laser_range=6.0, action_scale=5.0)
-    obs = torch.as_tensor(laser, dtype=torch.float32), torch.as_tensor(vector)
-    with torch.no_grad():
-        before = t.high_actor(*obs)
-    for _ in range(100):
-        t.update_high()
-    with torch.no_grad():
-        return before, t.high_actor(*obs)
+    return sub_goals_before_and_after_updates(t, np.zeros((16, 2), np.float32), np.zeros(16, np.float32), 100)
 
 
 def test_the_prior_holds_the_actor_where_it_began_where_straight_pulls_it_back(tmp_path):

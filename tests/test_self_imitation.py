@@ -34,24 +34,31 @@ class RatesNothing(Critic):
         return torch.zeros(len(action)) + 0.0 * action.sum(dim=1)
 
 
-def sub_goals_before_and_after(tmp_path, weight: float) -> tuple[torch.Tensor, torch.Tensor]:
-    """Sub-goals of a high actor before and after 150 updates on a replay where options to
-    the left returned 1 and options to the right -1, at 16 starts with the goal 9 m ahead."""
-    t = Trainer(tiny(high_self_imitation=weight, high_prior_weight=0.0, high_target_every=1, high_batch_size=16,
-                     high_actor_lr=1e-3), tmp_path / str(weight))
+def sub_goals_before_and_after_updates(t: Trainer, offsets: np.ndarray, returns: np.ndarray,
+                                       updates: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Sub-goals of ``t``'s high actor before and after ``updates`` updates on a replay of
+    16 option starts with the goal 9 m ahead, which took ``offsets`` and returned
+    ``returns``, under a critic that rates every sub-goal alike."""
     laser = (np.random.default_rng(0).random((16, 9, 360)) * 6).astype(np.float16)
     vector = np.tile(np.array([0.0, 9.0, 0.0, 0.9, 9.0], np.float32), (16, 1))
-    offsets = np.stack([LEFT, RIGHT] * 8)
-    returns = np.tile(np.float32([1.0, -1.0]), 8)
     t.high_replay.add(laser, vector, offsets, returns)
     t.high_critic_target = RatesNothing(laser_range=6.0, action_scale=5.0)
     obs = torch.as_tensor(laser, dtype=torch.float32), torch.as_tensor(vector)
     with torch.no_grad():
         before = t.high_actor(*obs)
-    for _ in range(150):
+    for _ in range(updates):
         t.update_high()
     with torch.no_grad():
         return before, t.high_actor(*obs)
+
+
+def sub_goals_before_and_after(tmp_path, weight: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """Before and after 150 updates on a replay where options to the left returned 1 and
+    options to the right -1."""
+    t = Trainer(tiny(high_self_imitation=weight, high_prior_weight=0.0, high_target_every=1, high_batch_size=16,
+                     high_actor_lr=1e-3), tmp_path / str(weight))
+    return sub_goals_before_and_after_updates(t, np.stack([LEFT, RIGHT] * 8), np.tile(np.float32([1.0, -1.0]), 8),
+                                              150)
 
 
 def test_a_self_imitating_high_actor_moves_toward_the_sub_goals_that_paid(tmp_path):
