@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from hrlnav import checkpoint
-from hrlnav.demo import Route, clone_route
+from hrlnav.demo import PredictedSide, Route, clone_route
 from hrlnav.nets import Actor, subgoal_actor
 from hrlnav.policy import Guard, SubgoalRule
 from hrlnav.train import Trainer, branch, train
@@ -32,6 +32,42 @@ def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
     np.testing.assert_allclose(turned[:2, 0], 0.0)
     np.testing.assert_allclose(turned[:2, 1], [5.0, distance[1]], rtol=1e-6)
     assert not np.isfinite(route.points[:2, 0]).any()
+
+
+SIGHT = PredictedSide(reach=6.3, contact=0.6, robot_speed=1.0, human_speed=1.0)
+
+
+def test_the_predicted_side_avoids_a_human_whose_walk_through_the_centre_crosses_the_route():
+    # The robot crosses from (0, -8) to (0, 8); the left route heads for (-6, 0). A human
+    # 2 m to its left on the circle walks toward (2, 8), across the left route's first
+    # metres; one 2 m to its right walks across the right route's.
+    pos, goal = np.tile([0.0, -8.0], (3, 1)), np.tile([0.0, 8.0], (3, 1))
+    humans = np.array([[[-2.0, -8.0]], [[2.0, -8.0]], [[-7.0, 1.0]]])  # the last is out of view
+    np.testing.assert_array_equal(SIGHT.signs(pos, goal, humans, via=6.0), [-1.0, 1.0, 1.0])
+    nobody = np.full((1, 1, 2), 50.0)
+    assert SIGHT.signs(pos[:1], goal[:1], nobody, via=6.0)[0] == 1.0, "with nobody in view: left"
+
+
+def test_a_route_with_a_chooser_heads_for_the_side_it_picks():
+    route = Route(2, via=6.0, subgoal_radius=5.0, chooser=SIGHT)
+    start = {"robot_pos": np.tile([0.0, -8.0], (2, 1)), "robot_goal": np.tile([0.0, 8.0], (2, 1)),
+             "steps": np.zeros(2), "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]])}
+    first = route.offsets(start, np.full(2, 16.0), np.ones(2, bool))
+    np.testing.assert_allclose(route.points, [[6.0, 0.0], [-6.0, 0.0]])
+    assert first[0, 0] > 2 and first[1, 0] < -2, "goal frame: +x is the robot's right"
+
+
+def test_labelled_starts_join_the_imitation_data():
+    def labels(starts):
+        torch.manual_seed(0)
+        rounds = clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
+                             sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="predicted", starts=starts)
+        return rounds[0].labels
+
+    assert labels(7) == labels(0) + 7
+    with pytest.raises(ValueError, match="side must be one of"):
+        clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
+                    sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="right")
 
 
 def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable():
@@ -74,6 +110,12 @@ def test_a_route_demo_needs_a_hierarchy_and_is_not_branched_into(tmp_path):
         tiny(policy="mono", high_demo_via=6.0)
     with pytest.raises(ValueError, match="high_demo_via must be"):
         tiny(high_demo_via=float("nan"))
+    with pytest.raises(ValueError, match="high_demo_side must be left or predicted, got 'right'"):
+        tiny(high_demo_side="right")
+    with pytest.raises(ValueError, match="high_demo_starts must be >= 0"):
+        tiny(high_demo_starts=-1)
+    with pytest.raises(ValueError, match="must be <= 100,000 .* got 100,001"):
+        tiny(high_demo_rounds=1, high_demo_episodes=1, high_demo_starts=100_000)
     parent = tmp_path / "parent"
     Trainer(tiny(steps=120, checkpoint_every=60), parent).run(until=60)
     with pytest.raises(ValueError, match="high_demo_via"):

@@ -28,6 +28,9 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 }
 
 
+DEMO_SEEDS = 100_000  # train seeds of a run set aside for high_demo_via, after its own 900,000
+
+
 @dataclasses.dataclass
 class TrainConfig:
     """Hierarchical (or mono-layer) DDPG on one scene. Field docstrings follow each field."""
@@ -170,6 +173,17 @@ class TrainConfig:
     concentric no learned high level found a route round the crowded centre, and one
     6 m round it succeeds 0.98-0.99 (README). Not the paper's method: the route is
     hand-made, for one scene. 0: off."""
+    high_demo_side: str = "left"
+    """Which way round the centre ``high_demo_via``'s route goes: ``left``, always, or
+    ``predicted``, per episode the side whose route keeps farther from the humans in the
+    laser's reach at the start, each predicted to walk straight through the centre to
+    its antipode (``hrlnav.demo.PredictedSide``; concentric test: 0.994 scripted, against
+    0.986 for always left). The copy must then learn a choice made once per episode, which
+    takes more rounds and ``high_demo_starts`` (README)."""
+    high_demo_starts: int = 0
+    """Episode starts labelled with the route's first sub-goal alone, without playing
+    them, added to ``high_demo_via``'s imitation data before its first fit: a side chosen
+    once per episode gives the rounds one example of the choice per episode."""
     high_demo_rounds: int = 3
     """Rounds of ``high_demo_via``'s imitation: the first follows the route, each later
     one the copy so far, all labelled with the route's sub-goals (DAgger)."""
@@ -281,6 +295,14 @@ class TrainConfig:
         for name in ("high_demo_rounds", "high_demo_episodes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        if self.high_demo_side not in ("left", "predicted"):
+            raise ValueError(f"high_demo_side must be left or predicted, got {self.high_demo_side!r}")
+        if self.high_demo_starts < 0:
+            raise ValueError(f"high_demo_starts must be >= 0, got {self.high_demo_starts}")
+        demo_seeds = self.high_demo_rounds * self.high_demo_episodes + self.high_demo_starts
+        if demo_seeds > DEMO_SEEDS:
+            raise ValueError(f"high_demo_rounds * high_demo_episodes + high_demo_starts must be <= {DEMO_SEEDS:,} "
+                             f"(the demonstration's share of the run's train seeds), got {demo_seeds:,}")
         if not (self.high_self_imitation >= 0 and math.isfinite(self.high_self_imitation)):
             raise ValueError(f"high_self_imitation must be finite and >= 0, got {self.high_self_imitation}")
         if self.high_self_imitation and self.high_gamma > 0 and not self.high_episode_return:

@@ -5,7 +5,9 @@ the centre, where all ten humans cross (README: 0.92-0.95 on test, however it le
 while a scripted route round the centre does what none of them learns. So a run may
 start its high actor as a copy of that route (``TrainConfig.high_demo_via``): sub-goals
 5 m at a time toward a via point ``via`` metres to the left of the start-goal midpoint,
-until within 1.5 m of it or as near the goal as it, then at the goal.
+until within 1.5 m of it or as near the goal as it, then at the goal. The route goes
+round the left, or (``TrainConfig.high_demo_side`` ``predicted``) round the side that
+``PredictedSide`` picks at the episode's start from the humans in view.
 
 Cloning is DAgger (Ross et al.): the first round's episodes follow the route, each later
 round's follow the clone so far, and every option start of every round is labelled with
@@ -13,19 +15,22 @@ the route's sub-goal from there; the actor regresses on all labels gathered. A c
 trained on the route's states alone has never seen the states its own small errors lead
 to. The episodes run on the train stream from seed ``seed * 1_000_000 + 900_000``, after
 any the run itself plays, under the run's guard and sub-goal rule, driven by its low
-actor.
+actor. Episode starts labelled alone (``high_demo_starts``) take the seeds after the
+rounds': a side decided once per episode gives the rounds one example of the decision
+per episode, too few to learn it from.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import torch
 
 from hrlnav.evaluate import run_episodes
-from hrlnav.explore import ARRIVE, offset_toward, sideways
+from hrlnav.explore import ARRIVE, offset_toward
 from hrlnav.nets import Actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule
 from hrlnav.sim import BatchSim
@@ -33,26 +38,92 @@ from hrlnav.sim import BatchSim
 EPOCHS = 8  # passes over all labels gathered so far, per round...
 MIN_UPDATES = 200  # ...or more, so that a small demonstration is fitted too
 BATCH = 256
+STARTS_CHUNK = 1000  # labelled starts reset together
 LEARNING_RATE = 3e-4
 SEED_OFFSET = 900_000  # demonstration episodes start here within the run's train seeds
 
 
+SIDES = ("left", "predicted")
+HORIZON = 22.0  # s of walking that PredictedSide compares (the route takes about 20)
+TICK = 0.25  # s between the instants it compares
+
+
+@dataclasses.dataclass(frozen=True)
+class PredictedSide:
+    """Which way round the centre: the side whose route keeps farther from the humans in
+    view at the episode's start, each predicted to walk straight through the scene's
+    centre (the world origin) to its antipode, as the circle scenes place them; left
+    unless right keeps farther. Humans beyond the laser's reach are ignored, so the
+    choice depends only on what the high actor's first observation shows.
+
+    On concentric's 1,000 val episodes the left route succeeds 0.990, the right 0.981,
+    and this choice 0.997; on test 0.986 / 0.988 / 0.994 (README)."""
+
+    reach: float  # m from the robot within which a human's centre is in view
+    contact: float  # robot radius plus human radius
+    robot_speed: float
+    human_speed: float
+
+    @classmethod
+    def of_world(cls, config: dict) -> "PredictedSide":
+        return cls(float(config["laser_range"]) + float(config["human_radius"]),
+                   float(config["robot_radius"]) + float(config["human_radius"]),
+                   float(config["robot_v_pref"]), float(config["human_v_pref"]))
+
+    def signs(self, pos: np.ndarray, goal: np.ndarray, humans: np.ndarray, via: float) -> np.ndarray:
+        """+1 (left) or -1 (right) per world, from robot positions and goals (B, 2) and
+        human positions (B, N, 2)."""
+        times = np.arange(0.0, HORIZON, TICK)
+        dist = np.linalg.norm(humans, axis=-1, keepdims=True)
+        walked = np.minimum(times * self.human_speed, 2 * dist)  # (B, N, T): to the antipode, then still
+        walking = humans[:, :, None] - walked[..., None] * (humans / np.maximum(dist, 1e-9))[:, :, None]
+        in_view = np.linalg.norm(humans - pos[:, None], axis=-1) < self.reach
+        clearance = []
+        for sign in (1.0, -1.0):
+            robot = _walk_route(pos, goal, via_point(pos, goal, sign * via), times * self.robot_speed)
+            gaps = np.linalg.norm(walking - robot[:, None], axis=-1) - self.contact
+            clearance.append(np.where(in_view[..., None], gaps, np.inf).min(axis=(1, 2)))
+        return np.where(clearance[1] > clearance[0], -1.0, 1.0)
+
+
+def via_point(pos: np.ndarray, goal: np.ndarray, via: np.ndarray | float) -> np.ndarray:
+    """The point ``via`` metres left (negative: right) of the start-goal midpoint, per
+    world (B, 2)."""
+    ahead = (goal - pos) / np.linalg.norm(goal - pos, axis=-1, keepdims=True)
+    left = np.stack([-ahead[..., 1], ahead[..., 0]], axis=-1)
+    return (pos + goal) / 2 + np.asarray(via)[..., None] * left
+
+
+def _walk_route(pos: np.ndarray, goal: np.ndarray, point: np.ndarray, walked: np.ndarray) -> np.ndarray:
+    """Where a robot is (B, T, 2) after walking ``walked`` metres (T,) from ``pos`` to
+    ``point``, then to ``goal``, then standing."""
+    first = np.linalg.norm(point - pos, axis=-1, keepdims=True)
+    second = np.linalg.norm(goal - point, axis=-1, keepdims=True)
+    on_first = pos[:, None] + (point - pos)[:, None] * np.clip(walked / first, 0, 1)[..., None]
+    on_second = point[:, None] + (goal - point)[:, None] * np.clip((walked - first) / second, 0, 1)[..., None]
+    return np.where((walked < first)[..., None], on_first, on_second)
+
+
 class Route:
     """The demonstrated route's sub-goals, per world: toward the via point chosen at the
-    episode's first step, then (NaN) straight at the goal."""
+    episode's first step (left, or the side ``chooser`` picks), then (NaN) straight at
+    the goal."""
 
-    def __init__(self, num_envs: int, via: float, subgoal_radius: float):
-        self.via, self.subgoal_radius = via, subgoal_radius
+    def __init__(self, num_envs: int, via: float, subgoal_radius: float, chooser: PredictedSide | None = None):
+        self.via, self.subgoal_radius, self.chooser = via, subgoal_radius, chooser
         self.points = np.full((num_envs, 2), np.nan)
 
     def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
         (zeros elsewhere)."""
         out = np.zeros((len(mask), 2), np.float32)
+        starting = mask & (state["steps"] == 0)
+        if starting.any():
+            pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
+            sign = 1.0 if self.chooser is None else self.chooser.signs(pos, goal, state["human_pos"][starting], self.via)
+            self.points[starting] = via_point(pos, goal, sign * self.via)
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
-            if state["steps"][i] == 0:
-                self.points[i] = (pos + goal) / 2 - self.via * sideways(pos, goal)
             point = self.points[i]  # a view: clearing it clears the world's via point
             if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
                                           or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
@@ -98,19 +169,27 @@ class Round:
 
 
 def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, scene: str, sim_kwargs: dict,
-                via: float, rounds: int, episodes: int, seed: int) -> list[Round]:
-    """Trains ``high`` in place to follow the route; returns each round's record. Uses the
-    global torch generator for minibatch order (the trainer has seeded it)."""
-    laser: list[np.ndarray] = []
-    vector: list[np.ndarray] = []
-    labels: list[np.ndarray] = []
+                via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0) -> list[Round]:
+    """Trains ``high`` in place to follow the route round ``side`` (``SIDES``); returns
+    each round's record. ``starts`` more episode starts, labelled alone, join the data
+    before the first fit. Uses the global torch generator for minibatch order (the
+    trainer has seeded it)."""
+    if side not in SIDES:
+        raise ValueError(f"the route's side must be one of {SIDES}, got {side!r}")
+    first_seed = seed * 1_000_000 + SEED_OFFSET
+
+    def route(sim: BatchSim) -> Route:
+        chooser = PredictedSide.of_world(sim.config) if side == "predicted" else None
+        return Route(sim.num_envs, via, sim.subgoal_radius, chooser)
+
+    laser, vector, labels = labelled_starts(scene, {**sim_kwargs, **guard.sim_settings()}, route,
+                                            first_seed + rounds * episodes, starts)
     optimizer = torch.optim.Adam(high.parameters(), lr=LEARNING_RATE)
     history = []
     for r in range(rounds):
-        sim = BatchSim(scene, min(50, episodes), stream="train", seed=seed * 1_000_000 + SEED_OFFSET + r * episodes,
+        sim = BatchSim(scene, min(50, episodes), stream="train", seed=first_seed + r * episodes,
                        **sim_kwargs, **guard.sim_settings())
-        demo = Demonstration(low, high, guard, rule, Route(sim.num_envs, via, sim.subgoal_radius),
-                             follow_route=r == 0)
+        demo = Demonstration(low, high, guard, rule, route(sim), follow_route=r == 0)
         outcomes = [e.outcome for e in run_episodes(demo, sim, episodes)]
         laser += demo.laser
         vector += demo.vector
@@ -122,6 +201,23 @@ def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, sce
     low.train()
     high.train()
     return history
+
+
+def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Route], first_seed: int,
+                    count: int) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+    """The high level's first observations of ``count`` train-stream episodes from
+    ``first_seed`` on, each labelled with ``route``'s first sub-goal there: (laser,
+    vector, labels) lists of chunks."""
+    laser, vector, labels = [], [], []
+    for start in range(first_seed, first_seed + count, STARTS_CHUNK):
+        n = min(STARTS_CHUNK, first_seed + count - start)
+        sim = BatchSim(scene, n, stream="train", seed=start, **sim_kwargs)
+        sim.reset()
+        obs = sim.observe()
+        labels.append(route(sim).offsets(sim.state(), obs["goal_distance"][:, 0], np.ones(n, bool)))
+        laser.append(obs["laser"].copy())
+        vector.append(vector_of(obs).numpy())
+    return laser, vector, labels
 
 
 def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vector: np.ndarray,

@@ -177,7 +177,7 @@ class Trainer:
         rounds = clone_route(self.high_actor, self.actor, self.guard, self.rule, scene=c.scene,
                              sim_kwargs=dict(size=c.size, humans=c.humans, robot_visible=c.robot_visible),
                              via=c.high_demo_via, rounds=c.high_demo_rounds, episodes=c.high_demo_episodes,
-                             seed=c.seed)
+                             seed=c.seed, side=c.high_demo_side, starts=c.high_demo_starts)
         if self.high_anchor is not None:
             self.anchor_high_prior()
         val = self.validate()
@@ -604,7 +604,7 @@ def train(config: TrainConfig, out: Path) -> Trainer:
 # the run began.
 KEPT_BY_A_BRANCH = ("policy", "seed", "replay_size", "high_replay_size", "high_gamma", "high_episode_return",
                     "high_collision_reward", "high_timeout_reward", "high_demo_via", "high_demo_rounds",
-                    "high_demo_episodes")
+                    "high_demo_episodes", "high_demo_side", "high_demo_starts")
 
 
 def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:
