@@ -29,6 +29,7 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 
 
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for high_demo_via, after its own 900,000
+DEMO_SIDES = ("left", "predicted")  # the values of high_demo_side
 
 
 @dataclasses.dataclass
@@ -295,8 +296,8 @@ class TrainConfig:
         for name in ("high_demo_rounds", "high_demo_episodes"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if self.high_demo_side not in ("left", "predicted"):
-            raise ValueError(f"high_demo_side must be left or predicted, got {self.high_demo_side!r}")
+        if self.high_demo_side not in DEMO_SIDES:
+            raise ValueError(f"high_demo_side must be {' or '.join(DEMO_SIDES)}, got {self.high_demo_side!r}")
         if self.high_demo_starts < 0:
             raise ValueError(f"high_demo_starts must be >= 0, got {self.high_demo_starts}")
         demo_seeds = self.high_demo_rounds * self.high_demo_episodes + self.high_demo_starts

@@ -29,6 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
+from hrlnav.config import DEMO_SEEDS, DEMO_SIDES
 from hrlnav.evaluate import run_episodes
 from hrlnav.explore import ARRIVE, offset_toward
 from hrlnav.nets import Actor, vector_of
@@ -40,10 +41,9 @@ MIN_UPDATES = 200  # ...or more, so that a small demonstration is fitted too
 BATCH = 256
 STARTS_CHUNK = 1000  # labelled starts reset together
 LEARNING_RATE = 3e-4
-SEED_OFFSET = 900_000  # demonstration episodes start here within the run's train seeds
+SEED_OFFSET = 1_000_000 - DEMO_SEEDS  # demonstration episodes start here within the run's train seeds
 
 
-SIDES = ("left", "predicted")
 HORIZON = 22.0  # s of walking that PredictedSide compares (the route takes about 20)
 TICK = 0.25  # s between the instants it compares
 
@@ -88,7 +88,9 @@ class PredictedSide:
 
 def via_point(pos: np.ndarray, goal: np.ndarray, via: np.ndarray | float) -> np.ndarray:
     """The point ``via`` metres left (negative: right) of the start-goal midpoint, per
-    world (B, 2)."""
+    world (B, 2). Batched, unlike ``hrlnav.explore.sideways``, whose norm of one vector
+    rounds differently from a batched norm: changing it would change the bits of every
+    route label and via point, and so the shipped route file's reproduction."""
     ahead = (goal - pos) / np.linalg.norm(goal - pos, axis=-1, keepdims=True)
     left = np.stack([-ahead[..., 1], ahead[..., 0]], axis=-1)
     return (pos + goal) / 2 + np.asarray(via)[..., None] * left
@@ -170,12 +172,12 @@ class Round:
 
 def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, scene: str, sim_kwargs: dict,
                 via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0) -> list[Round]:
-    """Trains ``high`` in place to follow the route round ``side`` (``SIDES``); returns
+    """Trains ``high`` in place to follow the route round ``side`` (``DEMO_SIDES``); returns
     each round's record. ``starts`` more episode starts, labelled alone, join the data
     before the first fit. Uses the global torch generator for minibatch order (the
     trainer has seeded it)."""
-    if side not in SIDES:
-        raise ValueError(f"the route's side must be one of {SIDES}, got {side!r}")
+    if side not in DEMO_SIDES:
+        raise ValueError(f"the route's side must be one of {DEMO_SIDES}, got {side!r}")
     first_seed = seed * 1_000_000 + SEED_OFFSET
 
     def route(sim: BatchSim) -> Route:

@@ -124,7 +124,9 @@ class Trainer:
         self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high_actor_lr)
         self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high_critic_lr)
         # ``high_prior_toward start``: a frozen copy of the high actor the run began with.
-        self.high_anchor = subgoal_actor(laser_range, self.subgoal_radius) if c.high_prior_toward == "start" else None
+        self.high_anchor = None
+        if c.high_prior_toward == "start":
+            self.high_anchor = subgoal_actor(laser_range, self.subgoal_radius).eval().requires_grad_(False)
 
         if c.init_actors and resume is None:
             self._start_from_actors(Path(c.init_actors))
@@ -156,8 +158,6 @@ class Trainer:
     def anchor_high_prior(self) -> None:
         """``high_prior_toward start``: the prior pulls toward the high actor as it is now."""
         hard_update(self.high_anchor, self.high_actor)
-        self.high_anchor.eval()
-        self.high_anchor.requires_grad_(False)
 
     def _start_from_actors(self, path: Path) -> None:
         """Loads ``init_actors``: the low actor (and its target), and the high actor where
@@ -380,9 +380,8 @@ class Trainer:
             offset = self.high_actor(b["laser"], b["vector"])
             if self.high_anchor is None:
                 prior = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
-            else:
-                with torch.no_grad():
-                    prior = self.high_anchor(b["laser"], b["vector"])
+            else:  # frozen: no graph is built through it
+                prior = self.high_anchor(b["laser"], b["vector"])
             drift = ((offset - prior) / self.subgoal_radius).square().sum(dim=1).mean()
             if c.high_actor_search:
                 jumps = torch.as_tensor(self.rng.standard_normal((len(offset), c.high_actor_search, 2)),
