@@ -34,6 +34,25 @@ def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
     assert not np.isfinite(route.points[:2, 0]).any()
 
 
+def test_a_robot_far_across_its_start_goal_line_goes_round_its_own_side():
+    # Left of (0, 8) is -x. Three robots 3 m on, 0.5 m on and 1.5 m across to the other
+    # side; with switch 1 m only the last goes round the right, via (6, 8).
+    def at(switch):
+        route = Route(3, via=6.0, subgoal_radius=5.0, switch=switch)
+        goal = np.tile([0.0, 16.0], (3, 1))
+        start = {"robot_pos": np.zeros((3, 2)), "robot_goal": goal, "steps": np.zeros(3)}
+        route.offsets(start, np.full(3, 16.0), np.ones(3, bool))
+        later = {**start, "robot_pos": np.array([[-3.0, 4.0], [0.5, 4.0], [1.5, 4.0]]), "steps": np.full(3, 20)}
+        offsets = route.offsets(later, np.linalg.norm(goal - later["robot_pos"], axis=1), np.ones(3, bool))
+        return route.points, offsets
+
+    points, offsets = at(switch=1.0)
+    np.testing.assert_allclose(points, [[-6.0, 8.0], [-6.0, 8.0], [6.0, 8.0]])
+    assert offsets[2, 0] > 2 and offsets[1, 0] < -2, "goal frame: +x is the robot's right"
+    points, _ = at(switch=float("inf"))
+    np.testing.assert_allclose(points, [[-6.0, 8.0]] * 3, err_msg="inf: the side chosen at the start holds")
+
+
 SIGHT = PredictedSide(reach=6.3, contact=0.6, robot_speed=1.0, human_speed=1.0)
 
 
@@ -112,6 +131,10 @@ def test_a_route_demo_needs_a_hierarchy_and_is_not_branched_into(tmp_path):
         tiny(high_demo_via=float("nan"))
     with pytest.raises(ValueError, match="high_demo_side must be left or predicted, got 'right'"):
         tiny(high_demo_side="right")
+    with pytest.raises(ValueError, match="high_demo_switch must be >= 0 .inf: never., got nan"):
+        tiny(high_demo_switch=float("nan"))
+    with pytest.raises(ValueError, match="high_demo_epochs must be >= 1, got 0"):
+        tiny(high_demo_epochs=0)
     with pytest.raises(ValueError, match="high_demo_starts must be >= 0"):
         tiny(high_demo_starts=-1)
     with pytest.raises(ValueError, match="must be <= 100,000 .* got 100,001"):

@@ -185,11 +185,21 @@ class TrainConfig:
     """Episode starts labelled with the route's first sub-goal alone, without playing
     them, added to ``high_demo_via``'s imitation data before its first fit: a side chosen
     once per episode gives the rounds one example of the choice per episode."""
+    high_demo_switch: float = math.inf
+    """M: a ``high_demo_via`` route whose robot, at an option's start, is this far on the
+    other side of its start-goal line from the via point goes round that side instead
+    (``hrlnav.demo.Route``). The later rounds label the copy's own states, and where the
+    copy went the other way round, a route holding to its side labels a crossing back
+    through the crowded centre. inf: never. On concentric it lowered the fit but not the
+    copy's failures (README)."""
     high_demo_rounds: int = 3
     """Rounds of ``high_demo_via``'s imitation: the first follows the route, each later
     one the copy so far, all labelled with the route's sub-goals (DAgger)."""
     high_demo_episodes: int = 2000
     """Train-stream episodes per round of ``high_demo_via``'s imitation."""
+    high_demo_epochs: int = 8
+    """Passes over all the sub-goals gathered so far in each round's fit of
+    ``high_demo_via``'s imitation (16 and 24 fit closer, and succeed no more: README)."""
 
     subgoal_pace: bool = True
     """The sub-goal also sets the pace: it is where the robot should be when the option's
@@ -293,11 +303,13 @@ class TrainConfig:
             raise ValueError(f"high_demo_via must be finite and >= 0, got {self.high_demo_via}")
         if self.high_demo_via and self.policy != "hrl":
             raise ValueError("high_demo_via demonstrates sub-goals: it needs policy hrl")
-        for name in ("high_demo_rounds", "high_demo_episodes"):
+        for name in ("high_demo_rounds", "high_demo_episodes", "high_demo_epochs"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if self.high_demo_side not in DEMO_SIDES:
             raise ValueError(f"high_demo_side must be {' or '.join(DEMO_SIDES)}, got {self.high_demo_side!r}")
+        if not self.high_demo_switch >= 0:
+            raise ValueError(f"high_demo_switch must be >= 0 (inf: never), got {self.high_demo_switch}")
         if self.high_demo_starts < 0:
             raise ValueError(f"high_demo_starts must be >= 0, got {self.high_demo_starts}")
         demo_seeds = self.high_demo_rounds * self.high_demo_episodes + self.high_demo_starts

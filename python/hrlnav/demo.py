@@ -36,8 +36,7 @@ from hrlnav.nets import Actor, vector_of
 from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule
 from hrlnav.sim import BatchSim
 
-EPOCHS = 8  # passes over all labels gathered so far, per round...
-MIN_UPDATES = 200  # ...or more, so that a small demonstration is fitted too
+MIN_UPDATES = 200  # per round at least, so that a small demonstration is fitted too
 BATCH = 256
 STARTS_CHUNK = 1000  # labelled starts reset together
 LEARNING_RATE = 3e-4
@@ -109,11 +108,18 @@ def _walk_route(pos: np.ndarray, goal: np.ndarray, point: np.ndarray, walked: np
 class Route:
     """The demonstrated route's sub-goals, per world: toward the via point chosen at the
     episode's first step (left, or the side ``chooser`` picks), then (NaN) straight at
-    the goal."""
+    the goal. At a later option's start, a robot more than ``switch`` metres across its
+    start-goal line from the via point goes round its own side instead: DAgger labels
+    the states the copy reached, and where the copy went the other way round, a route
+    still heading for its first via point would label a crossing back through the
+    crowded centre, the opposite of the labels of the same states where the route itself
+    chose that side."""
 
-    def __init__(self, num_envs: int, via: float, subgoal_radius: float, chooser: PredictedSide | None = None):
-        self.via, self.subgoal_radius, self.chooser = via, subgoal_radius, chooser
+    def __init__(self, num_envs: int, via: float, subgoal_radius: float, chooser: PredictedSide | None = None,
+                 switch: float = math.inf):
+        self.via, self.subgoal_radius, self.chooser, self.switch = via, subgoal_radius, chooser, switch
         self.points = np.full((num_envs, 2), np.nan)
+        self.starts = np.full((num_envs, 2), np.nan)
 
     def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
@@ -124,9 +130,12 @@ class Route:
             pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
             sign = 1.0 if self.chooser is None else self.chooser.signs(pos, goal, state["human_pos"][starting], self.via)
             self.points[starting] = via_point(pos, goal, sign * self.via)
+            self.starts[starting] = pos
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
             point = self.points[i]  # a view: clearing it clears the world's via point
+            if np.isfinite(point[0]) and self._beyond_the_line(i, pos, goal):
+                point[:] = self.starts[i] + goal - point  # its mirror image in the start-goal line
             if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
                                           or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
                 point[:] = np.nan
@@ -135,6 +144,16 @@ class Route:
             else:
                 out[i] = (0.0, min(float(goal_distance[i]), self.subgoal_radius))
         return out
+
+    def _beyond_the_line(self, i: int, pos: np.ndarray, goal: np.ndarray) -> bool:
+        """Whether world ``i``'s robot is more than ``switch`` metres across its
+        start-goal line from its via point."""
+        if not math.isfinite(self.switch):
+            return False
+        mid = (self.starts[i] + goal) / 2
+        ahead = (goal - self.starts[i]) / np.linalg.norm(goal - self.starts[i])
+        left = np.array([-ahead[1], ahead[0]])
+        return float((pos - mid) @ left) * float(np.sign((self.points[i] - mid) @ left)) < -self.switch
 
 
 class Demonstration(LearnedPolicy):
@@ -171,18 +190,20 @@ class Round:
 
 
 def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, scene: str, sim_kwargs: dict,
-                via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0) -> list[Round]:
+                via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0,
+                switch: float = math.inf, epochs: int = 8) -> list[Round]:
     """Trains ``high`` in place to follow the route round ``side`` (``DEMO_SIDES``); returns
     each round's record. ``starts`` more episode starts, labelled alone, join the data
-    before the first fit. Uses the global torch generator for minibatch order (the
-    trainer has seeded it)."""
+    before the first fit; ``switch`` is ``Route``'s; each round's fit passes ``epochs``
+    times over all labels gathered so far. Uses the global torch generator for minibatch
+    order (the trainer has seeded it)."""
     if side not in DEMO_SIDES:
         raise ValueError(f"the route's side must be one of {DEMO_SIDES}, got {side!r}")
     first_seed = seed * 1_000_000 + SEED_OFFSET
 
     def route(sim: BatchSim) -> Route:
         chooser = PredictedSide.of_world(sim.config) if side == "predicted" else None
-        return Route(sim.num_envs, via, sim.subgoal_radius, chooser)
+        return Route(sim.num_envs, via, sim.subgoal_radius, chooser, switch)
 
     laser, vector, labels = labelled_starts(scene, {**sim_kwargs, **guard.sim_settings()}, route,
                                             first_seed + rounds * episodes, starts)
@@ -196,7 +217,7 @@ def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, sce
         laser += demo.laser
         vector += demo.vector
         labels += demo.labels
-        loss = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels))
+        loss = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels), epochs)
         history.append(Round(r, "route" if r == 0 else "clone", episodes,
                              *(outcomes.count(o) / episodes for o in ("success", "collision", "timeout")),
                              sum(len(x) for x in labels), loss))
@@ -223,11 +244,11 @@ def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Ro
 
 
 def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vector: np.ndarray,
-         labels: np.ndarray) -> float:
+         labels: np.ndarray, epochs: int) -> float:
     high.train()
     laser_t, vector_t, labels_t = torch.as_tensor(laser), torch.as_tensor(vector), torch.as_tensor(labels)
     n = len(labels_t)
-    for _ in range(max(EPOCHS, math.ceil(MIN_UPDATES / math.ceil(n / BATCH)))):
+    for _ in range(max(epochs, math.ceil(MIN_UPDATES / math.ceil(n / BATCH)))):
         total = 0.0
         for batch in torch.randperm(n).split(BATCH):
             loss = ((high(laser_t[batch], vector_t[batch]) - labels_t[batch]) ** 2).sum(1).mean()
