@@ -89,6 +89,19 @@ def test_labelled_starts_join_the_imitation_data():
                     sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="right")
 
 
+def test_more_epochs_fit_the_labels_closer():
+    def fit(epochs):
+        torch.manual_seed(0)
+        rounds = clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
+                             sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, epochs=epochs)
+        return rounds[0].fit_loss
+
+    # A few dozen labels make one batch, so 8 epochs are MIN_UPDATES' 200 updates.
+    eight = fit(8)
+    assert fit(1) == eight
+    assert fit(800) < eight
+
+
 def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable():
     def clone():
         torch.manual_seed(0)
