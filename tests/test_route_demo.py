@@ -35,8 +35,8 @@ def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
 
 
 def test_a_robot_far_across_its_start_goal_line_goes_round_its_own_side():
-    # Left of (0, 8) is -x. Three robots 3 m on, 0.5 m on and 1.5 m across to the other
-    # side; with switch 1 m only the last goes round the right, via (6, 8).
+    # Left of (0, 8) is -x. Three robots: 3 m on the via point's side, 0.5 m across the
+    # line and 1.5 m across; with switch 1 m only the last goes round the right, via (6, 8).
     def at(switch):
         route = Route(3, via=6.0, subgoal_radius=5.0, switch=switch)
         goal = np.tile([0.0, 16.0], (3, 1))
