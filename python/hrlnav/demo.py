@@ -119,7 +119,7 @@ class Route:
                  switch: float = math.inf):
         self.via, self.subgoal_radius, self.chooser, self.switch = via, subgoal_radius, chooser, switch
         self.points = np.full((num_envs, 2), np.nan)
-        self.starts = np.full((num_envs, 2), np.nan)
+        self.midpoints = np.full((num_envs, 2), np.nan)  # of each world's start and goal
 
     def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
@@ -130,12 +130,12 @@ class Route:
             pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
             sign = 1.0 if self.chooser is None else self.chooser.signs(pos, goal, state["human_pos"][starting], self.via)
             self.points[starting] = via_point(pos, goal, sign * self.via)
-            self.starts[starting] = pos
+            self.midpoints[starting] = (pos + goal) / 2
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
             point = self.points[i]  # a view: clearing it clears the world's via point
-            if np.isfinite(point[0]) and self._beyond_the_line(i, pos, goal):
-                point[:] = self.starts[i] + goal - point  # its mirror image in the start-goal line
+            if np.isfinite(point[0]) and self._beyond_the_line(i, pos):
+                point[:] = 2 * self.midpoints[i] - point  # its mirror image in the start-goal line
             if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
                                           or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
                 point[:] = np.nan
@@ -145,15 +145,14 @@ class Route:
                 out[i] = (0.0, min(float(goal_distance[i]), self.subgoal_radius))
         return out
 
-    def _beyond_the_line(self, i: int, pos: np.ndarray, goal: np.ndarray) -> bool:
+    def _beyond_the_line(self, i: int, pos: np.ndarray) -> bool:
         """Whether world ``i``'s robot is more than ``switch`` metres across its
-        start-goal line from its via point."""
+        start-goal line from its via point, which lies ``via`` metres square off the line
+        from the midpoint."""
         if not math.isfinite(self.switch):
             return False
-        mid = (self.starts[i] + goal) / 2
-        ahead = (goal - self.starts[i]) / np.linalg.norm(goal - self.starts[i])
-        left = np.array([-ahead[1], ahead[0]])
-        return float((pos - mid) @ left) * float(np.sign((self.points[i] - mid) @ left)) < -self.switch
+        mid = self.midpoints[i]
+        return float((pos - mid) @ (self.points[i] - mid)) < -self.switch * self.via
 
 
 class Demonstration(LearnedPolicy):
