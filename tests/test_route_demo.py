@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from hrlnav import checkpoint
-from hrlnav.demo import PredictedSide, Route, clone_route
+from hrlnav.demo import BearingRoute, PredictedSide, Route, _fit, clone_route
 from hrlnav.nets import Actor, subgoal_actor
 from hrlnav.policy import Guard, SubgoalRule
 from hrlnav.train import Trainer, branch, train
@@ -53,6 +53,39 @@ def test_a_robot_far_across_its_start_goal_line_goes_round_its_own_side():
     np.testing.assert_allclose(points, [[-6.0, 8.0]] * 3, err_msg="inf: the side chosen at the start holds")
 
 
+def test_a_bearing_route_leans_off_the_goal_by_its_bearing_less_as_the_goal_nears():
+    # Left is -x in the goal frame. At 16 m the whole 50 degrees, at 11 m half, within 6 m none.
+    route = BearingRoute(4, bearing=np.radians(50.0), via=6.0, subgoal_radius=5.0)
+    goal = np.tile([0.0, 16.0], (4, 1))
+    start = {"robot_pos": np.zeros((4, 2)), "robot_goal": goal, "steps": np.zeros(4)}
+    first = route.offsets(start, np.full(4, 16.0), np.array([True, True, True, False]))
+    np.testing.assert_allclose(first[0], 5 * np.array([-np.sin(np.radians(50)), np.cos(np.radians(50))]), rtol=1e-6)
+    np.testing.assert_array_equal(first[3], [0.0, 0.0], err_msg="a world not asked gets nothing")
+
+    # Three robots at 11 m, 11 m and 4 m from the goal, the first two far apart.
+    later = {**start, "robot_pos": np.array([[-3.0, 5.4], [-1.0, 5.05], [0.0, 12.0], [0.0, 0.0]]),
+             "steps": np.full(4, 40)}
+    distance = np.array([11.0, 11.0, 4.0, 16.0])
+    turned = route.offsets(later, distance, np.ones(4, bool))
+    np.testing.assert_allclose(turned[0], 5 * np.array([-np.sin(np.radians(25)), np.cos(np.radians(25))]),
+                               rtol=1e-6)
+    np.testing.assert_array_equal(turned[1], turned[0], err_msg="only the goal distance and the side matter")
+    np.testing.assert_allclose(turned[2], [0.0, 4.0], err_msg="near the goal, straight at it")
+
+
+def test_a_bearing_route_robot_far_across_its_start_goal_line_goes_round_its_own_side():
+    def sides(switch):
+        route = BearingRoute(3, bearing=np.radians(50.0), via=6.0, subgoal_radius=5.0, switch=switch)
+        goal = np.tile([0.0, 16.0], (3, 1))
+        start = {"robot_pos": np.zeros((3, 2)), "robot_goal": goal, "steps": np.zeros(3)}
+        route.offsets(start, np.full(3, 16.0), np.ones(3, bool))
+        later = {**start, "robot_pos": np.array([[-3.0, 4.0], [0.5, 4.0], [1.5, 4.0]]), "steps": np.full(3, 20)}
+        return np.sign(route.offsets(later, np.full(3, 12.0), np.ones(3, bool))[:, 0])
+
+    np.testing.assert_array_equal(sides(switch=1.0), [-1, -1, 1], err_msg="only 1.5 m across goes round the right")
+    np.testing.assert_array_equal(sides(switch=float("inf")), [-1, -1, -1])
+
+
 SIGHT = PredictedSide(reach=6.3, contact=0.6, robot_speed=1.0, human_speed=1.0)
 
 
@@ -76,6 +109,14 @@ def test_a_route_with_a_chooser_heads_for_the_side_it_picks():
     assert first[0, 0] > 2 and first[1, 0] < -2, "goal frame: +x is the robot's right"
 
 
+def test_a_bearing_route_with_a_chooser_leans_to_the_side_it_picks():
+    route = BearingRoute(2, bearing=np.radians(50.0), via=6.0, subgoal_radius=5.0, chooser=SIGHT)
+    start = {"robot_pos": np.tile([0.0, -8.0], (2, 1)), "robot_goal": np.tile([0.0, 8.0], (2, 1)),
+             "steps": np.zeros(2), "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]])}
+    first = route.offsets(start, np.full(2, 16.0), np.ones(2, bool))
+    assert first[0, 0] > 3 and first[1, 0] < -3, "the first round the right, the second round the left"
+
+
 def test_labelled_starts_join_the_imitation_data():
     def labels(starts):
         torch.manual_seed(0)
@@ -87,6 +128,9 @@ def test_labelled_starts_join_the_imitation_data():
     with pytest.raises(ValueError, match="side must be one of"):
         clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
                     sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="right")
+    with pytest.raises(ValueError, match="loss must be one of"):
+        clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
+                    sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, loss="huber")
 
 
 def test_more_epochs_fit_the_labels_closer():
@@ -102,12 +146,33 @@ def test_more_epochs_fit_the_labels_closer():
     assert fit(800) < eight
 
 
-def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable():
+def test_the_absolute_loss_picks_a_side_where_the_squared_loss_goes_between():
+    # One observation, labelled round the right 3 times in 5 and round the left twice.
+    laser, vector = np.full((500, 9, 360), 6.0, np.float32), np.tile(np.float32([0, 16, 0, 0, 16]), (500, 1))
+    labels = np.tile(np.float32([-3.0, 4.0]), (500, 1))
+    labels[:300, 0] = 3.0
+
+    def fitted(loss):
+        torch.manual_seed(0)
+        high = subgoal_actor(6.0, 5.0)
+        fit = _fit(high, torch.optim.Adam(high.parameters(), lr=3e-4), laser, vector, labels, 1, loss)
+        with torch.no_grad():
+            return high(torch.as_tensor(laser[:1]), torch.as_tensor(vector[:1]))[0].numpy(), fit
+
+    (mean_x, _), squared_fit = fitted("squared")
+    (median_x, _), absolute_fit = fitted("absolute")
+    assert abs(mean_x - 0.6) < 0.3, f"the mean of the labels ({mean_x})"
+    assert abs(median_x - 3.0) < 0.3, f"the median: round the right ({median_x})"
+    assert absolute_fit > squared_fit, "the fit reported is the squared error, whichever the loss"
+
+
+@pytest.mark.parametrize("bearing", [0.0, 50.0], ids=["via point", "bearing"])
+def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable(bearing):
     def clone():
         torch.manual_seed(0)
         high, low = subgoal_actor(6.0, 5.0), Actor(6.0, 1.0)
         rounds = clone_route(high, low, Guard(), SubgoalRule(), scene="concentric", sim_kwargs={}, via=6.0,
-                             rounds=2, episodes=6, seed=0)
+                             rounds=2, episodes=6, seed=0, bearing=bearing)
         return high, rounds
 
     high, rounds = clone()
@@ -146,6 +211,12 @@ def test_a_route_demo_needs_a_hierarchy_and_is_not_branched_into(tmp_path):
         tiny(high_demo_side="right")
     with pytest.raises(ValueError, match="high_demo_switch must be >= 0 .inf: never., got nan"):
         tiny(high_demo_switch=float("nan"))
+    with pytest.raises(ValueError, match=r"high_demo_bearing must be in \[0, 90\) degrees, got 90"):
+        tiny(high_demo_bearing=90.0)
+    with pytest.raises(ValueError, match="high_demo_bearing must be .* got nan"):
+        tiny(high_demo_bearing=float("nan"))
+    with pytest.raises(ValueError, match="high_demo_loss must be squared or absolute, got 'huber'"):
+        tiny(high_demo_loss="huber")
     with pytest.raises(ValueError, match="high_demo_epochs must be >= 1, got 0"):
         tiny(high_demo_epochs=0)
     with pytest.raises(ValueError, match="high_demo_starts must be >= 0"):

@@ -30,6 +30,7 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for high_demo_via, after its own 900,000
 DEMO_SIDES = ("left", "predicted")  # the values of high_demo_side
+DEMO_LOSSES = ("squared", "absolute")  # the values of high_demo_loss
 
 
 @dataclasses.dataclass
@@ -192,6 +193,20 @@ class TrainConfig:
     copy went the other way round, a route holding to its side labels a crossing back
     through the crowded centre. inf: never. On concentric it lowered the fit but not the
     copy's failures (README)."""
+    high_demo_bearing: float = 0.0
+    """Degrees: ``high_demo_via``'s route heads this far off the goal direction on its side
+    instead of at a via point, less within 16 m of the goal and not at all within 6 m
+    (``hrlnav.demo.BearingRoute``); ``high_demo_via`` then only sets the route that
+    ``high_demo_side`` ``predicted`` compares. Its sub-goal depends only on the goal
+    distance and the side, which the high level's observation shows; a via point's
+    depends on where the robot is across its start-goal line, which it does not. 0: the
+    via point."""
+    high_demo_loss: str = "squared"
+    """What ``high_demo_via``'s imitation minimises over the sub-goals: the ``squared``
+    distance to the route's, or the ``absolute`` error of each coordinate. Where the
+    high level's observation leaves the side in doubt, the squared loss learns the mean
+    of the two sides' sub-goals, straight at the goal through the crowded centre; the
+    absolute loss learns the median, one side or the other."""
     high_demo_rounds: int = 3
     """Rounds of ``high_demo_via``'s imitation: the first follows the route, each later
     one the copy so far, all labelled with the route's sub-goals (DAgger)."""
@@ -310,6 +325,10 @@ class TrainConfig:
             raise ValueError(f"high_demo_side must be {' or '.join(DEMO_SIDES)}, got {self.high_demo_side!r}")
         if not self.high_demo_switch >= 0:
             raise ValueError(f"high_demo_switch must be >= 0 (inf: never), got {self.high_demo_switch}")
+        if not 0 <= self.high_demo_bearing < 90:
+            raise ValueError(f"high_demo_bearing must be in [0, 90) degrees, got {self.high_demo_bearing}")
+        if self.high_demo_loss not in DEMO_LOSSES:
+            raise ValueError(f"high_demo_loss must be {' or '.join(DEMO_LOSSES)}, got {self.high_demo_loss!r}")
         if self.high_demo_starts < 0:
             raise ValueError(f"high_demo_starts must be >= 0, got {self.high_demo_starts}")
         demo_seeds = self.high_demo_rounds * self.high_demo_episodes + self.high_demo_starts

@@ -29,7 +29,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
-from hrlnav.config import DEMO_SEEDS, DEMO_SIDES
+from hrlnav.config import DEMO_LOSSES, DEMO_SEEDS, DEMO_SIDES
 from hrlnav.evaluate import run_episodes
 from hrlnav.explore import ARRIVE, offset_toward
 from hrlnav.nets import Actor, vector_of
@@ -128,8 +128,7 @@ class Route:
         starting = mask & (state["steps"] == 0)
         if starting.any():
             pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
-            sign = 1.0 if self.chooser is None else self.chooser.signs(pos, goal, state["human_pos"][starting], self.via)
-            self.points[starting] = via_point(pos, goal, sign * self.via)
+            self.points[starting] = via_point(pos, goal, _first_sides(self.chooser, state, starting, self.via) * self.via)
             self.midpoints[starting] = (pos + goal) / 2
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
@@ -155,11 +154,66 @@ class Route:
         return float((pos - mid) @ (self.points[i] - mid)) < -self.switch * self.via
 
 
+BEARING_FULL_BEYOND = 16.0  # m from the goal (a concentric start) at which a bearing route turns its whole bearing off it
+BEARING_NONE_WITHIN = 6.0  # m from the goal within which it heads straight at it
+
+
+class BearingRoute:
+    """A route round the centre whose sub-goal depends only on the distance to the goal and
+    the side: 5 m (or the goal distance) at ``bearing`` radians off the goal direction,
+    the bearing shrinking linearly to nothing between ``BEARING_FULL_BEYOND`` and
+    ``BEARING_NONE_WITHIN`` metres from the goal. A via point's sub-goals depend on where
+    the robot is across its start-goal line, which the high level's observation (the goal
+    distance, the velocity in the goal frame and the laser) does not show; a copy of this
+    one need only tell the side, which the robot's own sideways velocity shows once it is
+    on its way. The side is chosen at the episode's first step as ``Route``'s is, and a
+    robot more than ``switch`` metres across its start-goal line on the other side goes
+    round that side from then on."""
+
+    def __init__(self, num_envs: int, bearing: float, via: float, subgoal_radius: float,
+                 chooser: PredictedSide | None = None, switch: float = math.inf):
+        self.bearing, self.via, self.subgoal_radius = bearing, via, subgoal_radius
+        self.chooser, self.switch = chooser, switch
+        self.sides = np.ones(num_envs)  # +1 left, -1 right
+        self.midpoints = np.full((num_envs, 2), np.nan)  # of each world's start and goal
+        self.lefts = np.full((num_envs, 2), np.nan)  # unit vectors square left of each world's start-goal line
+
+    def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
+        (zeros elsewhere)."""
+        pos, goal = state["robot_pos"], state["robot_goal"]
+        starting = mask & (state["steps"] == 0)
+        if starting.any():
+            self.sides[starting] = _first_sides(self.chooser, state, starting, self.via)
+            start, end = pos[starting], goal[starting]
+            ahead = (end - start) / np.linalg.norm(end - start, axis=-1, keepdims=True)
+            self.lefts[starting] = np.stack([-ahead[:, 1], ahead[:, 0]], axis=-1)
+            self.midpoints[starting] = (start + end) / 2
+        if math.isfinite(self.switch):
+            across = self.sides * np.einsum("ij,ij->i", pos - self.midpoints, self.lefts)
+            self.sides[mask & (across < -self.switch)] *= -1
+        share = np.clip((goal_distance - BEARING_NONE_WITHIN) / (BEARING_FULL_BEYOND - BEARING_NONE_WITHIN), 0, 1)
+        angle = self.bearing * share
+        length = np.minimum(goal_distance, self.subgoal_radius)
+        out = np.stack([-self.sides * np.sin(angle) * length, np.cos(angle) * length], axis=-1).astype(np.float32)
+        out[~mask] = 0
+        return out
+
+
+def _first_sides(chooser: PredictedSide | None, state: dict[str, np.ndarray], starting: np.ndarray,
+                 via: float) -> np.ndarray | float:
+    """+1 (left) or the side ``chooser`` picks, for the worlds ``starting`` their episodes."""
+    if chooser is None:
+        return 1.0
+    return chooser.signs(state["robot_pos"][starting], state["robot_goal"][starting], state["human_pos"][starting], via)
+
+
 class Demonstration(LearnedPolicy):
     """A hierarchy whose options follow the route (``follow_route``) or its own high actor,
     recording each option start's observation and the route's sub-goal from there."""
 
-    def __init__(self, low: Actor, high: Actor, guard: Guard, rule: SubgoalRule, route: Route, follow_route: bool):
+    def __init__(self, low: Actor, high: Actor, guard: Guard, rule: SubgoalRule, route: Route | BearingRoute,
+                 follow_route: bool):
         super().__init__(low, high, "demo", guard, rule)
         self.route, self.follow_route = route, follow_route
         self.laser: list[np.ndarray] = []
@@ -190,18 +244,25 @@ class Round:
 
 def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, scene: str, sim_kwargs: dict,
                 via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0,
-                switch: float = math.inf, epochs: int = 8) -> list[Round]:
+                switch: float = math.inf, epochs: int = 8, bearing: float = 0.0,
+                loss: str = "squared") -> list[Round]:
     """Trains ``high`` in place to follow the route round ``side`` (``DEMO_SIDES``); returns
     each round's record. ``starts`` more episode starts, labelled alone, join the data
     before the first fit; ``switch`` is ``Route``'s; each round's fit passes ``epochs``
-    times over all labels gathered so far. Uses the global torch generator for minibatch
-    order (the trainer has seeded it)."""
+    times over all labels gathered so far. A ``bearing`` (degrees, > 0) follows a
+    ``BearingRoute`` instead of the via point, ``via`` then only the route that
+    ``PredictedSide`` compares. ``loss`` (``DEMO_LOSSES``) is what the fits minimise.
+    Uses the global torch generator for minibatch order (the trainer has seeded it)."""
     if side not in DEMO_SIDES:
         raise ValueError(f"the route's side must be one of {DEMO_SIDES}, got {side!r}")
+    if loss not in DEMO_LOSSES:
+        raise ValueError(f"the imitation's loss must be one of {DEMO_LOSSES}, got {loss!r}")
     first_seed = seed * 1_000_000 + SEED_OFFSET
 
-    def route(sim: BatchSim) -> Route:
+    def route(sim: BatchSim) -> Route | BearingRoute:
         chooser = PredictedSide.of_world(sim.config) if side == "predicted" else None
+        if bearing:
+            return BearingRoute(sim.num_envs, math.radians(bearing), via, sim.subgoal_radius, chooser, switch)
         return Route(sim.num_envs, via, sim.subgoal_radius, chooser, switch)
 
     laser, vector, labels = labelled_starts(scene, {**sim_kwargs, **guard.sim_settings()}, route,
@@ -216,17 +277,18 @@ def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, sce
         laser += demo.laser
         vector += demo.vector
         labels += demo.labels
-        loss = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels), epochs)
+        fit = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels), epochs,
+                   loss)
         history.append(Round(r, "route" if r == 0 else "clone", episodes,
                              *(outcomes.count(o) / episodes for o in ("success", "collision", "timeout")),
-                             sum(len(x) for x in labels), loss))
+                             sum(len(x) for x in labels), fit))
     low.train()
     high.train()
     return history
 
 
-def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Route], first_seed: int,
-                    count: int) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Route | BearingRoute],
+                    first_seed: int, count: int) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
     """The high level's first observations of ``count`` train-stream episodes from
     ``first_seed`` on, each labelled with ``route``'s first sub-goal there: (laser,
     vector, labels) lists of chunks."""
@@ -243,17 +305,21 @@ def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Ro
 
 
 def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vector: np.ndarray,
-         labels: np.ndarray, epochs: int) -> float:
+         labels: np.ndarray, epochs: int, loss: str) -> float:
+    """Fits ``high`` to the labels, minimising ``loss``; returns the last epoch's mean
+    squared sub-goal error (m^2), whichever the loss, so that fits compare."""
     high.train()
     laser_t, vector_t, labels_t = torch.as_tensor(laser), torch.as_tensor(vector), torch.as_tensor(labels)
     n = len(labels_t)
     for _ in range(max(epochs, math.ceil(MIN_UPDATES / math.ceil(n / BATCH)))):
         total = 0.0
         for batch in torch.randperm(n).split(BATCH):
-            loss = ((high(laser_t[batch], vector_t[batch]) - labels_t[batch]) ** 2).sum(1).mean()
+            error = high(laser_t[batch], vector_t[batch]) - labels_t[batch]
+            squared = (error ** 2).sum(1).mean()
+            objective = squared if loss == "squared" else error.abs().sum(1).mean()
             optimizer.zero_grad()
-            loss.backward()
+            objective.backward()
             optimizer.step()
-            total += loss.item() * len(batch)
+            total += squared.item() * len(batch)
     high.eval()
     return total / n

@@ -178,7 +178,8 @@ class Trainer:
                              sim_kwargs=dict(size=c.size, humans=c.humans, robot_visible=c.robot_visible),
                              via=c.high_demo_via, rounds=c.high_demo_rounds, episodes=c.high_demo_episodes,
                              seed=c.seed, side=c.high_demo_side, starts=c.high_demo_starts,
-                             switch=c.high_demo_switch, epochs=c.high_demo_epochs)
+                             switch=c.high_demo_switch, epochs=c.high_demo_epochs, bearing=c.high_demo_bearing,
+                             loss=c.high_demo_loss)
         if self.high_anchor is not None:
             self.anchor_high_prior()
         val = self.validate()
@@ -605,7 +606,7 @@ def train(config: TrainConfig, out: Path) -> Trainer:
 KEPT_BY_A_BRANCH = ("policy", "seed", "replay_size", "high_replay_size", "high_gamma", "high_episode_return",
                     "high_collision_reward", "high_timeout_reward", "high_demo_via", "high_demo_rounds",
                     "high_demo_episodes", "high_demo_side", "high_demo_starts", "high_demo_switch",
-                    "high_demo_epochs")
+                    "high_demo_epochs", "high_demo_bearing", "high_demo_loss")
 
 
 def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:
