@@ -188,11 +188,12 @@ class TrainConfig:
     once per episode gives the rounds one example of the choice per episode."""
     high_demo_switch: float = math.inf
     """M: a ``high_demo_via`` route whose robot, at an option's start, is this far on the
-    other side of its start-goal line from the via point goes round that side instead
-    (``hrlnav.demo.Route``). The later rounds label the copy's own states, and where the
-    copy went the other way round, a route holding to its side labels a crossing back
-    through the crowded centre. inf: never. On concentric it lowered the fit but not the
-    copy's failures (README)."""
+    other side of its start-goal line from the via point (or, with ``high_demo_bearing``,
+    from its side) goes round that side instead (``hrlnav.demo.Route``, ``BearingRoute``).
+    The later rounds label the copy's own states, and where the copy went the other way
+    round, a route holding to its side labels a crossing back through the crowded
+    centre. inf: never. On concentric it lowered the via-point copy's fit but not its
+    failures (README)."""
     high_demo_bearing: float = 0.0
     """Degrees: ``high_demo_via``'s route heads this far off the goal direction on its side
     instead of at a via point, less within 16 m of the goal and not at all within 6 m

@@ -5,13 +5,17 @@ the centre, where all ten humans cross (README: 0.92-0.95 on test, however it le
 while a scripted route round the centre does what none of them learns. So a run may
 start its high actor as a copy of that route (``TrainConfig.high_demo_via``): sub-goals
 5 m at a time toward a via point ``via`` metres to the left of the start-goal midpoint,
-until within 1.5 m of it or as near the goal as it, then at the goal. The route goes
-round the left, or (``TrainConfig.high_demo_side`` ``predicted``) round the side that
-``PredictedSide`` picks at the episode's start from the humans in view.
+until within 1.5 m of it or as near the goal as it, then at the goal; or
+(``TrainConfig.high_demo_bearing``, ``BearingRoute``) sub-goals at a bearing off the goal
+direction that narrows as the goal nears, which the high level's observation shows all
+it depends on. The route goes round the left, or (``TrainConfig.high_demo_side``
+``predicted``) round the side that ``PredictedSide`` picks at the episode's start from
+the humans in view.
 
 Cloning is DAgger (Ross et al.): the first round's episodes follow the route, each later
 round's follow the clone so far, and every option start of every round is labelled with
-the route's sub-goal from there; the actor regresses on all labels gathered. A clone
+the route's sub-goal from there; the actor regresses on all labels gathered (on their
+mean, or with ``high_demo_loss`` ``absolute`` their median). A clone
 trained on the route's states alone has never seen the states its own small errors lead
 to. The episodes run on the train stream from seed ``seed * 1_000_000 + 900_000``, after
 any the run itself plays, under the run's guard and sub-goal rule, driven by its low
@@ -128,7 +132,8 @@ class Route:
         starting = mask & (state["steps"] == 0)
         if starting.any():
             pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
-            self.points[starting] = via_point(pos, goal, _first_sides(self.chooser, state, starting, self.via) * self.via)
+            sides = _first_sides(self.chooser, state, starting, self.via)
+            self.points[starting] = via_point(pos, goal, sides * self.via)
             self.midpoints[starting] = (pos + goal) / 2
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
@@ -154,7 +159,7 @@ class Route:
         return float((pos - mid) @ (self.points[i] - mid)) < -self.switch * self.via
 
 
-BEARING_FULL_BEYOND = 16.0  # m from the goal (a concentric start) at which a bearing route turns its whole bearing off it
+BEARING_FULL_BEYOND = 16.0  # m from the goal (a concentric start) beyond which the whole bearing applies
 BEARING_NONE_WITHIN = 6.0  # m from the goal within which it heads straight at it
 
 
