@@ -94,9 +94,13 @@ def via_point(pos: np.ndarray, goal: np.ndarray, via: np.ndarray | float) -> np.
     world (B, 2). Batched, unlike ``hrlnav.explore.sideways``, whose norm of one vector
     rounds differently from a batched norm: changing it would change the bits of every
     route label and via point, and so the shipped route file's reproduction."""
+    return (pos + goal) / 2 + np.asarray(via)[..., None] * left_of(pos, goal)
+
+
+def left_of(pos: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The unit vector square left of each world's line from ``pos`` to ``goal`` (B, 2)."""
     ahead = (goal - pos) / np.linalg.norm(goal - pos, axis=-1, keepdims=True)
-    left = np.stack([-ahead[..., 1], ahead[..., 0]], axis=-1)
-    return (pos + goal) / 2 + np.asarray(via)[..., None] * left
+    return np.stack([-ahead[..., 1], ahead[..., 0]], axis=-1)
 
 
 def _walk_route(pos: np.ndarray, goal: np.ndarray, point: np.ndarray, walked: np.ndarray) -> np.ndarray:
@@ -107,6 +111,39 @@ def _walk_route(pos: np.ndarray, goal: np.ndarray, point: np.ndarray, walked: np
     on_first = pos[:, None] + (point - pos)[:, None] * np.clip(walked / first, 0, 1)[..., None]
     on_second = point[:, None] + (goal - point)[:, None] * np.clip((walked - first) / second, 0, 1)[..., None]
     return np.where((walked < first)[..., None], on_first, on_second)
+
+
+class _Sides:
+    """Which side of its start-goal line each world's route goes round (+1 left, -1
+    right): the side ``chooser`` picks at the episode's first step (left without one),
+    flipped for a robot that is, at a later option's start, more than ``switch`` metres
+    across the line on the other side."""
+
+    def __init__(self, num_envs: int, via: float, chooser: PredictedSide | None, switch: float):
+        self.via, self.chooser, self.switch = via, chooser, switch
+        self.signs = np.ones(num_envs)
+        self.midpoints = np.full((num_envs, 2), np.nan)  # of each world's start and goal
+        self.lefts = np.full((num_envs, 2), np.nan)  # unit vectors square left of each start-goal line
+
+    def begin(self, state: dict[str, np.ndarray], starting: np.ndarray) -> None:
+        """Chooses the side of the worlds ``starting`` their episodes."""
+        pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
+        if self.chooser is not None:
+            self.signs[starting] = self.chooser.signs(pos, goal, state["human_pos"][starting], self.via)
+        else:
+            self.signs[starting] = 1.0
+        self.midpoints[starting] = (pos + goal) / 2
+        self.lefts[starting] = left_of(pos, goal)
+
+    def flip_far_across(self, pos: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """Flips the side of the worlds in ``mask`` whose robots (``pos``, B x 2) are
+        more than ``switch`` metres across their line on the other side; returns which."""
+        if not math.isfinite(self.switch):
+            return np.zeros(len(mask), bool)
+        across = self.signs * np.einsum("ij,ij->i", pos - self.midpoints, self.lefts)
+        flipped = mask & (across < -self.switch)
+        self.signs[flipped] *= -1
+        return flipped
 
 
 class Route:
@@ -121,9 +158,9 @@ class Route:
 
     def __init__(self, num_envs: int, via: float, subgoal_radius: float, chooser: PredictedSide | None = None,
                  switch: float = math.inf):
-        self.via, self.subgoal_radius, self.chooser, self.switch = via, subgoal_radius, chooser, switch
+        self.via, self.subgoal_radius = via, subgoal_radius
+        self.sides = _Sides(num_envs, via, chooser, switch)
         self.points = np.full((num_envs, 2), np.nan)
-        self.midpoints = np.full((num_envs, 2), np.nan)  # of each world's start and goal
 
     def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
@@ -131,15 +168,14 @@ class Route:
         out = np.zeros((len(mask), 2), np.float32)
         starting = mask & (state["steps"] == 0)
         if starting.any():
+            self.sides.begin(state, starting)
             pos, goal = state["robot_pos"][starting], state["robot_goal"][starting]
-            sides = _first_sides(self.chooser, state, starting, self.via)
-            self.points[starting] = via_point(pos, goal, sides * self.via)
-            self.midpoints[starting] = (pos + goal) / 2
+            self.points[starting] = via_point(pos, goal, self.sides.signs[starting] * self.via)
+        flipped = self.sides.flip_far_across(state["robot_pos"], mask & np.isfinite(self.points[:, 0]))
+        self.points[flipped] = 2 * self.sides.midpoints[flipped] - self.points[flipped]  # mirrored in the line
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
             point = self.points[i]  # a view: clearing it clears the world's via point
-            if np.isfinite(point[0]) and self._beyond_the_line(i, pos):
-                point[:] = 2 * self.midpoints[i] - point  # its mirror image in the start-goal line
             if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
                                           or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
                 point[:] = np.nan
@@ -148,15 +184,6 @@ class Route:
             else:
                 out[i] = (0.0, min(float(goal_distance[i]), self.subgoal_radius))
         return out
-
-    def _beyond_the_line(self, i: int, pos: np.ndarray) -> bool:
-        """Whether world ``i``'s robot is more than ``switch`` metres across its
-        start-goal line from its via point, which lies ``via`` metres square off the line
-        from the midpoint."""
-        if not math.isfinite(self.switch):
-            return False
-        mid = self.midpoints[i]
-        return float((pos - mid) @ (self.points[i] - mid)) < -self.switch * self.via
 
 
 BEARING_FULL_BEYOND = 16.0  # m from the goal (a concentric start) beyond which the whole bearing applies
@@ -177,40 +204,23 @@ class BearingRoute:
 
     def __init__(self, num_envs: int, bearing: float, via: float, subgoal_radius: float,
                  chooser: PredictedSide | None = None, switch: float = math.inf):
-        self.bearing, self.via, self.subgoal_radius = bearing, via, subgoal_radius
-        self.chooser, self.switch = chooser, switch
-        self.sides = np.ones(num_envs)  # +1 left, -1 right
-        self.midpoints = np.full((num_envs, 2), np.nan)  # of each world's start and goal
-        self.lefts = np.full((num_envs, 2), np.nan)  # unit vectors square left of each world's start-goal line
+        self.bearing, self.subgoal_radius = bearing, subgoal_radius
+        self.sides = _Sides(num_envs, via, chooser, switch)
 
     def offsets(self, state: dict[str, np.ndarray], goal_distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """The route's sub-goal offsets (B, 2, goal frame) for the worlds in ``mask``
         (zeros elsewhere)."""
-        pos, goal = state["robot_pos"], state["robot_goal"]
         starting = mask & (state["steps"] == 0)
         if starting.any():
-            self.sides[starting] = _first_sides(self.chooser, state, starting, self.via)
-            start, end = pos[starting], goal[starting]
-            ahead = (end - start) / np.linalg.norm(end - start, axis=-1, keepdims=True)
-            self.lefts[starting] = np.stack([-ahead[:, 1], ahead[:, 0]], axis=-1)
-            self.midpoints[starting] = (start + end) / 2
-        if math.isfinite(self.switch):
-            across = self.sides * np.einsum("ij,ij->i", pos - self.midpoints, self.lefts)
-            self.sides[mask & (across < -self.switch)] *= -1
+            self.sides.begin(state, starting)
+        self.sides.flip_far_across(state["robot_pos"], mask)
         share = np.clip((goal_distance - BEARING_NONE_WITHIN) / (BEARING_FULL_BEYOND - BEARING_NONE_WITHIN), 0, 1)
         angle = self.bearing * share
         length = np.minimum(goal_distance, self.subgoal_radius)
-        out = np.stack([-self.sides * np.sin(angle) * length, np.cos(angle) * length], axis=-1).astype(np.float32)
+        signs = self.sides.signs
+        out = np.stack([-signs * np.sin(angle) * length, np.cos(angle) * length], axis=-1).astype(np.float32)
         out[~mask] = 0
         return out
-
-
-def _first_sides(chooser: PredictedSide | None, state: dict[str, np.ndarray], starting: np.ndarray,
-                 via: float) -> np.ndarray | float:
-    """+1 (left) or the side ``chooser`` picks, for the worlds ``starting`` their episodes."""
-    if chooser is None:
-        return 1.0
-    return chooser.signs(state["robot_pos"][starting], state["robot_goal"][starting], state["human_pos"][starting], via)
 
 
 class Demonstration(LearnedPolicy):
