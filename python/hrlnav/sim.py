@@ -93,19 +93,14 @@ class BatchSim:
         _check_overrides(overrides)
         if "orca_protection" in overrides:
             raise TypeError("pass protect= instead of orca_protection=")
-        if not isinstance(num_envs, (int, np.integer)) or isinstance(num_envs, bool) or num_envs < 1:
-            raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
-        if not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0:
-            raise ValueError(f"seed must be an int >= 0, got {seed!r}")
-        if stream not in STREAMS:
-            raise ValueError(f"stream must be one of {STREAMS}, got {stream!r}")
+        # The binding checks every argument's type and range and names it in the error.
         fields: dict[str, Any] = {"size": size, "robot_visible": robot_visible, "orca_protection": protect}
         if humans is not None:
             fields["humans"] = humans
         fields.update(overrides)
-        self._batch = _sim.Batch(scene, int(num_envs), stream=stream, seed=int(seed), overrides=fields)
+        self._batch = _sim.Batch(scene, num_envs, stream=stream, seed=seed, overrides=fields)
         self.scene = scene
-        self.num_envs = int(num_envs)
+        self.num_envs = self._batch.num_envs
         self.seed = int(seed)
         self.stream = stream
         self._started = False

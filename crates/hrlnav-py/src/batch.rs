@@ -2,7 +2,7 @@
 //! place, so a step crosses the boundary once, copies no observation and calls no
 //! Python per env.
 
-use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error};
+use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error, text, whole};
 use crowdsim::{
     Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, OPTION_VALUES,
     ROBOT_STATE_LEN, VECTOR_LEN,
@@ -12,6 +12,9 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList};
+
+/// Placeholder until the core exports its bound.
+const MAX_ENVS: usize = 100_000;
 
 /// A laser `(B, 9, 360)` and vector part `(B, 5)`, fresh arrays.
 type Observation<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<f32>>);
@@ -95,17 +98,22 @@ impl PyBatch {
 #[pymethods]
 impl PyBatch {
     #[new]
-    #[pyo3(signature = (scene, num_envs, *, stream="train", seed=0, overrides=None))]
+    #[pyo3(signature = (scene, num_envs, *, stream=None, seed=None, overrides=None))]
     fn new(
         py: Python<'_>,
-        scene: &str,
-        num_envs: usize,
-        stream: &str,
-        seed: u64,
+        scene: &Bound<'_, PyAny>,
+        num_envs: &Bound<'_, PyAny>,
+        stream: Option<&Bound<'_, PyAny>>,
+        seed: Option<&Bound<'_, PyAny>>,
         overrides: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let config = config_from(scene, overrides)?;
-        let stream: Stream = stream.parse().map_err(sim_error)?;
+        let config = config_from(&text(scene, "scene")?, overrides)?;
+        let num_envs = whole(num_envs, "num_envs", MAX_ENVS as u64)? as usize;
+        let stream: Stream = match stream {
+            Some(s) => text(s, "stream")?.parse().map_err(sim_error)?,
+            None => Stream::Train,
+        };
+        let seed = seed.map_or(Ok(0), |s| whole(s, "seed", u64::MAX))?;
         let batch = py.detach(|| Batch::new(config, stream, seed, num_envs)).map_err(sim_error)?;
         let b = num_envs;
         let this = PyBatch {

@@ -6,6 +6,7 @@ use orca::Vec2;
 use crowdsim::SimError;
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
 
 /// Reads `obj` (any array-like) as float64 points of shape `(rows, 2)`.
 ///
@@ -136,9 +137,13 @@ pub(crate) fn f32_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: usize, out: &m
         return Err(PyValueError::new_err(format!("{name} must have shape ({rows}, 2), got {}", shape_tuple(&shape))));
     }
     out.clear();
-    match array.readonly().as_slice() {
-        Ok(flat) => out.extend_from_slice(flat),
-        Err(_) => out.extend(array.readonly().as_array().iter().copied()),
+    let view = array.readonly();
+    // `as_slice` also accepts Fortran order, whose memory order is not the logical one:
+    // only a C-ordered buffer is read flat, anything else element by element.
+    if view.is_c_contiguous() {
+        out.extend_from_slice(view.as_slice()?);
+    } else {
+        out.extend(view.as_array().iter().copied());
     }
     Ok(())
 }
@@ -178,4 +183,64 @@ fn shape_tuple(shape: &[usize]) -> String {
 
 fn shape_text(array: &Bound<'_, PyAny>) -> String {
     array.getattr("shape").and_then(|s| s.str().map(|s| s.to_string())).unwrap_or_else(|_| "?".into())
+}
+
+/// A Python number (int, float or numpy scalar, not a bool) as f64, with errors that
+/// name the argument: a flag or a string where a number belongs is a bug, not a wish.
+pub(crate) fn real(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<f64> {
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
+        return Err(type_error(obj, name, "a number"));
+    }
+    if obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyInt>() {
+        return obj.extract::<f64>().map_err(|_| {
+            PyValueError::new_err(format!("{name} must be a number within float64's range, got {}", repr(obj)))
+        });
+    }
+    obj.extract::<f64>().map_err(|_| type_error(obj, name, "a number"))
+}
+
+/// A Python whole number (int or numpy integer, not a bool) in `0..=max`.
+pub(crate) fn whole(obj: &Bound<'_, PyAny>, name: &str, max: u64) -> PyResult<u64> {
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyFloat>() || obj.is_instance_of::<PyString>() {
+        return Err(type_error(obj, name, "an int"));
+    }
+    let Ok(index) = obj.call_method0("__index__") else {
+        return Err(type_error(obj, name, "an int"));
+    };
+    match index.extract::<u64>() {
+        Ok(n) if n <= max => Ok(n),
+        _ => Err(PyValueError::new_err(format!("{name} must be an int in [0, {max}], got {}", repr(obj)))),
+    }
+}
+
+/// A Python bool (or numpy bool).
+pub(crate) fn boolean(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<bool> {
+    if obj.is_instance_of::<PyBool>() {
+        return obj.extract();
+    }
+    if obj.get_type().name().is_ok_and(|n| n == "bool" || n == "bool_") {
+        if let Ok(b) = obj.call_method0("__bool__").and_then(|b| b.extract::<bool>()) {
+            return Ok(b);
+        }
+    }
+    Err(type_error(obj, name, "a bool"))
+}
+
+/// A Python str.
+pub(crate) fn text(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<String> {
+    obj.cast::<PyString>().map(|s| s.to_string()).map_err(|_| type_error(obj, name, "a str"))
+}
+
+fn type_error(obj: &Bound<'_, PyAny>, name: &str, want: &str) -> PyErr {
+    let kind = obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into());
+    PyTypeError::new_err(format!("{name} must be {want}, got {kind} {}", repr(obj)))
+}
+
+fn repr(obj: &Bound<'_, PyAny>) -> String {
+    let text = obj.repr().map(|r| r.to_string()).unwrap_or_else(|_| "?".into());
+    if text.chars().count() > 60 {
+        format!("{}...", text.chars().take(57).collect::<String>())
+    } else {
+        text
+    }
 }

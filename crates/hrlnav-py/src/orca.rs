@@ -1,6 +1,6 @@
 //! Backs `hrlnav.orca`: the ORCA simulator and a stateless one-step function.
 
-use crate::convert::{point, points, scalars, to_array};
+use crate::convert::{boolean, point, points, real, scalars, to_array, whole};
 use ::orca::{compute_new_velocities, Agent, AgentParams, ObstacleSet, OrcaError, Simulator, Vec2, Workspace};
 use numpy::PyArray2;
 use pyo3::exceptions::{PyIndexError, PyValueError};
@@ -25,24 +25,24 @@ pub struct PySimulator {
 #[pymethods]
 impl PySimulator {
     #[new]
-    #[pyo3(signature = (time_step, *, neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0,
-        time_horizon_obst=5.0, radius=0.3, max_speed=1.0, responsibility=0.5, safety_margin=0.0,
-        margin_scales_with_speed=false, imminent_horizon=0.0))]
+    #[pyo3(signature = (time_step, *, neighbor_dist=None, max_neighbors=None, time_horizon=None,
+        time_horizon_obst=None, radius=None, max_speed=None, responsibility=None, safety_margin=None,
+        margin_scales_with_speed=None, imminent_horizon=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        time_step: f64,
-        neighbor_dist: f64,
-        max_neighbors: usize,
-        time_horizon: f64,
-        time_horizon_obst: f64,
-        radius: f64,
-        max_speed: f64,
-        responsibility: f64,
-        safety_margin: f64,
-        margin_scales_with_speed: bool,
-        imminent_horizon: f64,
+        time_step: &Bound<'_, PyAny>,
+        neighbor_dist: Option<&Bound<'_, PyAny>>,
+        max_neighbors: Option<&Bound<'_, PyAny>>,
+        time_horizon: Option<&Bound<'_, PyAny>>,
+        time_horizon_obst: Option<&Bound<'_, PyAny>>,
+        radius: Option<&Bound<'_, PyAny>>,
+        max_speed: Option<&Bound<'_, PyAny>>,
+        responsibility: Option<&Bound<'_, PyAny>>,
+        safety_margin: Option<&Bound<'_, PyAny>>,
+        margin_scales_with_speed: Option<&Bound<'_, PyAny>>,
+        imminent_horizon: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let defaults = AgentParams {
+        let keywords = ParamKeywords {
             neighbor_dist,
             max_neighbors,
             time_horizon,
@@ -54,6 +54,8 @@ impl PySimulator {
             margin_scales_with_speed,
             imminent_horizon,
         };
+        let defaults = keywords.over(AgentParams::default())?;
+        let time_step = real(time_step, "time_step")?;
         Ok(PySimulator { sim: Simulator::new(time_step, defaults).map_err(value_error)? })
     }
 
@@ -67,32 +69,32 @@ impl PySimulator {
         &mut self,
         position: &Bound<'_, PyAny>,
         velocity: Option<&Bound<'_, PyAny>>,
-        neighbor_dist: Option<f64>,
-        max_neighbors: Option<usize>,
-        time_horizon: Option<f64>,
-        time_horizon_obst: Option<f64>,
-        radius: Option<f64>,
-        max_speed: Option<f64>,
-        responsibility: Option<f64>,
-        safety_margin: Option<f64>,
-        margin_scales_with_speed: Option<bool>,
-        imminent_horizon: Option<f64>,
+        neighbor_dist: Option<&Bound<'_, PyAny>>,
+        max_neighbors: Option<&Bound<'_, PyAny>>,
+        time_horizon: Option<&Bound<'_, PyAny>>,
+        time_horizon_obst: Option<&Bound<'_, PyAny>>,
+        radius: Option<&Bound<'_, PyAny>>,
+        max_speed: Option<&Bound<'_, PyAny>>,
+        responsibility: Option<&Bound<'_, PyAny>>,
+        safety_margin: Option<&Bound<'_, PyAny>>,
+        margin_scales_with_speed: Option<&Bound<'_, PyAny>>,
+        imminent_horizon: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<usize> {
         let position = point(position, "position")?;
         let velocity = velocity.map(|v| point(v, "velocity")).transpose()?.unwrap_or_else(Vec2::zeros);
-        let d = self.sim_defaults();
-        let params = AgentParams {
-            neighbor_dist: neighbor_dist.unwrap_or(d.neighbor_dist),
-            max_neighbors: max_neighbors.unwrap_or(d.max_neighbors),
-            time_horizon: time_horizon.unwrap_or(d.time_horizon),
-            time_horizon_obst: time_horizon_obst.unwrap_or(d.time_horizon_obst),
-            radius: radius.unwrap_or(d.radius),
-            max_speed: max_speed.unwrap_or(d.max_speed),
-            responsibility: responsibility.unwrap_or(d.responsibility),
-            safety_margin: safety_margin.unwrap_or(d.safety_margin),
-            margin_scales_with_speed: margin_scales_with_speed.unwrap_or(d.margin_scales_with_speed),
-            imminent_horizon: imminent_horizon.unwrap_or(d.imminent_horizon),
+        let keywords = ParamKeywords {
+            neighbor_dist,
+            max_neighbors,
+            time_horizon,
+            time_horizon_obst,
+            radius,
+            max_speed,
+            responsibility,
+            safety_margin,
+            margin_scales_with_speed,
+            imminent_horizon,
         };
+        let params = keywords.over(self.sim.defaults())?;
         self.sim.add_agent_with(position, velocity, params).map_err(value_error)
     }
 
@@ -179,11 +181,48 @@ impl PySimulator {
     }
 }
 
-impl PySimulator {
-    fn sim_defaults(&self) -> AgentParams {
-        self.sim.defaults()
+/// The agent-parameter keywords of `Simulator` and `add_agent`, as given (None: keep).
+struct ParamKeywords<'a, 'py> {
+    neighbor_dist: Option<&'a Bound<'py, PyAny>>,
+    max_neighbors: Option<&'a Bound<'py, PyAny>>,
+    time_horizon: Option<&'a Bound<'py, PyAny>>,
+    time_horizon_obst: Option<&'a Bound<'py, PyAny>>,
+    radius: Option<&'a Bound<'py, PyAny>>,
+    max_speed: Option<&'a Bound<'py, PyAny>>,
+    responsibility: Option<&'a Bound<'py, PyAny>>,
+    safety_margin: Option<&'a Bound<'py, PyAny>>,
+    margin_scales_with_speed: Option<&'a Bound<'py, PyAny>>,
+    imminent_horizon: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl ParamKeywords<'_, '_> {
+    /// `base` with every given keyword converted (errors name the keyword); the ranges
+    /// are the orca crate's, checked when the agent or simulator is made.
+    fn over(&self, base: AgentParams) -> PyResult<AgentParams> {
+        let number = |v: Option<&Bound<'_, PyAny>>, name: &str, old: f64| v.map_or(Ok(old), |v| real(v, name));
+        Ok(AgentParams {
+            neighbor_dist: number(self.neighbor_dist, "neighbor_dist", base.neighbor_dist)?,
+            max_neighbors: match self.max_neighbors {
+                Some(v) => whole(v, "max_neighbors", MAX_NEIGHBORS)? as usize,
+                None => base.max_neighbors,
+            },
+            time_horizon: number(self.time_horizon, "time_horizon", base.time_horizon)?,
+            time_horizon_obst: number(self.time_horizon_obst, "time_horizon_obst", base.time_horizon_obst)?,
+            radius: number(self.radius, "radius", base.radius)?,
+            max_speed: number(self.max_speed, "max_speed", base.max_speed)?,
+            responsibility: number(self.responsibility, "responsibility", base.responsibility)?,
+            safety_margin: number(self.safety_margin, "safety_margin", base.safety_margin)?,
+            margin_scales_with_speed: match self.margin_scales_with_speed {
+                Some(v) => boolean(v, "margin_scales_with_speed")?,
+                None => base.margin_scales_with_speed,
+            },
+            imminent_horizon: number(self.imminent_horizon, "imminent_horizon", base.imminent_horizon)?,
+        })
     }
 }
+
+/// The largest `max_neighbors` the binding converts; the orca crate checks its own range.
+const MAX_NEIGHBORS: u64 = u32::MAX as u64;
 
 /// One ORCA step's new velocities for N agents without obstacles; nothing moves.
 ///
@@ -191,7 +230,7 @@ impl PySimulator {
 /// `max_speeds` of shape (N,). Returns a new (N, 2) float64 array.
 #[pyfunction]
 #[pyo3(signature = (positions, velocities, pref_velocities, radii, max_speeds, *, time_step,
-    neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, responsibility=0.5))]
+    neighbor_dist=None, max_neighbors=None, time_horizon=None, responsibility=None))]
 #[allow(clippy::too_many_arguments)]
 fn compute_velocities<'py>(
     py: Python<'py>,
@@ -200,11 +239,11 @@ fn compute_velocities<'py>(
     pref_velocities: &Bound<'py, PyAny>,
     radii: &Bound<'py, PyAny>,
     max_speeds: &Bound<'py, PyAny>,
-    time_step: f64,
-    neighbor_dist: f64,
-    max_neighbors: usize,
-    time_horizon: f64,
-    responsibility: f64,
+    time_step: &Bound<'py, PyAny>,
+    neighbor_dist: Option<&Bound<'py, PyAny>>,
+    max_neighbors: Option<&Bound<'py, PyAny>>,
+    time_horizon: Option<&Bound<'py, PyAny>>,
+    responsibility: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let positions = points(positions, "positions", None)?;
     let n = positions.len();
@@ -212,20 +251,26 @@ fn compute_velocities<'py>(
     let prefs = points(pref_velocities, "pref_velocities", Some(n))?;
     let radii = scalars(radii, "radii", n)?;
     let max_speeds = scalars(max_speeds, "max_speeds", n)?;
+    let time_step = real(time_step, "time_step")?;
     if !(time_step > 0.0 && time_step.is_finite()) {
         return Err(PyValueError::new_err(format!("time_step must be finite and > 0, got {time_step}")));
     }
+    let keywords = ParamKeywords {
+        neighbor_dist,
+        max_neighbors,
+        time_horizon,
+        time_horizon_obst: None,
+        radius: None,
+        max_speed: None,
+        responsibility,
+        safety_margin: None,
+        margin_scales_with_speed: None,
+        imminent_horizon: None,
+    };
+    let shared = keywords.over(AgentParams::default())?;
     let mut agents = Vec::with_capacity(n);
     for i in 0..n {
-        let params = AgentParams {
-            neighbor_dist,
-            max_neighbors,
-            time_horizon,
-            radius: radii[i],
-            max_speed: max_speeds[i],
-            responsibility,
-            ..AgentParams::default()
-        };
+        let params = AgentParams { radius: radii[i], max_speed: max_speeds[i], ..shared };
         let agent = Agent { velocity: velocities[i], pref_velocity: prefs[i], ..Agent::new(positions[i], params) };
         agent.validate(i).map_err(value_error)?;
         agents.push(agent);
