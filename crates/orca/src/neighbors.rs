@@ -32,11 +32,12 @@ impl AgentNeighbors {
         self.items.len() >= self.capacity
     }
 
-    /// Whether anything at squared distance `dist_sq` could still be taken. Equality
-    /// passes once full, since a tie may still win on index.
-    fn may_take(&self, dist_sq: f64) -> bool {
+    /// Whether anything at squared distance `dist_sq` or more, with index `min_index`
+    /// or more, could still be taken. Once full, a tie in distance passes only if it
+    /// may still win on index.
+    fn may_take(&self, dist_sq: f64, min_index: usize) -> bool {
         match self.items.last() {
-            Some(&(worst, _)) if self.is_full() => dist_sq <= worst,
+            Some(&worst) if self.is_full() => (dist_sq, min_index) < worst,
             _ => self.capacity > 0 && dist_sq < self.range_sq,
         }
     }
@@ -86,6 +87,8 @@ struct TreeNode {
     end: usize,
     left: usize,
     right: usize,
+    /// The smallest agent index in the node, to prune ties (coincident agents).
+    min_index: usize,
     min: [f64; 2],
     max: [f64; 2],
 }
@@ -93,7 +96,7 @@ struct TreeNode {
 /// A kd-tree over the visible agents' positions, rebuilt every step.
 ///
 /// # Performance
-/// Building is `O(N log N)`; a query visits `O(log N + max_neighbors)` nodes for
+/// Building is `O(N log N)`, coincident agents included; a query visits `O(log N + max_neighbors)` nodes for
 /// spread-out crowds, which keeps N = 2000 fast where brute force is quadratic.
 #[derive(Debug, Clone, Default)]
 pub struct KdTree {
@@ -128,14 +131,16 @@ impl KdTree {
     fn build_node(&mut self, begin: usize, end: usize, node: usize) {
         let mut min = [f64::INFINITY; 2];
         let mut max = [f64::NEG_INFINITY; 2];
+        let mut min_index = usize::MAX;
         for &i in &self.order[begin..end] {
+            min_index = min_index.min(i);
             let p = self.points[i];
             for axis in 0..2 {
                 min[axis] = min[axis].min(p[axis]);
                 max[axis] = max[axis].max(p[axis]);
             }
         }
-        self.nodes[node] = TreeNode { begin, end, left: 0, right: 0, min, max };
+        self.nodes[node] = TreeNode { begin, end, left: 0, right: 0, min_index, min, max };
         if end - begin <= MAX_LEAF_SIZE {
             return;
         }
@@ -151,8 +156,19 @@ impl KdTree {
                 self.order.swap(lo, hi);
             }
         }
-        // All agents at one point: split off one so the recursion ends.
-        let mid = if lo == begin { begin + 1 } else { lo };
+        // No agent below the split value (or all of them, when coordinates near f64::MAX
+        // overflow the midpoint): the box is a point (all agents coincide), or too thin
+        // for the midpoint to fall strictly inside it. Split by count instead,
+        // lower indices left, so the depth stays `O(log N)` and the build `O(N log N)`
+        // however many agents coincide. Which agents share a leaf never changes the
+        // answer: neighbours are ordered by `(distance², index)` alone.
+        let mid = if lo == begin || lo == end {
+            let half = (end - begin) / 2;
+            let _ = self.order[begin..end].select_nth_unstable(half);
+            begin + half
+        } else {
+            lo
+        };
         let left = node + 1;
         let right = node + 2 * (mid - begin);
         self.nodes[node].left = left;
@@ -191,12 +207,12 @@ impl KdTree {
             }
             return;
         }
-        let dl = self.box_distance_sq(n.left, p);
-        let dr = self.box_distance_sq(n.right, p);
+        let dl = (self.box_distance_sq(n.left, p), self.nodes[n.left].min_index);
+        let dr = (self.box_distance_sq(n.right, p), self.nodes[n.right].min_index);
         let (near, d_near, far, d_far) = if dl < dr { (n.left, dl, n.right, dr) } else { (n.right, dr, n.left, dl) };
-        if out.may_take(d_near) {
+        if out.may_take(d_near.0, d_near.1) {
             self.query(near, me, p, out);
-            if out.may_take(d_far) {
+            if out.may_take(d_far.0, d_far.1) {
                 self.query(far, me, p, out);
             }
         }
