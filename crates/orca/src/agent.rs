@@ -76,18 +76,42 @@ impl AgentParams {
         self.radius + self.safety_margin * share
     }
 
-    /// Checks every field's domain.
+    /// Checks every field's domain. The bounds keep every product and square ORCA
+    /// forms finite, far from `f64` overflow:
+    ///
+    /// | field | accepted |
+    /// |---|---|
+    /// | `neighbor_dist`, `radius`, `safety_margin` | finite, in `[0, MAX_DISTANCE]` (1e6 m) |
+    /// | `max_speed` | finite, in `[0, MAX_SPEED]` (1e6 m/s) |
+    /// | `time_horizon`, `time_horizon_obst` | in `[MIN_TIME, MAX_TIME]` (1e-4 s to 1e4 s) |
+    /// | `imminent_horizon` | 0 (off) or in `[MIN_TIME, MAX_TIME]` |
+    /// | `responsibility` | in `(0, 1]` |
+    ///
+    /// `max_neighbors` enters no arithmetic (at most every agent is a neighbour) and
+    /// takes any value.
     ///
     /// # Returns
     /// The first field out of its domain as [`OrcaError::InvalidParameter`].
     pub fn validate(&self) -> Result<(), OrcaError> {
-        non_negative("neighbor_dist", self.neighbor_dist)?;
-        positive("time_horizon", self.time_horizon)?;
-        positive("time_horizon_obst", self.time_horizon_obst)?;
-        non_negative("radius", self.radius)?;
-        non_negative("max_speed", self.max_speed)?;
-        non_negative("safety_margin", self.safety_margin)?;
-        non_negative("imminent_horizon", self.imminent_horizon)?;
+        distance("neighbor_dist", self.neighbor_dist)?;
+        time("time_horizon", self.time_horizon)?;
+        time("time_horizon_obst", self.time_horizon_obst)?;
+        distance("radius", self.radius)?;
+        if !(self.max_speed >= 0.0 && self.max_speed <= MAX_SPEED) {
+            return Err(OrcaError::InvalidParameter {
+                name: "max_speed",
+                value: self.max_speed,
+                expected: "finite and >= 0, at most 1e6 (MAX_SPEED)",
+            });
+        }
+        distance("safety_margin", self.safety_margin)?;
+        if self.imminent_horizon != 0.0 && !(MIN_TIME..=MAX_TIME).contains(&self.imminent_horizon) {
+            return Err(OrcaError::InvalidParameter {
+                name: "imminent_horizon",
+                value: self.imminent_horizon,
+                expected: "0 (off) or in [1e-4, 1e4] (MIN_TIME, MAX_TIME)",
+            });
+        }
         let in_domain = self.responsibility > 0.0 && self.responsibility <= 1.0;
         if !in_domain {
             return Err(OrcaError::InvalidParameter {
@@ -100,20 +124,42 @@ impl AgentParams {
     }
 }
 
-pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), OrcaError> {
-    if value > 0.0 && value.is_finite() {
+/// Largest accepted `|x|` or `|y|` of a position or obstacle vertex (metres).
+pub const MAX_COORDINATE: f64 = 1e6;
+/// Largest accepted `|x|` or `|y|` of a velocity or preferred velocity, and largest
+/// `max_speed` (metres per second).
+pub const MAX_SPEED: f64 = 1e6;
+/// Largest accepted `neighbor_dist`, `radius` and `safety_margin` (metres).
+pub const MAX_DISTANCE: f64 = 1e6;
+/// Smallest accepted time step and time horizon (seconds): ORCA divides by them.
+pub const MIN_TIME: f64 = 1e-4;
+/// Largest accepted time step and time horizon (seconds).
+pub const MAX_TIME: f64 = 1e4;
+
+/// A time step or horizon: in `[MIN_TIME, MAX_TIME]`.
+pub(crate) fn time(name: &'static str, value: f64) -> Result<(), OrcaError> {
+    if (MIN_TIME..=MAX_TIME).contains(&value) {
         Ok(())
     } else {
-        Err(OrcaError::InvalidParameter { name, value, expected: "finite and > 0" })
+        Err(OrcaError::InvalidParameter {
+            name,
+            value,
+            expected: "finite and > 0, in [1e-4, 1e4] (MIN_TIME, MAX_TIME)",
+        })
     }
 }
 
-pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<(), OrcaError> {
-    if value >= 0.0 && value.is_finite() {
+fn distance(name: &'static str, value: f64) -> Result<(), OrcaError> {
+    if (0.0..=MAX_DISTANCE).contains(&value) {
         Ok(())
     } else {
-        Err(OrcaError::InvalidParameter { name, value, expected: "finite and >= 0" })
+        Err(OrcaError::InvalidParameter { name, value, expected: "finite and >= 0, at most 1e6 (MAX_DISTANCE)" })
     }
+}
+
+/// Whether both components of `v` lie in `[-bound, bound]` (false for NaN and inf).
+pub(crate) fn within(v: Vec2, bound: f64) -> bool {
+    v.x.abs() <= bound && v.y.abs() <= bound
 }
 
 /// One disc-shaped agent.
@@ -138,18 +184,32 @@ impl Agent {
         Agent { position, velocity: Vec2::zeros(), pref_velocity: Vec2::zeros(), visible: true, params }
     }
 
-    /// Checks the parameters and that every vector is finite.
+    /// Checks the parameters and that every vector is finite and within its bound:
+    /// `|x|, |y| <= MAX_COORDINATE` for the position, `<= MAX_SPEED` for the velocities.
+    ///
+    /// # Errors
+    /// [`OrcaError::InvalidParameter`], [`OrcaError::NonFiniteVector`] or
+    /// [`OrcaError::VectorOutOfRange`], naming the field and agent `index`.
     pub fn validate(&self, index: usize) -> Result<(), OrcaError> {
         self.params.validate()?;
-        for (name, v) in [
-            ("position", self.position),
-            ("velocity", self.velocity),
-            ("pref_velocity", self.pref_velocity),
+        for (name, v, bound) in [
+            ("position", self.position, MAX_COORDINATE),
+            ("velocity", self.velocity, MAX_SPEED),
+            ("pref_velocity", self.pref_velocity, MAX_SPEED),
         ] {
-            if !(v.x.is_finite() && v.y.is_finite()) {
-                return Err(OrcaError::NonFiniteVector { name, index });
-            }
+            check_vector(name, index, v, bound)?;
         }
         Ok(())
     }
+}
+
+/// `v` must be finite with both components within `bound`.
+pub(crate) fn check_vector(name: &'static str, index: usize, v: Vec2, bound: f64) -> Result<(), OrcaError> {
+    if !(v.x.is_finite() && v.y.is_finite()) {
+        return Err(OrcaError::NonFiniteVector { name, index });
+    }
+    if !within(v, bound) {
+        return Err(OrcaError::VectorOutOfRange { name, index, bound });
+    }
+    Ok(())
 }

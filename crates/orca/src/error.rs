@@ -21,6 +21,15 @@ pub enum OrcaError {
         /// The agent or vertex it belongs to.
         index: usize,
     },
+    /// A position or velocity component beyond its documented bound.
+    VectorOutOfRange {
+        /// What the vector is (`position`, `velocity`, `pref_velocity`, ...).
+        name: &'static str,
+        /// The agent or vertex it belongs to.
+        index: usize,
+        /// The largest accepted `|x|` and `|y|`.
+        bound: f64,
+    },
     /// An agent index past the number of agents.
     UnknownAgent {
         /// The requested index.
@@ -28,7 +37,8 @@ pub enum OrcaError {
         /// How many agents there are.
         count: usize,
     },
-    /// Two consecutive obstacle vertices coincide, so their edge has no direction.
+    /// Two consecutive obstacle vertices coincide (or are so close that the edge's
+    /// squared length underflows), so their edge has no direction.
     DegenerateEdge {
         /// The first of the two vertices, counted within the polygon.
         index: usize,
@@ -49,11 +59,14 @@ impl fmt::Display for OrcaError {
             OrcaError::NonFiniteVector { name, index } => {
                 write!(f, "{name} of agent {index} must be finite (no NaN or inf)")
             }
+            OrcaError::VectorOutOfRange { name, index, bound } => {
+                write!(f, "{name} of agent {index} must have |x| and |y| at most {bound:e}")
+            }
             OrcaError::UnknownAgent { index, count } => {
                 write!(f, "agent index {index} out of range: there are {count} agents")
             }
             OrcaError::DegenerateEdge { index } => {
-                write!(f, "obstacle vertices {index} and the next one coincide: edges need a length")
+                write!(f, "obstacle vertices {index} and the next one coincide (or nearly: the edge's squared length underflows): edges need a length")
             }
             OrcaError::TooFewVertices { count } => {
                 write!(f, "an obstacle needs at least 2 vertices, got {count}")

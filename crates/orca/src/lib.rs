@@ -43,7 +43,7 @@ mod obstacle;
 mod simulator;
 mod velocity;
 
-pub use agent::{Agent, AgentParams};
+pub use agent::{Agent, AgentParams, MAX_COORDINATE, MAX_DISTANCE, MAX_SPEED, MAX_TIME, MIN_TIME};
 pub use error::OrcaError;
 pub use linear_program::{linear_program1, linear_program2, linear_program3, Line};
 pub use neighbors::{brute_force_neighbors, AgentNeighbors, KdTree};

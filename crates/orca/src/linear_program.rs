@@ -35,7 +35,9 @@ pub fn linear_program1(
     let line = lines[line_no];
     let dot = line.point.dot(&line.direction);
     let discriminant = dot * dot + radius * radius - line.point.norm_squared();
-    if discriminant < 0.0 {
+    // `!(>= 0)` also catches NaN (a line so far out that its squares overflowed): a
+    // disc that does not reach the line, rather than bounds that compare with nothing.
+    if !(discriminant >= 0.0) {
         // The disc does not reach the line.
         return None;
     }
@@ -71,7 +73,17 @@ pub fn linear_program1(
             t_left
         }
     } else {
-        line.direction.dot(&(opt_velocity - line.point)).clamp(t_left, t_right)
+        // `f64::clamp`, spelled out: it panics on NaN or inverted bounds, and a NaN
+        // projection (overflowed input) takes the left end here instead. For any other
+        // value this is exactly `clamp(t_left, t_right)`.
+        let t = line.direction.dot(&(opt_velocity - line.point));
+        if !(t >= t_left) {
+            t_left
+        } else if t > t_right {
+            t_right
+        } else {
+            t
+        }
     };
     Some(line.point + t * line.direction)
 }

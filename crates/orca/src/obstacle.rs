@@ -59,13 +59,12 @@ impl ObstacleSet {
             return Err(OrcaError::TooFewVertices { count: vertices.len() });
         }
         for (index, v) in vertices.iter().enumerate() {
-            if !(v.x.is_finite() && v.y.is_finite()) {
-                return Err(OrcaError::NonFiniteVector { name: "obstacle vertex", index });
-            }
+            crate::agent::check_vector("obstacle vertex", index, *v, crate::MAX_COORDINATE)?;
         }
         let n = vertices.len();
         for i in 0..n {
-            if vertices[i] == vertices[(i + 1) % n] {
+            // An edge whose squared length underflows has no computable direction.
+            if !((vertices[(i + 1) % n] - vertices[i]).norm_squared() >= f64::MIN_POSITIVE) {
                 return Err(OrcaError::DegenerateEdge { index: i });
             }
         }

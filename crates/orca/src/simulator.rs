@@ -1,7 +1,7 @@
 //! A stateful simulator with RVO2's interface: add agents and obstacles, set preferred
 //! velocities, step.
 
-use crate::agent::positive;
+use crate::agent::{check_vector, time};
 use crate::velocity::{compute_new_velocities, Workspace};
 use crate::{Agent, AgentParams, ObstacleSet, OrcaError, Vec2};
 
@@ -24,10 +24,10 @@ impl Simulator {
     /// A simulator with no agents.
     ///
     /// # Arguments
-    /// * `time_step` - seconds per step, > 0.
+    /// * `time_step` - seconds per step, in `[MIN_TIME, MAX_TIME]` (1e-4 s to 1e4 s).
     /// * `defaults` - the parameters of agents added without their own.
     pub fn new(time_step: f64, defaults: AgentParams) -> Result<Self, OrcaError> {
-        positive("time_step", time_step)?;
+        time("time_step", time_step)?;
         defaults.validate()?;
         Ok(Simulator {
             time_step,
@@ -72,9 +72,7 @@ impl Simulator {
     pub fn set_pref_velocity(&mut self, index: usize, pref_velocity: Vec2) -> Result<(), OrcaError> {
         let count = self.agents.len();
         let agent = self.agents.get_mut(index).ok_or(OrcaError::UnknownAgent { index, count })?;
-        if !(pref_velocity.x.is_finite() && pref_velocity.y.is_finite()) {
-            return Err(OrcaError::NonFiniteVector { name: "pref_velocity", index });
-        }
+        check_vector("pref_velocity", index, pref_velocity, crate::MAX_SPEED)?;
         agent.pref_velocity = pref_velocity;
         Ok(())
     }

@@ -34,6 +34,11 @@ impl Workspace {
 /// * `obstacles` - must be processed ([`ObstacleSet::process`]).
 /// * `out` - cleared and filled with one velocity per agent.
 ///
+/// # Robustness
+/// Never panics. For agents that pass [`Agent::validate`] (and a time step in
+/// `[MIN_TIME, MAX_TIME]`) every velocity is finite; an agent whose state lies outside
+/// those ranges and whose arithmetic overflows gets the zero velocity.
+///
 /// # Performance
 /// Neighbours come from a kd-tree from [`KD_TREE_MIN_AGENTS`] agents on, by brute force
 /// below; both give the same neighbours.
@@ -116,7 +121,14 @@ pub fn new_velocity(
     if fail < lines.len() {
         linear_program3(lines, num_hard_lines, fail, max_speed, &mut result, projected);
     }
-    result
+    // Within the validated ranges ([`Agent::validate`]) every step above is finite;
+    // state written past them unchecked (`Simulator::agent_mut`) may overflow, and the
+    // agent then stands still rather than handing NaN to everyone downstream.
+    if result.x.is_finite() && result.y.is_finite() {
+        result
+    } else {
+        Vec2::zeros()
+    }
 }
 
 /// With `AgentParams::imminent_horizon` set, appends one line per neighbour against
