@@ -83,7 +83,7 @@ impl AgentParams {
     /// |---|---|
     /// | `neighbor_dist`, `radius`, `safety_margin` | finite, in `[0, MAX_DISTANCE]` (1e6 m) |
     /// | `max_speed` | finite, in `[0, MAX_SPEED]` (1e6 m/s) |
-    /// | `time_horizon`, `time_horizon_obst` | in `[MIN_TIME, MAX_TIME]` (1e-4 s to 1e4 s) |
+    /// | `time_horizon`, `time_horizon_obst` | in `[MIN_TIME, MAX_TIME]` (1e-12 s to 1e4 s) |
     /// | `imminent_horizon` | 0 (off) or in `[MIN_TIME, MAX_TIME]` |
     /// | `responsibility` | in `(0, 1]` |
     ///
@@ -109,7 +109,7 @@ impl AgentParams {
             return Err(OrcaError::InvalidParameter {
                 name: "imminent_horizon",
                 value: self.imminent_horizon,
-                expected: "0 (off) or in [1e-4, 1e4] (MIN_TIME, MAX_TIME)",
+                expected: "0 (off) or in [1e-12, 1e4] (MIN_TIME, MAX_TIME)",
             });
         }
         let in_domain = self.responsibility > 0.0 && self.responsibility <= 1.0;
@@ -132,7 +132,7 @@ pub const MAX_SPEED: f64 = 1e6;
 /// Largest accepted `neighbor_dist`, `radius` and `safety_margin` (metres).
 pub const MAX_DISTANCE: f64 = 1e6;
 /// Smallest accepted time step and time horizon (seconds): ORCA divides by them.
-pub const MIN_TIME: f64 = 1e-4;
+pub const MIN_TIME: f64 = 1e-12;
 /// Largest accepted time step and time horizon (seconds).
 pub const MAX_TIME: f64 = 1e4;
 
@@ -144,7 +144,7 @@ pub(crate) fn time(name: &'static str, value: f64) -> Result<(), OrcaError> {
         Err(OrcaError::InvalidParameter {
             name,
             value,
-            expected: "finite and > 0, in [1e-4, 1e4] (MIN_TIME, MAX_TIME)",
+            expected: "finite and > 0, in [1e-12, 1e4] (MIN_TIME, MAX_TIME)",
         })
     }
 }

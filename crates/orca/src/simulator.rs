@@ -24,7 +24,7 @@ impl Simulator {
     /// A simulator with no agents.
     ///
     /// # Arguments
-    /// * `time_step` - seconds per step, in `[MIN_TIME, MAX_TIME]` (1e-4 s to 1e4 s).
+    /// * `time_step` - seconds per step, in `[MIN_TIME, MAX_TIME]` (1e-12 s to 1e4 s).
     /// * `defaults` - the parameters of agents added without their own.
     pub fn new(time_step: f64, defaults: AgentParams) -> Result<Self, OrcaError> {
         time("time_step", time_step)?;
