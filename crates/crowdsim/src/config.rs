@@ -66,7 +66,8 @@ impl FromStr for SceneKind {
 }
 
 /// Largest accepted human count: beyond it a scene is not a crowd-navigation task, and
-/// allocating for it could exhaust memory before the density check.
+/// allocating for it could exhaust memory before the density check. The `humans` row
+/// of the field table states the same bound (checked at compile time).
 pub const MAX_HUMANS: usize = 10_000;
 
 /// Largest accepted episode length in steps (`time_limit / dt`).
@@ -76,7 +77,7 @@ pub const MAX_EPISODE_STEPS: f64 = 1e6;
 /// a command line) can hand over.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ConfigValue {
-    /// A number; integer fields accept only non-negative whole numbers.
+    /// A number; integer fields accept only whole numbers within their range.
     Number(f64),
     /// A flag.
     Bool(bool),
@@ -102,102 +103,336 @@ impl From<bool> for ConfigValue {
     }
 }
 
-/// Everything that defines a world apart from the stream and seed.
+/// Declares [`SceneConfig`] from one table: each row gives a field's doc, name, type,
+/// default (an expression in the scene, `|scene|`) and range, and the struct,
+/// `for_scene`, `FIELDS`, `set` and `validate`'s per-field checks all come from it.
 ///
-/// Build it with [`SceneConfig::new`] (SPEC's defaults for a scene), change fields,
-/// then [`SceneConfig::validate`] (worlds and batches validate again on creation).
-///
-/// The serde form lists every field (no field defaults to another scene's value by
-/// accident); for overrides on top of a scene's defaults use [`SceneConfig::set`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SceneConfig {
-    /// Which scene lays out starts and goals.
-    pub scene: SceneKind,
-    /// Circle diameter or square side (metres); concentric's robot circle is `2 * size`.
-    pub size: f64,
-    /// Number of humans (concentric: inner plus outer).
-    pub humans: usize,
-    /// Concentric only: humans on the inner circle; `None` means `humans - humans / 2`.
-    pub inner_humans: Option<usize>,
-    /// Circle rule: half-width of the uniform noise added to each axis of a human start (m).
-    pub start_noise: f64,
-    /// Extra clearance between any two starts and any two goals beyond the radii (m).
-    pub separation_margin: f64,
-    /// Rejection-sampling tries per agent before [`SimError::TooDense`].
-    pub max_tries: usize,
-    /// Square only: minimum robot start-goal distance (m); `None` means `size / 4`.
-    pub min_robot_travel: Option<f64>,
+/// Ranges (the text of each becomes the error's `expected`):
+/// `closed lo, hi` is `[lo, hi]`; `above lo, hi` is `(lo, hi]`; `zero_or lo, hi` is
+/// `0 or [lo, hi]`; `count lo, hi` is the whole numbers in `[lo, hi]`; `flag` is either
+/// boolean. An `Option` field's range applies to its `Some` value; `None` is the rule.
+macro_rules! scene_config {
+    (
+        $(#[$meta:meta])*
+        pub struct SceneConfig with |$scene:ident| {
+            $(
+                $(#[doc = $doc:literal])*
+                $name:ident: $ty:ty = $default:expr, [$kind:ident $(, $lo:literal, $hi:literal)?];
+            )*
+        }
+    ) => {
+        $(#[$meta])*
+        pub struct SceneConfig {
+            /// Which scene lays out starts and goals.
+            pub scene: SceneKind,
+            $(
+                $(#[doc = $doc])*
+                #[doc = ""]
+                #[doc = concat!("Range: ", range_text!($kind $(, $lo, $hi)?), ".")]
+                pub $name: $ty,
+            )*
+        }
 
-    /// Seconds per step.
-    pub dt: f64,
-    /// Robot disc radius (m).
-    pub robot_radius: f64,
-    /// Robot preferred (and maximum) speed (m/s); actions are clipped to this norm.
-    pub robot_v_pref: f64,
-    /// Whether humans see the robot as an ORCA neighbour.
-    pub robot_visible: bool,
-    /// Whether the executed robot velocity is ORCA's answer to the action (else the
-    /// clipped action itself).
-    pub orca_protection: bool,
-    /// The robot's ORCA responsibility; `None` means 1.0 when invisible, 0.5 when visible.
-    pub orca_responsibility: Option<f64>,
-    /// Clearance (m) the robot's ORCA protection keeps beyond contact. Humans never
-    /// see it; 0 is the spec's protection. The humans' velocities change every step,
-    /// so a guard planned on this step's velocities needs slack to stay clear.
-    pub orca_safety_margin: f64,
-    /// Whether that margin against a human grows with the human's speed (full at the
-    /// robot's `v_pref`, none for one standing still). A full margin around standing
-    /// humans walls off gaps the robot fits through and can keep it from its goal.
-    pub orca_margin_scales_with_speed: bool,
-    /// Seconds ahead within which the robot's protection rules out contact outright
-    /// (`orca::AgentParams::imminent_horizon`); 0 is the spec's protection. Without
-    /// it, a robot dodging a human seconds away may step into one it is about to touch.
-    pub orca_imminent_horizon: f64,
+        impl SceneConfig {
+            /// SPEC's defaults for `scene`.
+            pub fn for_scene($scene: SceneKind) -> Self {
+                SceneConfig { scene: $scene, $($name: $default,)* }
+            }
 
-    /// Human disc radius (m).
-    pub human_radius: f64,
-    /// Human preferred speed (m/s).
-    pub human_v_pref: f64,
-    /// ORCA neighbour distance (m), for humans and the robot's protection.
-    pub neighbor_dist: f64,
-    /// ORCA maximum neighbours considered.
-    pub max_neighbors: usize,
-    /// ORCA time horizon for agents (s).
-    pub time_horizon: f64,
-    /// ORCA time horizon for obstacles (s); scenes have none, kept for completeness.
-    pub time_horizon_obst: f64,
-    /// Human maximum speed (m/s).
-    pub human_max_speed: f64,
-    /// Humans' ORCA responsibility (RVO2's 0.5).
-    pub human_responsibility: f64,
+            /// The names [`SceneConfig::set`] accepts (and `scene`), in declaration order.
+            pub const FIELDS: &'static [&'static str] = &["scene", $(stringify!($name)),*];
 
-    /// Laser maximum range (m); a beam that hits nothing reads this.
-    pub laser_range: f64,
-    /// Episode length limit (s); `None` means `25 * size / 8`.
-    pub time_limit: Option<f64>,
+            /// Each field's range, as its errors state it, in [`SceneConfig::FIELDS`]
+            /// order after `scene` (`"true or false"` for flags).
+            pub const RANGES: &'static [(&'static str, &'static str)] =
+                &[$((stringify!($name), range_text!($kind $(, $lo, $hi)?))),*];
 
-    /// Low-level reward on collision.
-    pub collision_reward: f64,
-    /// Surface distance below which a step counts as uncomfortable (m).
-    pub discomfort_dist: f64,
-    /// Low-level reward offset when uncomfortable: `offset + scale * d_min`.
-    pub discomfort_offset: f64,
-    /// Low-level reward slope when uncomfortable.
-    pub discomfort_scale: f64,
-    /// Low-level progress weight `w_g`.
-    pub goal_weight: f64,
+            /// Sets one field by name. Numbers are range-checked by [`SceneConfig::validate`]
+            /// (fields depend on each other); counts must already be whole numbers in their
+            /// range. `scene` cannot be set here (it changes the defaults): use
+            /// [`SceneConfig::new`].
+            ///
+            /// # Errors
+            /// [`SimError::UnknownField`] for a name not in [`SceneConfig::FIELDS`] (or `scene`),
+            /// [`SimError::InvalidField`] for a value of the wrong kind (a flag for a number,
+            /// a fraction or out-of-range number for a count, `Auto` for a field without a rule).
+            pub fn set(&mut self, field: &str, value: impl Into<ConfigValue>) -> Result<(), SimError> {
+                let value = value.into();
+                match field {
+                    $(stringify!($name) => {
+                        self.$name = FieldValue::from_config(stringify!($name), value, &range!($kind $(, $lo, $hi)?))?;
+                        Ok(())
+                    })*
+                    _ => Err(SimError::UnknownField { name: field.to_owned() }),
+                }
+            }
 
-    /// Low-level steps per option `c`.
-    pub option_steps: usize,
-    /// CloseDist threshold (m).
-    pub close_dist: f64,
-    /// High-level weight of UnitGoal.
-    pub unit_goal_weight: f64,
-    /// High-level weight of ExtraPath (subtracted).
-    pub extra_path_weight: f64,
-    /// High-level weight of CloseDist.
-    pub close_dist_weight: f64,
+            /// Each field against its own range, in declaration order.
+            fn check_ranges(&self) -> Result<(), SimError> {
+                $(FieldValue::check(&self.$name, stringify!($name), &range!($kind $(, $lo, $hi)?))?;)*
+                Ok(())
+            }
+
+            /// The table's range of `field`, for the compile-time check of [`MAX_HUMANS`].
+            const fn table_max(field: &str) -> f64 {
+                $(if const_str_eq(field, stringify!($name)) {
+                    return range!($kind $(, $lo, $hi)?).hi;
+                })*
+                f64::NAN
+            }
+        }
+    };
+}
+
+macro_rules! range_text {
+    (closed, $lo:literal, $hi:literal) => {
+        concat!("in [", stringify!($lo), ", ", stringify!($hi), "]")
+    };
+    (above, $lo:literal, $hi:literal) => {
+        concat!("in (", stringify!($lo), ", ", stringify!($hi), "]")
+    };
+    (zero_or, $lo:literal, $hi:literal) => {
+        concat!("0 or in [", stringify!($lo), ", ", stringify!($hi), "]")
+    };
+    (count, $lo:literal, $hi:literal) => {
+        concat!("a whole number in [", stringify!($lo), ", ", stringify!($hi), "]")
+    };
+    (flag) => {
+        "true or false"
+    };
+}
+
+macro_rules! range {
+    ($kind:ident, $lo:literal, $hi:literal) => {
+        Range { kind: Kind::$kind, lo: $lo as f64, hi: $hi as f64, expected: range_text!($kind, $lo, $hi) }
+    };
+    (flag) => {
+        Range { kind: Kind::flag, lo: 0.0, hi: 0.0, expected: range_text!(flag) }
+    };
+}
+
+scene_config! {
+    /// Everything that defines a world apart from the stream and seed.
+    ///
+    /// Build it with [`SceneConfig::new`] (SPEC's defaults for a scene), change fields,
+    /// then [`SceneConfig::validate`] (worlds and batches validate again on creation).
+    /// Every field has a range (stated in its doc and in [`SceneConfig::RANGES`]) that
+    /// keeps the world's arithmetic finite; lengths are bounded by 1e4 m, speeds by
+    /// 1e3 m/s, times by 1e3 s (`time_limit` 1e7 s), weights and rewards by 1e6.
+    ///
+    /// The serde form lists every field (no field defaults to another scene's value by
+    /// accident); for overrides on top of a scene's defaults use [`SceneConfig::set`].
+    #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct SceneConfig with |scene| {
+        /// Circle diameter or square side (metres); concentric's robot circle is `2 * size`.
+        size: f64 = 8.0, [above, 0.0, 1e4];
+        /// Number of humans (concentric: inner plus outer).
+        humans: usize = scene.default_humans(), [count, 0, 10000];
+        /// Concentric only: humans on the inner circle; `None` means `humans - humans / 2`.
+        /// At most `humans`.
+        inner_humans: Option<usize> = None, [count, 0, 10000];
+        /// Circle rule: half-width of the uniform noise added to each axis of a human start (m).
+        start_noise: f64 = 0.5, [closed, 0.0, 1e4];
+        /// Extra clearance between any two starts and any two goals beyond the radii (m).
+        separation_margin: f64 = 0.2, [closed, 0.0, 1e4];
+        /// Rejection-sampling tries per agent before [`SimError::TooDense`].
+        max_tries: usize = 1000, [count, 1, 1000000];
+        /// Square only: minimum robot start-goal distance (m); `None` means `size / 4`.
+        /// Below `size * sqrt(2)` (the square's diagonal).
+        min_robot_travel: Option<f64> = None, [closed, 0.0, 1.5e4];
+
+        /// Seconds per step.
+        dt: f64 = 0.25, [closed, 1e-12, 10.0];
+        /// Robot disc radius (m).
+        robot_radius: f64 = 0.3, [above, 0.0, 1e4];
+        /// Robot preferred (and maximum) speed (m/s); actions are clipped to this norm.
+        robot_v_pref: f64 = 1.0, [closed, 0.0, 1e3];
+        /// Whether humans see the robot as an ORCA neighbour.
+        robot_visible: bool = false, [flag];
+        /// Whether the executed robot velocity is ORCA's answer to the action (else the
+        /// clipped action itself).
+        orca_protection: bool = true, [flag];
+        /// The robot's ORCA responsibility; `None` means 1.0 when invisible, 0.5 when visible.
+        orca_responsibility: Option<f64> = None, [above, 0.0, 1.0];
+        /// Clearance (m) the robot's ORCA protection keeps beyond contact. Humans never
+        /// see it; 0 is the spec's protection. The humans' velocities change every step,
+        /// so a guard planned on this step's velocities needs slack to stay clear.
+        orca_safety_margin: f64 = 0.0, [closed, 0.0, 1e4];
+        /// Whether that margin against a human grows with the human's speed (full at the
+        /// robot's `v_pref`, none for one standing still). A full margin around standing
+        /// humans walls off gaps the robot fits through and can keep it from its goal.
+        orca_margin_scales_with_speed: bool = false, [flag];
+        /// Seconds ahead within which the robot's protection rules out contact outright
+        /// (`orca::AgentParams::imminent_horizon`); 0 is the spec's protection. Without
+        /// it, a robot dodging a human seconds away may step into one it is about to touch.
+        orca_imminent_horizon: f64 = 0.0, [zero_or, 1e-3, 1e3];
+
+        /// Human disc radius (m).
+        human_radius: f64 = 0.3, [above, 0.0, 1e4];
+        /// Human preferred speed (m/s).
+        human_v_pref: f64 = 1.0, [closed, 0.0, 1e3];
+        /// ORCA neighbour distance (m), for humans and the robot's protection.
+        neighbor_dist: f64 = 10.0, [closed, 0.0, 1e5];
+        /// ORCA maximum neighbours considered.
+        max_neighbors: usize = 10, [count, 0, 1000];
+        /// ORCA time horizon for agents (s).
+        time_horizon: f64 = 5.0, [closed, 1e-3, 1e3];
+        /// ORCA time horizon for obstacles (s); scenes have none, kept for completeness.
+        time_horizon_obst: f64 = 5.0, [closed, 1e-3, 1e3];
+        /// Human maximum speed (m/s).
+        human_max_speed: f64 = 1.0, [closed, 0.0, 1e3];
+        /// Humans' ORCA responsibility (RVO2's 0.5).
+        human_responsibility: f64 = 0.5, [above, 0.0, 1.0];
+
+        /// Laser maximum range (m); a beam that hits nothing reads this.
+        laser_range: f64 = 6.0, [above, 0.0, 1e4];
+        /// Episode length limit (s); `None` means `25 * size / 8`. At most 1e6 steps of `dt`.
+        time_limit: Option<f64> = None, [above, 0.0, 1e7];
+
+        /// Low-level reward on collision.
+        collision_reward: f64 = -3.0, [closed, -1e6, 1e6];
+        /// Surface distance below which a step counts as uncomfortable (m).
+        discomfort_dist: f64 = 0.2, [closed, 0.0, 1e4];
+        /// Low-level reward offset when uncomfortable: `offset + scale * d_min`.
+        discomfort_offset: f64 = -0.6, [closed, -1e6, 1e6];
+        /// Low-level reward slope when uncomfortable.
+        discomfort_scale: f64 = 0.5, [closed, -1e6, 1e6];
+        /// Low-level progress weight `w_g`.
+        goal_weight: f64 = 2.5, [closed, -1e6, 1e6];
+
+        /// Low-level steps per option `c`.
+        option_steps: usize = 20, [count, 1, 1000000];
+        /// CloseDist threshold (m).
+        close_dist: f64 = 0.25, [closed, 0.0, 1e4];
+        /// High-level weight of UnitGoal.
+        unit_goal_weight: f64 = 0.8, [closed, -1e6, 1e6];
+        /// High-level weight of ExtraPath (subtracted).
+        extra_path_weight: f64 = 0.5, [closed, -1e6, 1e6];
+        /// High-level weight of CloseDist.
+        close_dist_weight: f64 = 0.4, [closed, -1e6, 1e6];
+    }
+}
+
+// The public constant and the table state the same bound.
+const _: () = assert!(SceneConfig::table_max("humans") == MAX_HUMANS as f64);
+const _: () = assert!(SceneConfig::table_max("inner_humans") == MAX_HUMANS as f64);
+
+const fn const_str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
+/// How a field's range reads its bounds (lowercase: the table's words).
+#[allow(non_camel_case_types)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    closed,
+    above,
+    zero_or,
+    count,
+    flag,
+}
+
+/// One field's accepted values.
+#[derive(Debug, Clone, Copy)]
+struct Range {
+    kind: Kind,
+    lo: f64,
+    hi: f64,
+    expected: &'static str,
+}
+
+impl Range {
+    /// Whether `x` is accepted (never NaN).
+    fn contains(&self, x: f64) -> bool {
+        let (lo, hi) = (self.lo, self.hi);
+        match self.kind {
+            Kind::closed => lo <= x && x <= hi,
+            Kind::above => lo < x && x <= hi,
+            Kind::zero_or => x == 0.0 || (lo <= x && x <= hi),
+            Kind::count => lo <= x && x <= hi && x.fract() == 0.0,
+            Kind::flag => true,
+        }
+    }
+}
+
+/// The field types the table may use, with their conversion from [`ConfigValue`] and
+/// their range check.
+trait FieldValue: Sized {
+    fn from_config(field: &'static str, value: ConfigValue, range: &Range) -> Result<Self, SimError>;
+    fn check(&self, field: &'static str, range: &Range) -> Result<(), SimError>;
+}
+
+impl FieldValue for f64 {
+    fn from_config(field: &'static str, value: ConfigValue, _: &Range) -> Result<Self, SimError> {
+        number(field, value)
+    }
+
+    fn check(&self, field: &'static str, range: &Range) -> Result<(), SimError> {
+        if range.contains(*self) {
+            Ok(())
+        } else {
+            Err(invalid(field, Compact(*self), range.expected))
+        }
+    }
+}
+
+impl FieldValue for usize {
+    fn from_config(field: &'static str, value: ConfigValue, range: &Range) -> Result<Self, SimError> {
+        let x = number(field, value)?;
+        if range.contains(x) {
+            Ok(x as usize)
+        } else {
+            Err(invalid(field, Compact(x), range.expected))
+        }
+    }
+
+    fn check(&self, field: &'static str, range: &Range) -> Result<(), SimError> {
+        // Exact for every count in range: the bounds are far below 2^53.
+        if range.contains(*self as f64) {
+            Ok(())
+        } else {
+            Err(invalid(field, self, range.expected))
+        }
+    }
+}
+
+impl FieldValue for bool {
+    fn from_config(field: &'static str, value: ConfigValue, range: &Range) -> Result<Self, SimError> {
+        match value {
+            ConfigValue::Bool(b) => Ok(b),
+            ConfigValue::Number(x) => Err(invalid(field, Compact(x), range.expected)),
+            ConfigValue::Auto => Err(invalid(field, "auto", range.expected)),
+        }
+    }
+
+    fn check(&self, _: &'static str, _: &Range) -> Result<(), SimError> {
+        Ok(())
+    }
+}
+
+impl<T: FieldValue> FieldValue for Option<T> {
+    fn from_config(field: &'static str, value: ConfigValue, range: &Range) -> Result<Self, SimError> {
+        match value {
+            ConfigValue::Auto => Ok(None),
+            v => T::from_config(field, v, range).map(Some),
+        }
+    }
+
+    fn check(&self, field: &'static str, range: &Range) -> Result<(), SimError> {
+        self.as_ref().map_or(Ok(()), |x| x.check(field, range))
+    }
 }
 
 impl Default for SceneConfig {
@@ -213,49 +448,6 @@ impl SceneConfig {
     /// [`SimError::UnknownScene`] for a name other than the four scenes.
     pub fn new(scene: &str) -> Result<Self, SimError> {
         Ok(Self::for_scene(scene.parse()?))
-    }
-
-    /// SPEC's defaults for `scene`.
-    pub fn for_scene(scene: SceneKind) -> Self {
-        SceneConfig {
-            scene,
-            size: 8.0,
-            humans: scene.default_humans(),
-            inner_humans: None,
-            start_noise: 0.5,
-            separation_margin: 0.2,
-            max_tries: 1000,
-            min_robot_travel: None,
-            dt: 0.25,
-            robot_radius: 0.3,
-            robot_v_pref: 1.0,
-            robot_visible: false,
-            orca_protection: true,
-            orca_responsibility: None,
-            orca_safety_margin: 0.0,
-            orca_margin_scales_with_speed: false,
-            orca_imminent_horizon: 0.0,
-            human_radius: 0.3,
-            human_v_pref: 1.0,
-            neighbor_dist: 10.0,
-            max_neighbors: 10,
-            time_horizon: 5.0,
-            time_horizon_obst: 5.0,
-            human_max_speed: 1.0,
-            human_responsibility: 0.5,
-            laser_range: 6.0,
-            time_limit: None,
-            collision_reward: -3.0,
-            discomfort_dist: 0.2,
-            discomfort_offset: -0.6,
-            discomfort_scale: 0.5,
-            goal_weight: 2.5,
-            option_steps: 20,
-            close_dist: 0.25,
-            unit_goal_weight: 0.8,
-            extra_path_weight: 0.5,
-            close_dist_weight: 0.4,
-        }
     }
 
     /// The episode's time limit: `time_limit`, or 25 s scaled linearly by `size / 8`.
@@ -323,208 +515,33 @@ impl SceneConfig {
         }
     }
 
-    /// Checks every field's domain.
+    /// Checks every field against its range (see [`SceneConfig::RANGES`]), then the
+    /// rules between fields: `inner_humans <= humans`, `min_robot_travel < size *
+    /// sqrt(2)`, and at most [`MAX_EPISODE_STEPS`] steps of `dt` in the time limit.
     ///
     /// # Errors
     /// The first offending field as [`SimError::InvalidField`].
     pub fn validate(&self) -> Result<(), SimError> {
-        positive("size", self.size)?;
-        if self.humans > MAX_HUMANS {
-            return Err(invalid("humans", self.humans, "at most 10000 (a crowd, not a city)"));
-        }
-        non_negative("start_noise", self.start_noise)?;
-        non_negative("separation_margin", self.separation_margin)?;
-        if self.max_tries == 0 {
-            return Err(invalid("max_tries", self.max_tries, ">= 1"));
-        }
-        if let Some(t) = self.min_robot_travel {
-            non_negative("min_robot_travel", t)?;
-            // Two points in a square are at most its diagonal apart.
-            if t >= self.size * std::f64::consts::SQRT_2 {
-                return Err(invalid("min_robot_travel", t, "< size * sqrt(2) (the square's diagonal)"));
-            }
-        }
+        self.check_ranges()?;
         if let Some(inner) = self.inner_humans {
             if inner > self.humans {
                 return Err(invalid("inner_humans", inner, "<= humans"));
             }
         }
-        positive("dt", self.dt)?;
-        positive("robot_radius", self.robot_radius)?;
-        non_negative("robot_v_pref", self.robot_v_pref)?;
-        if let Some(r) = self.orca_responsibility {
-            if !(r > 0.0 && r <= 1.0) {
-                return Err(invalid("orca_responsibility", r, "in (0, 1]"));
+        if let Some(t) = self.min_robot_travel {
+            // Two points in a square are at most its diagonal apart.
+            if t >= self.size * std::f64::consts::SQRT_2 {
+                return Err(invalid("min_robot_travel", Compact(t), "< size * sqrt(2) (the square's diagonal)"));
             }
-        }
-        non_negative("orca_safety_margin", self.orca_safety_margin)?;
-        non_negative("orca_imminent_horizon", self.orca_imminent_horizon)?;
-        positive("human_radius", self.human_radius)?;
-        non_negative("human_v_pref", self.human_v_pref)?;
-        non_negative("neighbor_dist", self.neighbor_dist)?;
-        positive("time_horizon", self.time_horizon)?;
-        positive("time_horizon_obst", self.time_horizon_obst)?;
-        non_negative("human_max_speed", self.human_max_speed)?;
-        if !(self.human_responsibility > 0.0 && self.human_responsibility <= 1.0) {
-            return Err(invalid("human_responsibility", self.human_responsibility, "in (0, 1]"));
-        }
-        positive("laser_range", self.laser_range)?;
-        if let Some(t) = self.time_limit {
-            positive("time_limit", t)?;
         }
         // Bounds the step counter (and the loop in `max_steps`): a limit of 1e10 s is a
         // typo, not an experiment.
         let steps = self.effective_time_limit() / self.dt;
-        if steps.is_nan() || steps > MAX_EPISODE_STEPS {
-            return Err(invalid("time_limit", self.effective_time_limit(), "at most 1e6 steps of dt (and finite)"));
+        if !(steps <= MAX_EPISODE_STEPS) {
+            let limit = Compact(self.effective_time_limit());
+            return Err(invalid("time_limit", limit, "at most 1e6 steps of dt (and finite)"));
         }
-        finite("collision_reward", self.collision_reward)?;
-        non_negative("discomfort_dist", self.discomfort_dist)?;
-        finite("discomfort_offset", self.discomfort_offset)?;
-        finite("discomfort_scale", self.discomfort_scale)?;
-        finite("goal_weight", self.goal_weight)?;
-        if self.option_steps == 0 {
-            return Err(invalid("option_steps", self.option_steps, ">= 1"));
-        }
-        non_negative("close_dist", self.close_dist)?;
-        finite("unit_goal_weight", self.unit_goal_weight)?;
-        finite("extra_path_weight", self.extra_path_weight)?;
-        finite("close_dist_weight", self.close_dist_weight)?;
         Ok(())
-    }
-
-    /// The names [`SceneConfig::set`] accepts, in declaration order.
-    pub const FIELDS: [&'static str; 37] = [
-        "scene",
-        "size",
-        "humans",
-        "inner_humans",
-        "start_noise",
-        "separation_margin",
-        "max_tries",
-        "min_robot_travel",
-        "dt",
-        "robot_radius",
-        "robot_v_pref",
-        "robot_visible",
-        "orca_protection",
-        "orca_responsibility",
-        "orca_safety_margin",
-        "orca_margin_scales_with_speed",
-        "orca_imminent_horizon",
-        "human_radius",
-        "human_v_pref",
-        "neighbor_dist",
-        "max_neighbors",
-        "time_horizon",
-        "time_horizon_obst",
-        "human_max_speed",
-        "human_responsibility",
-        "laser_range",
-        "time_limit",
-        "collision_reward",
-        "discomfort_dist",
-        "discomfort_offset",
-        "discomfort_scale",
-        "goal_weight",
-        "option_steps",
-        "close_dist",
-        "unit_goal_weight",
-        "extra_path_weight",
-        "close_dist_weight",
-    ];
-
-    /// Sets one field by name. Does not validate the whole config (fields depend on each
-    /// other); [`SceneConfig::validate`] does. `scene` cannot be set here (it changes the
-    /// defaults): use [`SceneConfig::new`].
-    ///
-    /// # Errors
-    /// [`SimError::UnknownField`] for a name not in [`SceneConfig::FIELDS`] (or `scene`),
-    /// [`SimError::InvalidField`] for a value of the wrong kind (a flag for a number,
-    /// a fraction for a count, `Auto` for a field without a rule).
-    pub fn set(&mut self, field: &str, value: impl Into<ConfigValue>) -> Result<(), SimError> {
-        let value = value.into();
-        macro_rules! num {
-            ($name:literal, $slot:expr) => {{
-                $slot = number($name, value)?;
-                Ok(())
-            }};
-        }
-        macro_rules! opt_num {
-            ($name:literal, $slot:expr) => {{
-                $slot = match value {
-                    ConfigValue::Auto => None,
-                    v => Some(number($name, v)?),
-                };
-                Ok(())
-            }};
-        }
-        match field {
-            "size" => num!("size", self.size),
-            "humans" => {
-                self.humans = count("humans", value)?;
-                Ok(())
-            }
-            "inner_humans" => {
-                self.inner_humans = match value {
-                    ConfigValue::Auto => None,
-                    v => Some(count("inner_humans", v)?),
-                };
-                Ok(())
-            }
-            "start_noise" => num!("start_noise", self.start_noise),
-            "separation_margin" => num!("separation_margin", self.separation_margin),
-            "max_tries" => {
-                self.max_tries = count("max_tries", value)?;
-                Ok(())
-            }
-            "min_robot_travel" => opt_num!("min_robot_travel", self.min_robot_travel),
-            "dt" => num!("dt", self.dt),
-            "robot_radius" => num!("robot_radius", self.robot_radius),
-            "robot_v_pref" => num!("robot_v_pref", self.robot_v_pref),
-            "robot_visible" => {
-                self.robot_visible = flag("robot_visible", value)?;
-                Ok(())
-            }
-            "orca_protection" => {
-                self.orca_protection = flag("orca_protection", value)?;
-                Ok(())
-            }
-            "orca_responsibility" => opt_num!("orca_responsibility", self.orca_responsibility),
-            "orca_safety_margin" => num!("orca_safety_margin", self.orca_safety_margin),
-            "orca_margin_scales_with_speed" => {
-                self.orca_margin_scales_with_speed = flag("orca_margin_scales_with_speed", value)?;
-                Ok(())
-            }
-            "orca_imminent_horizon" => num!("orca_imminent_horizon", self.orca_imminent_horizon),
-            "human_radius" => num!("human_radius", self.human_radius),
-            "human_v_pref" => num!("human_v_pref", self.human_v_pref),
-            "neighbor_dist" => num!("neighbor_dist", self.neighbor_dist),
-            "max_neighbors" => {
-                self.max_neighbors = count("max_neighbors", value)?;
-                Ok(())
-            }
-            "time_horizon" => num!("time_horizon", self.time_horizon),
-            "time_horizon_obst" => num!("time_horizon_obst", self.time_horizon_obst),
-            "human_max_speed" => num!("human_max_speed", self.human_max_speed),
-            "human_responsibility" => num!("human_responsibility", self.human_responsibility),
-            "laser_range" => num!("laser_range", self.laser_range),
-            "time_limit" => opt_num!("time_limit", self.time_limit),
-            "collision_reward" => num!("collision_reward", self.collision_reward),
-            "discomfort_dist" => num!("discomfort_dist", self.discomfort_dist),
-            "discomfort_offset" => num!("discomfort_offset", self.discomfort_offset),
-            "discomfort_scale" => num!("discomfort_scale", self.discomfort_scale),
-            "goal_weight" => num!("goal_weight", self.goal_weight),
-            "option_steps" => {
-                self.option_steps = count("option_steps", value)?;
-                Ok(())
-            }
-            "close_dist" => num!("close_dist", self.close_dist),
-            "unit_goal_weight" => num!("unit_goal_weight", self.unit_goal_weight),
-            "extra_path_weight" => num!("extra_path_weight", self.extra_path_weight),
-            "close_dist_weight" => num!("close_dist_weight", self.close_dist_weight),
-            _ => Err(SimError::UnknownField { name: field.to_owned() }),
-        }
     }
 }
 
@@ -532,27 +549,18 @@ fn invalid(field: &'static str, value: impl fmt::Display, expected: &'static str
     SimError::InvalidField { field, value: value.to_string(), expected }
 }
 
-fn finite(field: &'static str, x: f64) -> Result<(), SimError> {
-    if x.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, x, "finite"))
-    }
-}
+/// `x` as an error prints it: in exponent form when plain digits would run long (1e300
+/// has 301 of them).
+struct Compact(f64);
 
-fn positive(field: &'static str, x: f64) -> Result<(), SimError> {
-    if x > 0.0 && x.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, x, "finite and > 0"))
-    }
-}
-
-fn non_negative(field: &'static str, x: f64) -> Result<(), SimError> {
-    if x >= 0.0 && x.is_finite() {
-        Ok(())
-    } else {
-        Err(invalid(field, x, "finite and >= 0"))
+impl fmt::Display for Compact {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a.is_finite() && a != 0.0 && !(1e-6..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
     }
 }
 
@@ -564,19 +572,3 @@ fn number(field: &'static str, value: ConfigValue) -> Result<f64, SimError> {
     }
 }
 
-fn count(field: &'static str, value: ConfigValue) -> Result<usize, SimError> {
-    let x = number(field, value)?;
-    if x >= 0.0 && x.fract() == 0.0 && x <= u32::MAX as f64 {
-        Ok(x as usize)
-    } else {
-        Err(invalid(field, x, "a whole number >= 0"))
-    }
-}
-
-fn flag(field: &'static str, value: ConfigValue) -> Result<bool, SimError> {
-    match value {
-        ConfigValue::Bool(b) => Ok(b),
-        ConfigValue::Number(x) => Err(invalid(field, x, "true or false")),
-        ConfigValue::Auto => Err(invalid(field, "auto", "true or false")),
-    }
-}
