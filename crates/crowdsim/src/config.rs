@@ -571,4 +571,3 @@ fn number(field: &'static str, value: ConfigValue) -> Result<f64, SimError> {
         ConfigValue::Auto => Err(invalid(field, "auto", "a number (this field has no automatic rule)")),
     }
 }
-

@@ -66,7 +66,7 @@ impl fmt::Display for OrcaError {
                 write!(f, "agent index {index} out of range: there are {count} agents")
             }
             OrcaError::DegenerateEdge { index } => {
-                write!(f, "obstacle vertices {index} and the next one coincide (or nearly: the edge's squared length underflows): edges need a length")
+                write!(f, "obstacle vertices {index} and the next one coincide (or nearly): edges need a length")
             }
             OrcaError::TooFewVertices { count } => {
                 write!(f, "an obstacle needs at least 2 vertices, got {count}")
