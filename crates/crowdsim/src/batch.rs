@@ -3,7 +3,35 @@
 
 use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{LASER_LEN, VECTOR_LEN};
+use crate::world::check_point;
 use crate::{SceneConfig, SimError, Stream, Vec2, World};
+
+/// Largest accepted batch size: beyond it the observation buffers alone take gigabytes
+/// (`B x 9 x 360` `f32`s, 1.3 GB at this bound).
+pub const MAX_ENVS: usize = 100_000;
+
+/// Largest accepted `num_envs * (humans + 1)`: the agents a batch steps, each with its
+/// own state, history and ORCA workspace (a few hundred bytes apiece).
+pub const MAX_BATCH_AGENTS: usize = 10_000_000;
+
+/// A vector of `len` copies of `value`, or [`SimError::InvalidField`] on `num_envs` when
+/// the allocator refuses: sizes that come from input must not abort the process.
+fn try_filled<T: Clone>(len: usize, value: T, num_envs: usize) -> Result<Vec<T>, SimError> {
+    let mut v = Vec::new();
+    if v.try_reserve_exact(len).is_err() {
+        return Err(too_many_envs(num_envs));
+    }
+    v.resize(len, value);
+    Ok(v)
+}
+
+fn too_many_envs(num_envs: usize) -> SimError {
+    SimError::InvalidField {
+        field: "num_envs",
+        value: num_envs.to_string(),
+        expected: "small enough that the batch's buffers can be allocated",
+    }
+}
 
 /// `events` code of a step that reset its env (Gymnasium NEXT_STEP autoreset).
 pub const EVENT_RESET: u8 = 4;
@@ -87,12 +115,25 @@ impl Batch {
     ///
     /// # Errors
     /// Config errors, [`SimError::TooDense`], or [`SimError::InvalidField`] (`num_envs`)
-    /// for an empty batch.
+    /// for an empty batch, one of more than [`MAX_ENVS`] envs, more than
+    /// [`MAX_BATCH_AGENTS`] agents in all, or buffers the allocator refuses.
     pub fn new(config: SceneConfig, stream: Stream, first_seed: u64, num_envs: usize) -> Result<Self, SimError> {
-        if num_envs == 0 {
-            return Err(SimError::InvalidField { field: "num_envs", value: "0".into(), expected: ">= 1" });
+        if !(1..=MAX_ENVS).contains(&num_envs) {
+            return Err(SimError::InvalidField {
+                field: "num_envs",
+                value: num_envs.to_string(),
+                expected: "a whole number in [1, 100000] (MAX_ENVS)",
+            });
         }
         config.validate()?;
+        let agents = num_envs.checked_mul(config.humans + 1);
+        if !agents.is_some_and(|a| a <= MAX_BATCH_AGENTS) {
+            return Err(SimError::InvalidField {
+                field: "num_envs",
+                value: num_envs.to_string(),
+                expected: "at most 1e7 agents in all: num_envs * (humans + 1) <= MAX_BATCH_AGENTS",
+            });
+        }
         let Some(end_seed) = first_seed.checked_add(num_envs as u64) else {
             return Err(SimError::InvalidField {
                 field: "seed",
@@ -100,7 +141,10 @@ impl Batch {
                 expected: "small enough that seed + num_envs fits in 64 bits",
             });
         };
-        let mut worlds = Vec::with_capacity(num_envs);
+        let mut worlds = Vec::new();
+        if worlds.try_reserve_exact(num_envs).is_err() {
+            return Err(too_many_envs(num_envs));
+        }
         for i in 0..num_envs {
             worlds.push(World::new(config.clone(), stream, first_seed + i as u64)?);
         }
@@ -109,16 +153,17 @@ impl Batch {
             next_seed: end_seed,
             worlds,
             stream,
-            needs_reset: vec![false; num_envs],
-            laser: vec![0.0; num_envs * LASER_LEN],
-            vector: vec![0.0; num_envs * VECTOR_LEN],
-            rewards: vec![0.0; num_envs],
-            terminated: vec![false; num_envs],
-            truncated: vec![false; num_envs],
-            events: vec![0; num_envs],
-            option_done: vec![false; num_envs],
-            option_values: vec![0.0; num_envs * OPTION_VALUES],
-            option_lengths: vec![0; num_envs],
+            needs_reset: try_filled(num_envs, false, num_envs)?,
+            // No overflow: num_envs <= MAX_ENVS.
+            laser: try_filled(num_envs * LASER_LEN, 0.0, num_envs)?,
+            vector: try_filled(num_envs * VECTOR_LEN, 0.0, num_envs)?,
+            rewards: try_filled(num_envs, 0.0, num_envs)?,
+            terminated: try_filled(num_envs, false, num_envs)?,
+            truncated: try_filled(num_envs, false, num_envs)?,
+            events: try_filled(num_envs, 0, num_envs)?,
+            option_done: try_filled(num_envs, false, num_envs)?,
+            option_values: try_filled(num_envs * OPTION_VALUES, 0.0, num_envs)?,
+            option_lengths: try_filled(num_envs, 0, num_envs)?,
         };
         for i in 0..num_envs {
             batch.write_observation(i);
@@ -280,12 +325,12 @@ impl Batch {
     /// * `mask` - if given, `B` flags; only flagged envs change (e.g. [`Batch::option_done`]).
     ///
     /// # Errors
-    /// [`SimError::BufferLength`], [`SimError::NonFiniteInput`]; nothing changes on error.
+    /// [`SimError::BufferLength`], [`SimError::NonFiniteInput`],
+    /// [`SimError::InputOutOfRange`] (a coordinate beyond [`crate::MAX_INPUT_COORDINATE`]);
+    /// nothing changes on error.
     pub fn set_subgoals(&mut self, points: &[f64], mask: Option<&[bool]>) -> Result<(), SimError> {
         self.check_pairs("subgoals", points.len(), mask)?;
-        if let Some(env) = self.first_non_finite(points, mask) {
-            return Err(SimError::NonFiniteInput { field: "subgoal", env });
-        }
+        self.check_points("subgoal", points, mask)?;
         for i in 0..self.len() {
             if mask.is_none_or(|m| m[i]) {
                 self.worlds[i].set_subgoal(Vec2::new(points[2 * i], points[2 * i + 1]))?;
@@ -300,7 +345,8 @@ impl Batch {
     /// envs' observations.
     ///
     /// # Errors
-    /// As [`Batch::set_subgoals`].
+    /// [`SimError::BufferLength`], [`SimError::NonFiniteInput`] (any finite offset is
+    /// clamped); nothing changes on error.
     pub fn set_subgoal_offsets(&mut self, offsets: &[f32], mask: Option<&[bool]>) -> Result<(), SimError> {
         self.check_pairs("offsets", offsets.len(), mask)?;
         let wide: Option<usize> = offsets
@@ -356,7 +402,7 @@ impl Batch {
     /// As [`Batch::observe`], with `+y` toward arbitrary world points (`B x 2`).
     ///
     /// # Errors
-    /// [`SimError::BufferLength`], [`SimError::NonFiniteInput`].
+    /// [`SimError::BufferLength`], [`SimError::NonFiniteInput`], [`SimError::InputOutOfRange`].
     pub fn observe_toward(
         &self,
         targets: &[f64],
@@ -366,9 +412,7 @@ impl Batch {
     ) -> Result<(), SimError> {
         self.check_pairs("targets", targets.len(), mask)?;
         self.check_obs_buffers(laser, vector, mask)?;
-        if let Some(env) = self.first_non_finite(targets, mask) {
-            return Err(SimError::NonFiniteInput { field: "target", env });
-        }
+        self.check_points("target", targets, mask)?;
         for (i, w) in self.worlds.iter().enumerate() {
             if mask.is_none_or(|m| m[i]) {
                 w.observe_unchecked(
@@ -384,13 +428,18 @@ impl Batch {
     /// Turns `B x 2` velocities given in each env's low-level frame (the frame its
     /// observation is in) into world-frame actions for [`Batch::step`], in place. For
     /// policies that see only local observations: the world orientation is not in them.
+    /// A rotated velocity too long for `f32` (components near `f32::MAX`) is quartered,
+    /// which keeps its direction; [`Batch::step`] clips it to `robot_v_pref` anyway.
     ///
     /// # Errors
     /// [`SimError::BufferLength`].
     pub fn local_to_world(&self, actions: &mut [f32]) -> Result<(), SimError> {
         self.check_pairs("actions", actions.len(), None)?;
         for (w, a) in self.worlds.iter().zip(actions.chunks_exact_mut(2)) {
-            let v = w.low_level_frame().vector_to_world(Vec2::new(f64::from(a[0]), f64::from(a[1])));
+            let mut v = w.low_level_frame().vector_to_world(Vec2::new(f64::from(a[0]), f64::from(a[1])));
+            if !((v.x as f32).is_finite() && (v.y as f32).is_finite()) {
+                v *= 0.25;
+            }
             a.copy_from_slice(&[v.x as f32, v.y as f32]);
         }
         Ok(())
@@ -421,11 +470,14 @@ impl Batch {
         }
     }
 
-    fn first_non_finite(&self, pairs: &[f64], mask: Option<&[bool]>) -> Option<usize> {
-        pairs
-            .chunks_exact(2)
-            .enumerate()
-            .position(|(i, p)| mask.is_none_or(|m| m[i]) && !(p[0].is_finite() && p[1].is_finite()))
+    /// Every flagged pair must be a finite point within [`crate::MAX_INPUT_COORDINATE`].
+    fn check_points(&self, field: &'static str, pairs: &[f64], mask: Option<&[bool]>) -> Result<(), SimError> {
+        for (env, p) in pairs.chunks_exact(2).enumerate() {
+            if mask.is_none_or(|m| m[env]) {
+                check_point(field, env, Vec2::new(p[0], p[1]))?;
+            }
+        }
+        Ok(())
     }
 
     /// Writes per-env robot state, `B x 9` `f64`: position x, y, velocity x, y, goal x, y,

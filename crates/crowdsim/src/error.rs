@@ -39,7 +39,8 @@ pub enum SimError {
         placed: usize,
         /// How many agents (robot included) were asked for.
         requested: usize,
-        /// Tries spent on the agent that could not be placed (`max_tries`).
+        /// Tries spent on the agent that could not be placed: `max_tries`, or fewer when
+        /// the layout spent its whole work budget (`crowdsim::MAX_LAYOUT_CHECKS`).
         tries: usize,
     },
     /// A per-step input (action, sub-goal, target) has a NaN or infinite component.
@@ -48,6 +49,16 @@ pub enum SimError {
         field: &'static str,
         /// The environment it belongs to (0 for a single world).
         env: usize,
+    },
+    /// A per-step point (sub-goal, observation target) lies further out than any
+    /// world reaches: a coordinate beyond [`crate::MAX_INPUT_COORDINATE`].
+    InputOutOfRange {
+        /// Which input (`subgoal`, `target`).
+        field: &'static str,
+        /// The environment it belongs to (0 for a single world).
+        env: usize,
+        /// The largest accepted `|x|` and `|y|` (m).
+        bound: f64,
     },
     /// A flat buffer has the wrong number of elements.
     BufferLength {
@@ -76,6 +87,7 @@ impl SimError {
             SimError::InvalidField { field, .. }
             | SimError::TooDense { field, .. }
             | SimError::NonFiniteInput { field, .. }
+            | SimError::InputOutOfRange { field, .. }
             | SimError::BufferLength { field, .. } => Some(field),
             SimError::UnknownScene { .. } => Some("scene"),
             SimError::UnknownStream { .. } => Some("stream"),
@@ -111,6 +123,9 @@ impl fmt::Display for SimError {
             ),
             SimError::NonFiniteInput { field, env } => {
                 write!(f, "{field} of env {env} must be finite (no NaN or inf)")
+            }
+            SimError::InputOutOfRange { field, env, bound } => {
+                write!(f, "{field} of env {env} must have |x| and |y| at most {bound:e} m")
             }
             SimError::BufferLength { field, expected, got } => {
                 write!(f, "{field} must have {expected} elements, got {got}")

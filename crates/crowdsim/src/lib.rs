@@ -40,7 +40,9 @@ mod scenario;
 mod scene;
 mod world;
 
-pub use batch::{Batch, Target, EVENT_RESET, HUMAN_STATE_LEN, OPTION_VALUES, ROBOT_STATE_LEN};
+pub use batch::{
+    Batch, Target, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES, ROBOT_STATE_LEN,
+};
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
@@ -50,8 +52,8 @@ pub use observation::{render, History, ObservationInput, CHANNELS, HISTORY_FRAME
 pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};
-pub use scene::{generate, Layout};
-pub use world::{StepResult, World};
+pub use scene::{generate, Layout, MAX_LAYOUT_CHECKS};
+pub use world::{StepResult, World, MAX_INPUT_COORDINATE};
 
 /// The 2-D vector type used throughout (the `orca` crate's).
 pub use orca::Vec2;

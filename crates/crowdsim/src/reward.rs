@@ -112,15 +112,27 @@ impl OptionTracker {
 }
 
 /// Clamps a sub-goal offset to the disc of radius `max_radius` (SPEC: `c * dt * v_pref`,
-/// 5 m), scaling it back along its own direction. Non-finite offsets give zero.
+/// 5 m), scaling it back along its own direction. Non-finite offsets give zero; finite
+/// ones too long for their norm to be computed (`|v|^2` overflows) are clamped too.
 pub fn clamp_offset(offset: Vec2, max_radius: f64) -> Vec2 {
     if !(offset.x.is_finite() && offset.y.is_finite()) {
         return Vec2::zeros();
     }
     let n = offset.norm();
     if n > max_radius {
-        offset * (max_radius / n)
+        if n.is_finite() {
+            offset * (max_radius / n)
+        } else {
+            with_norm(offset, max_radius)
+        }
     } else {
         offset
     }
+}
+
+/// Finite, non-zero `v` scaled to norm `norm`, without forming `|v|^2` (which overflows
+/// for components beyond about 1e154): divide by the larger component first.
+pub(crate) fn with_norm(v: Vec2, norm: f64) -> Vec2 {
+    let unit_box = v / v.x.abs().max(v.y.abs());
+    unit_box * (norm / unit_box.norm())
 }

@@ -27,13 +27,16 @@ pub struct Layout {
 /// `uniform(-size/2, size/2)`. A candidate is rejected while its start is closer than
 /// `r_i + r_j + separation_margin` to an earlier start, or its goal to an earlier goal
 /// (the robot's square draw is also rejected while start and goal are closer than
-/// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails.
+/// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails, and
+/// so it does once the layout has spent [`MAX_LAYOUT_CHECKS`] separation checks in all
+/// (each try checks every agent placed before it), so that no config makes it hang.
 ///
 /// # Errors
 /// [`SimError::TooDense`] when some agent cannot be placed.
 pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimError> {
     let mut placer = Placer {
         config,
+        checks: 0,
         starts: Vec::with_capacity(config.humans + 1),
         goals: Vec::with_capacity(config.humans + 1),
         radii: Vec::with_capacity(config.humans + 1),
@@ -67,15 +70,28 @@ pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimErr
     Ok(Layout { robot_start: starts[0], robot_goal: goals[0], human_starts, human_goals })
 }
 
+/// Most start/goal separation checks one layout may spend (a few seconds): bounds the
+/// work of `max_tries` tries per agent for up to `MAX_HUMANS` agents, which would
+/// otherwise be `1e6 * 1e4 * 1e4`. SPEC's scenes spend under a thousand.
+pub const MAX_LAYOUT_CHECKS: u64 = 1_000_000_000;
+
 struct Placer<'a> {
     config: &'a SceneConfig,
+    /// Separation checks spent so far (see [`MAX_LAYOUT_CHECKS`]).
+    checks: u64,
     starts: Vec<Vec2>,
     goals: Vec<Vec2>,
     radii: Vec<f64>,
 }
 
 impl Placer<'_> {
-    fn fits(&self, start: Vec2, goal: Vec2, radius: f64) -> bool {
+    /// Whether the work budget is spent: the layout gives up as too dense.
+    fn exhausted(&self) -> bool {
+        self.checks > MAX_LAYOUT_CHECKS
+    }
+
+    fn fits(&mut self, start: Vec2, goal: Vec2, radius: f64) -> bool {
+        self.checks += self.starts.len() as u64;
         let margin = self.config.separation_margin;
         self.starts.iter().zip(&self.goals).zip(&self.radii).all(|((s, g), r)| {
             let min = radius + r + margin;
@@ -90,13 +106,8 @@ impl Placer<'_> {
         self.radii.push(radius);
     }
 
-    fn too_dense(&self) -> SimError {
-        SimError::TooDense {
-            field: "humans",
-            placed: self.starts.len(),
-            requested: self.config.humans + 1,
-            tries: self.config.max_tries,
-        }
+    fn too_dense(&self, tries: usize) -> SimError {
+        SimError::TooDense { field: "humans", placed: self.starts.len(), requested: self.config.humans + 1, tries }
     }
 
     /// The robot is first, so nothing can reject it: exactly on the circle, goal at the antipode.
@@ -121,7 +132,10 @@ impl Placer<'_> {
     fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64) -> Result<(), SimError> {
         let noise = self.config.start_noise;
         let radius = self.config.human_radius;
-        for _ in 0..self.config.max_tries {
+        for tries in 0..self.config.max_tries {
+            if self.exhausted() {
+                return Err(self.too_dense(tries));
+            }
             let u = rng.unit_vector();
             let nx = rng.uniform(-noise, noise);
             let ny = rng.uniform(-noise, noise);
@@ -132,12 +146,15 @@ impl Placer<'_> {
                 return Ok(());
             }
         }
-        Err(self.too_dense())
+        Err(self.too_dense(self.config.max_tries))
     }
 
     fn human_in_square(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
         let radius = self.config.human_radius;
-        for _ in 0..self.config.max_tries {
+        for tries in 0..self.config.max_tries {
+            if self.exhausted() {
+                return Err(self.too_dense(tries));
+            }
             let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
             let goal = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
             if self.fits(start, goal, radius) {
@@ -145,6 +162,6 @@ impl Placer<'_> {
                 return Ok(());
             }
         }
-        Err(self.too_dense())
+        Err(self.too_dense(self.config.max_tries))
     }
 }

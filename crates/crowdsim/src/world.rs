@@ -5,10 +5,28 @@ use orca::{compute_new_velocities, Agent, ObstacleSet, Workspace};
 use crate::frame::LocalFrame;
 use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
-use crate::reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
+use crate::reward::{clamp_offset, low_level_reward, with_norm, OptionEnd, OptionSummary, OptionTracker};
 use crate::rng::Fnv1a64;
 use crate::scene::{generate, Layout};
 use crate::{Scenario, SceneConfig, SimError, Stream, Vec2};
+
+/// Largest accepted `|x|` or `|y|` (m) of a per-step point: a sub-goal or an
+/// observation target. Every point a world produces stays within it (scenes span at
+/// most 2e4 m, and the config's ranges let the robot travel at most `1e6` steps of
+/// `1e3 m/s * 10 s`, 1e10 m, as far as a sub-goal offset reaches), so a world's own
+/// points can always be handed back; past about 1e154 m distances would overflow.
+pub const MAX_INPUT_COORDINATE: f64 = 1e12;
+
+/// `point` must be finite and within [`MAX_INPUT_COORDINATE`].
+pub(crate) fn check_point(field: &'static str, env: usize, point: Vec2) -> Result<(), SimError> {
+    if !(point.x.is_finite() && point.y.is_finite()) {
+        return Err(SimError::NonFiniteInput { field, env });
+    }
+    if !(point.x.abs() <= MAX_INPUT_COORDINATE && point.y.abs() <= MAX_INPUT_COORDINATE) {
+        return Err(SimError::InputOutOfRange { field, env, bound: MAX_INPUT_COORDINATE });
+    }
+    Ok(())
+}
 
 /// What one step produced.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -147,7 +165,7 @@ impl World {
     ///
     /// # Arguments
     /// * `action` - the robot's preferred velocity (world frame, m/s), clipped to norm
-    ///   `robot_v_pref`.
+    ///   `robot_v_pref`; any finite value is accepted, however large.
     ///
     /// # Errors
     /// [`SimError::NonFiniteInput`] for a NaN or infinite action,
@@ -254,15 +272,19 @@ impl World {
     /// sub-goal is set by then, the old one if the caller set none.
     ///
     /// # Errors
-    /// [`SimError::NonFiniteInput`] for a NaN or infinite point.
+    /// [`SimError::NonFiniteInput`] for a NaN or infinite point,
+    /// [`SimError::InputOutOfRange`] for a coordinate beyond [`MAX_INPUT_COORDINATE`].
     pub fn set_subgoal(&mut self, point: Vec2) -> Result<(), SimError> {
-        if !(point.x.is_finite() && point.y.is_finite()) {
-            return Err(SimError::NonFiniteInput { field: "subgoal", env: 0 });
-        }
+        check_point("subgoal", 0, point)?;
+        self.start_option_toward(point);
+        Ok(())
+    }
+
+    /// Fixes the sub-goal `point` (finite) and starts a new option toward it.
+    fn start_option_toward(&mut self, point: Vec2) {
         self.subgoal = point;
         self.option = OptionTracker::new(self.agents[0].position, point);
         self.option_active = true;
-        Ok(())
     }
 
     /// Sets the sub-goal from the high level's output: an offset in the high-level frame
@@ -273,13 +295,16 @@ impl World {
     /// The sub-goal in world coordinates.
     ///
     /// # Errors
-    /// [`SimError::NonFiniteInput`] for a NaN or infinite offset.
+    /// [`SimError::NonFiniteInput`] for a NaN or infinite offset (any finite one is
+    /// clamped, however large).
     pub fn set_subgoal_offset(&mut self, offset: Vec2) -> Result<Vec2, SimError> {
         if !(offset.x.is_finite() && offset.y.is_finite()) {
             return Err(SimError::NonFiniteInput { field: "subgoal", env: 0 });
         }
         let point = self.high_level_frame().point_to_world(clamp_offset(offset, self.subgoal_radius()));
-        self.set_subgoal(point)?;
+        // Within the sub-goal radius of the robot: finite, and not held to the bound on
+        // caller-given points.
+        self.start_option_toward(point);
         Ok(point)
     }
 
@@ -311,7 +336,7 @@ impl World {
     ///
     /// # Errors
     /// [`SimError::BufferLength`] for short buffers, [`SimError::NonFiniteInput`] for a
-    /// NaN target.
+    /// NaN target, [`SimError::InputOutOfRange`] for one beyond [`MAX_INPUT_COORDINATE`].
     pub fn observe(&self, target: Vec2, laser: &mut [f32], vector: &mut [f32]) -> Result<(), SimError> {
         if laser.len() < LASER_LEN {
             return Err(SimError::BufferLength { field: "laser", expected: LASER_LEN, got: laser.len() });
@@ -319,9 +344,7 @@ impl World {
         if vector.len() < VECTOR_LEN {
             return Err(SimError::BufferLength { field: "vector", expected: VECTOR_LEN, got: vector.len() });
         }
-        if !(target.x.is_finite() && target.y.is_finite()) {
-            return Err(SimError::NonFiniteInput { field: "target", env: 0 });
-        }
+        check_point("target", 0, target)?;
         self.observe_unchecked(target, laser, vector);
         Ok(())
     }
@@ -434,12 +457,17 @@ impl World {
     }
 }
 
-/// `v`, scaled down to norm `max` if longer.
+/// `v`, scaled down to norm `max` if longer (finite `v` of any size: past about 1e154
+/// `|v|^2` overflows, and the scaling then divides by the larger component first).
 #[inline]
 fn clip(v: Vec2, max: f64) -> Vec2 {
     let n_sq = v.norm_squared();
     if n_sq > max * max {
-        v * (max / n_sq.sqrt())
+        if n_sq.is_finite() {
+            v * (max / n_sq.sqrt())
+        } else {
+            with_norm(v, max)
+        }
     } else {
         v
     }
