@@ -47,6 +47,38 @@ def test_the_report_does_not_depend_on_how_many_envs_run_it():
     assert one.episodes == seven.episodes
 
 
+def test_a_learned_policy_s_report_is_the_same_bits_for_any_batch_size_and_thread_count():
+    import torch
+
+    from hrlnav.policy import shipped_policy
+
+    threads = torch.get_num_threads()
+    reports = []
+    try:
+        for num_envs, torch_threads in ((1, 1), (7, 2), (13, 1), (13, 2)):
+            torch.set_num_threads(torch_threads)
+            report = evaluate(shipped_policy("hrl", "square"), "square", episodes=13, num_envs=num_envs)
+            reports.append(report.to_json())
+    finally:
+        torch.set_num_threads(threads)
+    assert all(r == reports[0] for r in reports), "episode metrics moved with the batch or the threads"
+
+
+def test_the_command_line_report_does_not_depend_on_omp_threads(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    outputs = []
+    for threads in ("1", "2"):
+        path = tmp_path / f"threads{threads}.json"
+        subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--scene", "square", "--episodes", "7",
+                        "--json", str(path)], check=True, capture_output=True,
+                       env={**os.environ, "OMP_NUM_THREADS": threads})
+        outputs.append(path.read_bytes())
+    assert outputs[0] == outputs[1]
+
+
 def test_orca_crosses_an_empty_scene_every_time():
     r = evaluate(OrcaPolicy(), "squeeze", episodes=20, humans=0).summary()
     assert r["success"]["rate"] == 1.0
@@ -95,12 +127,13 @@ def test_a_bad_guard_value_on_the_command_line_is_named_not_a_traceback():
     import sys
 
     for command in ("eval", "render"):
-        for flag in ("--orca-safety-margin", "--orca-imminent-horizon"):
+        for flag, value in (("--orca-safety-margin", "-1"), ("--orca-imminent-horizon", "-1"),
+                            ("--orca-safety-margin", "1e200")):
             out = subprocess.run([sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene",
-                                  "squeeze", flag, "-1"], capture_output=True, text=True)
+                                  "squeeze", flag, value], capture_output=True, text=True)
             name = flag[2:].replace("-", "_")
-            assert out.returncode != 0 and f"{name} must be finite and >= 0, got -1" in out.stderr, out.stderr
-            assert "Traceback" not in out.stderr
+            assert out.returncode != 0 and f"{name} must be" in out.stderr and f"got {value}" in out.stderr, out.stderr
+            assert "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
 def test_a_report_that_cannot_be_written_is_named_not_a_traceback(tmp_path):

@@ -2,8 +2,10 @@
 
 The test set is episodes with seeds ``0 .. episodes - 1`` of a named stream (``test`` by
 default). B envs run them in parallel; with NEXT_STEP autoreset every seed is played
-exactly once whatever B is, and episodes with seeds past the set are discarded, so the
-report does not depend on B.
+exactly once whatever B is, and episodes with seeds past the set are discarded. The
+learned policies run their actors in a fixed layout (``policy.INFERENCE_ROWS`` rows a
+pass, one thread), so the report is the same bits whatever B and torch's thread count,
+on one machine and torch build; another CPU or torch version may round differently.
 """
 
 from __future__ import annotations

@@ -140,6 +140,33 @@ class OrcaPolicy:
         return forward
 
 
+#: Rows per inference pass. A matrix product's rounding depends on its shape and on how
+#: many threads share it, so actors run in passes of exactly this many rows (the last
+#: one padded with zeros) on one thread: an env's actions are then the same bits
+#: whatever the batch size and torch's thread count (not across CPUs or torch builds).
+INFERENCE_ROWS = 64
+
+
+@torch.no_grad()
+def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
+    """``actor``'s actions (B, 2) for a ``BatchSim`` observation, in the fixed layout of
+    ``INFERENCE_ROWS`` rows per pass."""
+    laser, vector = torch.as_tensor(obs["laser"]), vector_of(obs)
+    rows = len(laser)
+    padded = -(-rows // INFERENCE_ROWS) * INFERENCE_ROWS
+    if padded != rows:
+        laser = torch.cat([laser, laser.new_zeros((padded - rows, *laser.shape[1:]))])
+        vector = torch.cat([vector, vector.new_zeros((padded - rows, *vector.shape[1:]))])
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        out = [actor(laser[k:k + INFERENCE_ROWS], vector[k:k + INFERENCE_ROWS])
+               for k in range(0, padded, INFERENCE_ROWS)]
+    finally:
+        torch.set_num_threads(threads)
+    return torch.cat(out)[:rows].numpy()
+
+
 class LearnedPolicy:
     """Trained actors, acting deterministically. With ``high`` (hierarchical), each new
     option's sub-goal is the high actor's offset in the goal frame; without (mono), the
@@ -167,11 +194,12 @@ class LearnedPolicy:
     def offsets(self, sim: BatchSim, obs: dict[str, np.ndarray], mask: np.ndarray) -> np.ndarray:
         """The high level's sub-goal offsets (B, 2, goal frame) from its observation
         ``obs``, before ``rule`` makes them options (a demonstration overrides this)."""
-        return self.high(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        assert self.high is not None
+        return infer(self.high, obs)
 
     @torch.no_grad()
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        velocity = self.low(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+        velocity = infer(self.low, obs)
         return velocity * self.pace[:, None] if self.pace is not None else velocity
 
     @classmethod

@@ -101,7 +101,7 @@ class BatchSim:
         self._batch = _sim.Batch(scene, num_envs, stream=stream, seed=seed, overrides=fields)
         self.scene = scene
         self.num_envs = self._batch.num_envs
-        self.seed = int(seed)
+        self.seed = int(self._batch.seeds()[0])
         self.stream = stream
         self._started = False
         self._obs = _observation(self._batch.laser, self._batch.vector)
@@ -133,7 +133,9 @@ class BatchSim:
 
     def metrics(self) -> dict[str, np.ndarray]:
         """Each env's current episode metrics so far (final ones right after the step that
-        ended it): fresh (B,) arrays named as ``info["episode"]``."""
+        ended it): fresh (B,) arrays named as ``info["episode"]``. ``min_distance`` is
+        +inf while no human has been measured (a world without humans, or an episode
+        before its first step): the minimum over nothing."""
         m = self._batch.metrics()
         out = {name: m[:, k] for k, name in enumerate(METRIC_NAMES)}
         out["outcome"] = EVENT_NAMES[m[:, 0].astype(np.int64)]

@@ -119,7 +119,7 @@ impl fmt::Display for SimError {
             SimError::TooDense { field, placed, requested, tries } => write!(
                 f,
                 "{field}: too dense, placed {placed} of {requested} agents, the next failed {tries} tries; \
-                 lower humans or raise size (or lower separation_margin)"
+                 lower humans, human_radius or robot_radius, or raise size (or lower separation_margin)"
             ),
             SimError::NonFiniteInput { field, env } => {
                 write!(f, "{field} of env {env} must be finite (no NaN or inf)")

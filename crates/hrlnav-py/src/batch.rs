@@ -4,7 +4,7 @@
 
 use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error, text, whole};
 use crowdsim::{
-    Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, OPTION_VALUES,
+    Batch, ConfigValue, MAX_ENVS, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, OPTION_VALUES,
     ROBOT_STATE_LEN, VECTOR_LEN,
 };
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
@@ -12,9 +12,6 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList};
-
-/// Placeholder until the core exports its bound.
-const MAX_ENVS: usize = 100_000;
 
 /// A laser `(B, 9, 360)` and vector part `(B, 5)`, fresh arrays.
 type Observation<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<f32>>);

@@ -123,19 +123,13 @@ impl PySimulator {
     /// Sets every agent's position from an (N, 2) array.
     fn set_positions(&mut self, positions: &Bound<'_, PyAny>) -> PyResult<()> {
         let p = points(positions, "positions", Some(self.sim.agents().len()))?;
-        for (i, p) in p.into_iter().enumerate() {
-            self.sim.agent_mut(i).map_err(value_error)?.position = p;
-        }
-        Ok(())
+        self.set_all(&p, |agent, p| agent.position = p)
     }
 
     /// Sets every agent's velocity from an (N, 2) array.
     fn set_velocities(&mut self, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
         let v = points(velocities, "velocities", Some(self.sim.agents().len()))?;
-        for (i, v) in v.into_iter().enumerate() {
-            self.sim.agent_mut(i).map_err(value_error)?.velocity = v;
-        }
-        Ok(())
+        self.set_all(&v, |agent, v| agent.velocity = v)
     }
 
     /// Advances one time step (the GIL is released meanwhile).
@@ -178,6 +172,22 @@ impl PySimulator {
 
     fn __repr__(&self) -> String {
         format!("Simulator(time_step={}, agents={})", self.sim.time_step(), self.sim.agents().len())
+    }
+}
+
+impl PySimulator {
+    /// Writes `values[i]` into agent i with `write`, after checking every changed agent
+    /// against the orca crate's ranges: a bad row changes no agent.
+    fn set_all(&mut self, values: &[Vec2], write: impl Fn(&mut Agent, Vec2)) -> PyResult<()> {
+        let mut changed = self.sim.agents().to_vec();
+        for (i, (agent, &v)) in changed.iter_mut().zip(values).enumerate() {
+            write(agent, v);
+            agent.validate(i).map_err(value_error)?;
+        }
+        for (i, agent) in changed.into_iter().enumerate() {
+            *self.sim.agent_mut(i).map_err(value_error)? = agent;
+        }
+        Ok(())
     }
 }
 
