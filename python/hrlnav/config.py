@@ -4,8 +4,10 @@ defaults, then a TOML file, then command-line flags, and saved with the run."""
 from __future__ import annotations
 
 import dataclasses
+import datetime
 import json
 import math
+import os
 import tomllib
 import typing
 from pathlib import Path
@@ -31,6 +33,99 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for high_demo_via, after its own 900,000
 DEMO_SIDES = ("left", "predicted")  # the values of high_demo_side
 DEMO_LOSSES = ("squared", "absolute")  # the values of high_demo_loss
+SCENES = ("squeeze", "circle", "square", "concentric")
+SEEDS = 2**32  # a run's seed is in [0, SEEDS): its train stream starts at seed * 1e6, the world's seeds are u64
+CHOICES: dict[str, tuple[str, ...]] = {"scene": SCENES, "policy": ("hrl", "mono"),
+                                       "high_prior_toward": ("straight", "start"), "high_demo_side": DEMO_SIDES,
+                                       "high_demo_loss": DEMO_LOSSES}
+
+
+@dataclasses.dataclass(frozen=True)
+class Range:
+    """Where a number may lie: ``low``/``high`` (None: unbounded), each end closed unless
+    ``*_open``; floats must also be finite unless ``finite`` is False (inf allowed, nan
+    never)."""
+
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    finite: bool = True
+    note: str = ""  # after the range in the message: units, or why the bound
+
+    def holds(self, value: float) -> bool:
+        if value != value or (self.finite and not math.isfinite(value)):  # nan never
+            return False
+        if self.low is not None and not (value > self.low if self.low_open else value >= self.low):
+            return False
+        return self.high is None or (value < self.high if self.high_open else value <= self.high)
+
+    def text(self, integer: bool) -> str:
+        number = (lambda x: f"{x:,}") if integer else (lambda x: f"{x:g}")
+        if self.low is not None and self.high is not None and not integer:
+            return (f"in {'(' if self.low_open else '['}{number(self.low)}, {number(self.high)}"
+                    f"{')' if self.high_open else ']'}{self.note}")
+        parts = [] if integer or not self.finite else ["finite"]
+        if self.low is not None:
+            parts.append(f"{'>' if self.low_open else '>='} {number(self.low)}")
+        if self.high is not None:
+            parts.append(f"{'<' if self.high_open else '<='} {number(self.high)}")
+        return " and ".join(parts) + self.note
+
+    def check(self, name: str, value: float, integer: bool) -> None:
+        if not self.holds(value):
+            raise ValueError(f"{name} must be {self.text(integer)}, got {value!r}")
+
+
+_SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
+_COST, _AT_LEAST_0, _AT_LEAST_1 = Range(), Range(0), Range(1)
+_MEMORY = " (a transition holds two 9 x 360 float16 lasers, 13 kB: 1,000,000 is 13 GB)"
+# Every numeric field's range. The upper bounds of the fields that size allocations
+# (worlds, memories, batches, threads) keep a typo from asking for terabytes.
+RANGES: dict[str, Range] = {
+    "size": Range(0, low_open=True), "humans": Range(0, 10_000, note=" (the world's limit)"),
+    "orca_safety_margin": _AT_LEAST_0, "orca_imminent_horizon": _AT_LEAST_0,
+    "seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
+    "steps": Range(1, 10**12), "num_envs": Range(1, 4096), "torch_threads": Range(1, 256),
+    "gamma": Range(0, 1, low_open=True, high_open=True), "tau": Range(0, 1, low_open=True),
+    "actor_lr": _RATE, "critic_lr": _RATE, "high_actor_lr": _RATE, "high_critic_lr": _RATE,
+    "batch_size": Range(1, 8192), "replay_size": Range(1, 1_000_000, note=_MEMORY),
+    "success_share": Range(0, 1, low_open=True, high_open=True, note=" (both memories are drawn from)"),
+    "learning_starts": _AT_LEAST_1, "updates_per_step": Range(0, 100),
+    "noise_start": _AT_LEAST_0, "noise_end": _AT_LEAST_0,
+    "high_batch_size": Range(1, 8192), "high_replay_size": Range(1, 1_000_000, note=_MEMORY),
+    "high_learning_starts": _AT_LEAST_1, "high_updates_per_option": Range(0, 100),
+    "high_target_every": _AT_LEAST_1, "high_noise": _AT_LEAST_0, "high_prior_weight": _AT_LEAST_0,
+    "high_via_spread": _AT_LEAST_0, "high_via_share": _SHARE,
+    "high_actor_starts": _AT_LEAST_0, "high_actor_search": Range(0, 256),
+    "high_search_spread": Range(0, low_open=True), "high_self_imitation": _AT_LEAST_0,
+    "high_demo_via": _AT_LEAST_0, "high_demo_starts": Range(0, DEMO_SEEDS),
+    "high_demo_switch": Range(0, finite=False, note=" (inf: never)"),
+    "high_demo_bearing": Range(0, 90, high_open=True, note=" degrees"),
+    "high_demo_rounds": Range(1, DEMO_SEEDS), "high_demo_episodes": Range(1, DEMO_SEEDS),
+    "high_demo_epochs": Range(1, 1000),
+    "high_gamma": Range(0, 1, high_open=True), "goal_snap_distance": _AT_LEAST_0,
+    "high_collision_reward": _COST, "high_timeout_reward": _COST,
+    "val_every": _AT_LEAST_1, "val_episodes": Range(1, 1_000_000), "checkpoint_every": _AT_LEAST_1,
+}
+
+
+def _base(kind: Any) -> type:
+    """The field's type without its None (``int | None`` -> int)."""
+    return next(t for t in (typing.get_args(kind) or (kind,)) if t is not type(None))
+
+
+def _check_type(name: str, value: Any, kind: Any) -> None:
+    """Refuses a value the field's type does not take (bool is no number here)."""
+    if value is None and type(None) in typing.get_args(kind):
+        return
+    base = _base(kind)
+    ok = {bool: lambda v: isinstance(v, bool),
+          int: lambda v: isinstance(v, int) and not isinstance(v, bool),
+          float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+          str: lambda v: isinstance(v, str)}[base](value)
+    if not ok:
+        raise ValueError(f"{name} must be {base.__name__}, got {value!r}")
 
 
 @dataclasses.dataclass
@@ -71,7 +166,8 @@ class TrainConfig:
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
     seed: int = 0
     """Seeds torch, numpy and the training scenario stream (episode seeds start at
-    ``seed * 1_000_000``)."""
+    ``seed * 1_000_000``); 0 <= seed < 2**32, so every seed derived from it fits the
+    world's u64 with room to spare."""
     steps: int = 300_000
     """Environment steps to train for, summed over all envs."""
     num_envs: int = 16
@@ -281,83 +377,54 @@ class TrainConfig:
         hints = typing.get_type_hints(cls)
         return {f.name: hints[f.name] for f in dataclasses.fields(cls)}
 
-    def updated(self, values: dict[str, Any], source: str) -> "TrainConfig":
-        """A copy with ``values`` applied; unknown names and wrong types raise
-        ``ValueError`` naming the field and ``source``."""
+    def updated(self, values: dict[str, Any], source: str, typed: bool = False) -> "TrainConfig":
+        """A copy with ``values`` applied; unknown names, wrong types and values out of
+        range raise ``ValueError`` naming ``source``, the field and what it may be.
+        ``typed``: the values come from a TOML file, where a string is never a number."""
         types = self.field_types()
         out = dataclasses.replace(self)
         for name, value in values.items():
             if name not in types:
                 raise ValueError(f"{source}: unknown setting {name!r}; known: {', '.join(types)}")
-            setattr(out, name, _coerce(name, value, types[name], source))
-        out.validate()
+            setattr(out, name, _coerce(name, value, types[name], source, typed))
+        try:
+            out.validate()
+        except ValueError as e:
+            raise ValueError(f"{source}: {e}") from None
         return out
 
     def validate(self) -> None:
-        if self.scene not in ("squeeze", "circle", "square", "concentric"):
-            raise ValueError(f"scene must be squeeze, circle, square or concentric, got {self.scene!r}")
-        if self.policy not in ("hrl", "mono"):
-            raise ValueError(f"policy must be hrl or mono, got {self.policy!r}")
-        for name in ("steps", "num_envs", "batch_size", "replay_size", "high_batch_size", "high_replay_size",
-                     "val_every", "checkpoint_every", "torch_threads"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        for name in ("orca_safety_margin", "orca_imminent_horizon", "goal_snap_distance", "high_via_spread"):
+        """Every field's type and range (``RANGES``, ``CHOICES``), then the rules that tie
+        fields together; ``ValueError`` naming the field, its value and what it may be."""
+        for name, kind in self.field_types().items():
             value = getattr(self, name)
-            if not (value >= 0 and math.isfinite(value)):
-                raise ValueError(f"{name} must be finite and >= 0, got {value}")
-        if not 0 <= self.high_via_share <= 1:
-            raise ValueError(f"high_via_share must be in [0, 1], got {self.high_via_share}")
-        for name in ("high_actor_starts", "high_actor_search"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
-        if not (self.high_search_spread > 0 and math.isfinite(self.high_search_spread)):
-            raise ValueError(f"high_search_spread must be finite and > 0, got {self.high_search_spread}")
-        if self.high_prior_toward not in ("straight", "start"):
-            raise ValueError(f"high_prior_toward must be straight or start, got {self.high_prior_toward!r}")
-        if not (self.high_demo_via >= 0 and math.isfinite(self.high_demo_via)):
-            raise ValueError(f"high_demo_via must be finite and >= 0, got {self.high_demo_via}")
+            _check_type(name, value, kind)
+            if name in CHOICES and value not in CHOICES[name]:
+                raise ValueError(f"{name} must be {' or '.join(CHOICES[name])}, got {value!r}")
+            if name in RANGES and value is not None:
+                RANGES[name].check(name, value, integer=_base(kind) is int)
         if self.high_demo_via and self.policy != "hrl":
             raise ValueError("high_demo_via demonstrates sub-goals: it needs policy hrl")
-        for name in ("high_demo_rounds", "high_demo_episodes", "high_demo_epochs"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        if self.high_demo_side not in DEMO_SIDES:
-            raise ValueError(f"high_demo_side must be {' or '.join(DEMO_SIDES)}, got {self.high_demo_side!r}")
-        if not self.high_demo_switch >= 0:
-            raise ValueError(f"high_demo_switch must be >= 0 (inf: never), got {self.high_demo_switch}")
-        if not 0 <= self.high_demo_bearing < 90:
-            raise ValueError(f"high_demo_bearing must be in [0, 90) degrees, got {self.high_demo_bearing}")
-        if self.high_demo_loss not in DEMO_LOSSES:
-            raise ValueError(f"high_demo_loss must be {' or '.join(DEMO_LOSSES)}, got {self.high_demo_loss!r}")
-        if self.high_demo_starts < 0:
-            raise ValueError(f"high_demo_starts must be >= 0, got {self.high_demo_starts}")
         demo_seeds = self.high_demo_rounds * self.high_demo_episodes + self.high_demo_starts
         if demo_seeds > DEMO_SEEDS:
             raise ValueError(f"high_demo_rounds * high_demo_episodes + high_demo_starts must be <= {DEMO_SEEDS:,} "
                              f"(the demonstration's share of the run's train seeds), got {demo_seeds:,}")
-        if not (self.high_self_imitation >= 0 and math.isfinite(self.high_self_imitation)):
-            raise ValueError(f"high_self_imitation must be finite and >= 0, got {self.high_self_imitation}")
         if self.high_self_imitation and self.high_gamma > 0 and not self.high_episode_return:
             raise ValueError("high_self_imitation needs returns the episodes earned: high_gamma 0 or "
                              "high_episode_return, not a bootstrapped high level")
         if self.high_episode_return and self.high_gamma == 0:
             raise ValueError("high_episode_return needs high_gamma > 0: with 0 the return is the option reward")
-        if not 0 <= self.high_gamma < 1:
-            raise ValueError(f"high_gamma must be in [0, 1), got {self.high_gamma}")
-        if not 0 < self.gamma < 1:
-            raise ValueError(f"gamma must be in (0, 1), got {self.gamma}")
 
     def to_toml(self) -> str:
         return "".join(toml_line(name, value) for name, value in dataclasses.asdict(self).items())
 
     @classmethod
     def from_toml(cls, path: Path) -> "TrainConfig":
-        return cls().updated(read_toml(path), str(path))
+        return cls().updated(read_toml(path), str(path), typed=True)
 
     @classmethod
     def from_toml_text(cls, text: str, source: str = "config") -> "TrainConfig":
-        return cls().updated(parse_toml(text, source), source)
+        return cls().updated(parse_toml(text, source), source, typed=True)
 
 
 def toml_line(name: str, value: Any) -> str:
@@ -387,31 +454,68 @@ def parse_toml(text: str, source: str) -> dict[str, Any]:
         raise ValueError(f"{source} is not valid TOML: {e}") from e
 
 
-def _coerce(name: str, value: Any, kind: Any, source: str) -> Any:
-    """Converts a TOML or command-line value to the field's type."""
+def _coerce(name: str, value: Any, kind: Any, source: str, typed: bool = False) -> Any:
+    """Converts a command-line string, or checks a TOML or Python value, to the field's
+    type. ``typed``: ``value`` comes from a file that has types of its own (TOML), so a
+    string is no number there (``tau = "0.1"`` is a mistake, not a float)."""
     allowed = typing.get_args(kind) or (kind,)
     if value is None or (isinstance(value, str) and value.lower() == "none"):
         if type(None) in allowed:
             return None
         raise ValueError(f"{source}: {name} cannot be none")
-    base = next(t for t in allowed if t is not type(None))
+    base = _base(kind)
     try:
-        if base is bool:
-            if isinstance(value, str):
+        if isinstance(value, str) and base is not str:
+            if typed:
+                raise ValueError
+            if base is bool:
                 if value.lower() not in ("true", "false"):
                     raise ValueError
                 return value.lower() == "true"
+            if base is int:
+                try:
+                    return int(value)
+                except ValueError:
+                    number = float(value)  # 3e5 is an integer too
+                    if not number.is_integer():
+                        raise
+                    return int(number)
+            return float(value)
+        if base is bool:
             if not isinstance(value, bool):
                 raise ValueError
             return value
         if base is int:
-            if isinstance(value, bool) or (isinstance(value, float) and not value.is_integer()):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                    (isinstance(value, float) and not value.is_integer()):
                 raise ValueError
             return int(value)
         if base is float:
-            if isinstance(value, bool):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ValueError
             return float(value)
-        return str(value)
-    except ValueError:
-        raise ValueError(f"{source}: {name} must be {base.__name__}, got {value!r}") from None
+        if isinstance(value, os.PathLike):
+            return os.fspath(value)
+        if not isinstance(value, str):
+            raise ValueError
+        return value
+    except (ValueError, TypeError, OverflowError):
+        kind_of = f" ({_toml_kind(value)})" if not isinstance(value, (int, float)) else ""
+        raise ValueError(f"{source}: {name} must be {base.__name__}, got {value!r}{kind_of}") from None
+
+
+def _toml_kind(value: Any) -> str:
+    """What a TOML value is, in TOML's words."""
+    if isinstance(value, str):
+        return "a string"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, datetime.datetime):
+        return "a date-time"
+    if isinstance(value, datetime.date):
+        return "a date"
+    if isinstance(value, datetime.time):
+        return "a time"
+    return type(value).__name__
