@@ -7,6 +7,7 @@ code from the file.
 
 from __future__ import annotations
 
+import pickle
 from pathlib import Path
 from typing import Any
 
@@ -66,7 +67,37 @@ def load(path: Path) -> dict[str, Any]:
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # torch raises many types for a damaged zip or pickle
-        raise ValueError(f"checkpoint {path} is truncated or corrupt ({type(e).__name__}: {e})") from None
+        raise ValueError(f"checkpoint {path} is truncated or corrupt ({type(e).__name__}: {_reason(e)})") from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ValueError(f"{path} is not an hrlnav checkpoint (expected format {FORMAT!r})")
     return payload
+
+
+def load_run(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """A training checkpoint and the config it saved: ``ValueError`` when the file is
+    no checkpoint (``load``) or one without a training config (a policy file has one,
+    a foreign file with our format tag may not)."""
+    payload = load(path)
+    config = payload.get("config")
+    if not isinstance(config, dict):
+        raise ValueError(f"checkpoint {path} holds no training config: not a run's checkpoint.pt")
+    return payload, config
+
+
+def _reason(error: BaseException) -> str:
+    """What went wrong reading a file, without torch's advice: a weights-only refusal
+    names its cause after "WeightsUnpickler error:" (a foreign pickle, or bytes that are
+    no pickle at all), anything else on its first line."""
+    text = str(error)
+    if "WeightsUnpickler error:" in text:
+        cause = " ".join(text.split("WeightsUnpickler error:", 1)[1].split("Check the documentation")[0].split())
+        return f"not plain tensors and numbers: {cause}" if cause else "not plain tensors and numbers"
+    return first_line(error)
+
+
+def first_line(error: BaseException, limit: int = 200) -> str:
+    """An exception's message up to its first line break (torch appends paragraphs of
+    advice), at most ``limit`` characters."""
+    lines = str(error).strip().splitlines()
+    text = lines[0] if lines else ""
+    return text if len(text) <= limit else text[: limit - 3] + "..."
