@@ -4,8 +4,17 @@ never half of one: checkpoints, exported policies, reports and pictures all use 
 from __future__ import annotations
 
 import os
+import re
 import tempfile
-from typing import Callable
+from pathlib import Path
+from typing import Callable, Iterable
+
+
+def _temporary_prefix(name: str) -> str:
+    return f".{name}."
+
+
+TEMPORARY_SUFFIX = ".tmp"
 
 
 def write_atomic(target: str | os.PathLike[str], write: Callable[[str], None]) -> None:
@@ -14,7 +23,7 @@ def write_atomic(target: str | os.PathLike[str], write: Callable[[str], None]) -
     error the temporary file is removed and ``target`` is untouched."""
     directory, name = os.path.split(os.path.abspath(target))
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=directory)
+        fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(name), suffix=TEMPORARY_SUFFIX, dir=directory)
     except OSError as e:  # name the file asked for, not the temporary one
         raise OSError(f"cannot write {target}: {e.strerror} ({directory})") from None
     os.close(fd)
@@ -32,3 +41,24 @@ def write_atomic(target: str | os.PathLike[str], write: Callable[[str], None]) -
         except FileNotFoundError:
             pass
         raise
+
+
+def remove_orphans(directory: str | os.PathLike[str], names: Iterable[str]) -> list[Path]:
+    """Removes the temporary files that a process killed inside ``write_atomic`` left in
+    ``directory`` beside each of ``names`` (``.NAME.XXXXXXXX.tmp``); returns them. Only
+    for a folder no other process is writing to: a live writer's temporary looks the
+    same."""
+    directory = Path(directory)
+    if not directory.is_dir():
+        return []
+    patterns = [re.compile(re.escape(_temporary_prefix(name)) + r"[A-Za-z0-9_]+" + re.escape(TEMPORARY_SUFFIX))
+                for name in names]
+    removed = []
+    for path in directory.iterdir():
+        if any(p.fullmatch(path.name) for p in patterns) and path.is_file():
+            try:
+                path.unlink()
+            except FileNotFoundError:
+                continue
+            removed.append(path)
+    return sorted(removed)

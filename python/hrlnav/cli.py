@@ -119,8 +119,7 @@ def cmd_train(args: argparse.Namespace) -> None:
         if unknown or args.config:
             raise SystemExit("error: --resume continues a run as configured, so only --steps may change; "
                              "--branch RUN --out NEW starts a new run from it with other settings")
-        steps = int(flags["steps"]) if "steps" in flags else None
-        resume(Path(args.resume), steps)
+        resume(Path(args.resume), flags.get("steps"))
         return
     if args.out is None:
         raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
@@ -169,8 +168,10 @@ def cmd_render(args: argparse.Namespace) -> None:
 
 
 def cmd_export(args: argparse.Namespace) -> None:
+    from hrlnav.checkpoint import load_run
     from hrlnav.policy import export_policy
 
+    load_run(Path(args.checkpoint))  # a file without a training config: one line, before export reads it
     deployment = dict(_setting(text) for text in args.deploy)
     meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
     c = meta["config"]
@@ -187,10 +188,17 @@ def _setting(text: str) -> tuple[str, str]:
     return name.strip(), value.strip()
 
 
+class _Parser(argparse.ArgumentParser):
+    """Command-line mistakes as one line, as every other error of ``main`` is."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {message} (see {self.prog} --help)\n")
+
+
 def main(argv: list[str] | None = None) -> None:
     from hrlnav.config import TrainConfig
 
-    parser = argparse.ArgumentParser(prog="hrlnav", description="Robot navigation among moving people.")
+    parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
     t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
@@ -245,7 +253,7 @@ def main(argv: list[str] | None = None) -> None:
         try:
             commands[args.command](args)
         except (ValueError, OSError) as e:  # bad input, or a file that cannot be written: one line
-            raise SystemExit(f"error: {e}") from None
+            raise SystemExit(f"error: {' '.join(str(e).split())}") from None
     elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
     elif args.command == "bench":

@@ -55,7 +55,7 @@ import torch
 from torch import nn
 
 from hrlnav import checkpoint
-from hrlnav.atomic import write_atomic
+from hrlnav.atomic import remove_orphans, write_atomic
 from hrlnav.config import TrainConfig, read_toml, toml_line
 from hrlnav.demo import Round, clone_route
 from hrlnav.evaluate import evaluate
@@ -69,6 +69,11 @@ from hrlnav.sim import BatchSim
 from hrlnav.symmetry import with_mirror_images
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
+LOG_FIELDS = ("env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
+              "high_actor", "val_success", "steps_per_s", "seconds")
+# The columns of progress.csv that measure the wall clock, not the run: a resumed run's
+# log equals the uninterrupted one's in every other column.
+WALL_CLOCK_FIELDS = ("steps_per_s", "seconds")
 EPISODE_ENDS = ("success", "collision", "timeout")  # the events (``EVENT_NAMES``) that end an episode
 
 
@@ -90,6 +95,7 @@ class Trainer:
     """One training run in ``out`` (config.toml, progress.csv, checkpoint.pt, best.pt)."""
 
     def __init__(self, config: TrainConfig, out: Path, resume: dict[str, Any] | None = None):
+        config.validate()  # a config made without ``updated`` is checked here
         self.config = c = config
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
@@ -142,6 +148,8 @@ class Trainer:
         self.updates = 0
         self.high_updates = 0
         self.last_validation = 0  # env steps at the last validation (or the run's start)
+        self.last_log = 0  # env steps at the last progress.csv row (or the run's start)
+        self.last_checkpoint = 0  # env steps at the last checkpoint (or the run's start)
         self.update_credit = 0.0
         self.high_credit = 0.0
         self.episodes = 0
@@ -470,8 +478,10 @@ class Trainer:
             "high_replay": self.high_replay.state_dict(),
             "counters": {k: getattr(self, k) for k in ("env_steps", "updates", "high_updates", "update_credit",
                                                          "high_credit", "episodes", "best_val",
-                                                         "next_episode_seed", "last_validation")},
+                                                         "next_episode_seed", "last_validation", "last_log",
+                                                         "last_checkpoint")},
             "recent": list(self.recent),
+            "losses": dict(self.losses),  # the next progress row shows them until the next update
             "numpy_rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
         }
@@ -486,13 +496,16 @@ class Trainer:
             self.high_replay.load_state_dict(checkpoint.from_storable(payload["high_replay"]))
             for k, v in payload["counters"].items():
                 setattr(self, k, v)
-            if "last_validation" not in payload["counters"]:  # older checkpoints: count from here
-                self.last_validation = self.env_steps
+            for k in ("last_validation", "last_log", "last_checkpoint"):
+                if k not in payload["counters"]:  # older checkpoints: the schedule counts from here
+                    setattr(self, k, self.env_steps)
             self.recent = list(payload["recent"])
+            self.losses = {str(k): float(v) for k, v in payload.get("losses", {}).items()}
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
-        except (KeyError, RuntimeError, TypeError, ValueError) as e:
-            raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: {e})") from None
+        except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
+            raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: "
+                             f"{checkpoint.first_line(e)})") from None
         # The optimizers and the low memory come back with the values they were saved
         # with; the config's own apply (they differ only in a branch).
         c = self.config
@@ -509,6 +522,7 @@ class Trainer:
             self._finish_option(i, "none", option_reward=None)
         if self.config.fresh_seeds_after_checkpoint:
             self.next_episode_seed = self.sim.next_seed
+        self.last_checkpoint = self.env_steps
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
 
@@ -521,25 +535,20 @@ class Trainer:
         an interrupted run would; ``resume`` then continues it exactly)."""
         c = self.config
         stop = c.steps if until is None else min(until, c.steps)
-        (self.out / "config.toml").write_text(c.to_toml())
+        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(c.to_toml()))
         log_path = self.out / "progress.csv"
-        fields = ["env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
-                  "high_actor", "val_success", "steps_per_s", "seconds"]
-        new_log = not log_path.exists()
+        _log_up_to(log_path, self.env_steps)
         log_file = log_path.open("a", newline="")
-        log = csv.DictWriter(log_file, fieldnames=fields)
-        if new_log:
-            log.writeheader()
-        writer = _tensorboard(self.out)
-        start, last_log, last_ckpt = time.perf_counter(), self.env_steps, self.env_steps
-        steps_at_start = self.env_steps
+        log = csv.DictWriter(log_file, fieldnames=LOG_FIELDS)
+        writer = _tensorboard(self.out, self.env_steps)
+        start, steps_at_start = time.perf_counter(), self.env_steps
         try:
             while self.env_steps < stop:
                 self.learn(self.collect_step())
                 val = None
                 if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                     val, self.last_validation = self.validate(), self.env_steps
-                if self.env_steps - last_log >= LOG_EVERY or val is not None:
+                if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
                     success, collision = self._rates()
                     elapsed = time.perf_counter() - start
                     row = dict(env_steps=self.env_steps, episodes=self.episodes, success=round(success, 4),
@@ -554,10 +563,9 @@ class Trainer:
                             if isinstance(v, (int, float)) and k != "env_steps":
                                 writer.add_scalar(k, v, self.env_steps)
                     _progress(self.env_steps, c.steps, success, collision, row["steps_per_s"], val)
-                    last_log = self.env_steps
-                if self.env_steps - last_ckpt >= c.checkpoint_every or self.env_steps >= c.steps:
+                    self.last_log = self.env_steps
+                if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
-                    last_ckpt = self.env_steps
         finally:
             log_file.close()
             if writer is not None:
@@ -575,24 +583,78 @@ def _progress(done: int, total: int, success: float, collision: float, rate: flo
           f"{rate:.0f} steps/s  eta {eta / 60:.1f} min{extra}   ", end="", file=sys.stderr, flush=True)
 
 
-def _tensorboard(out: Path):
-    """A TensorBoard writer when the tensorboard package is installed; the CSV always."""
+def _log_up_to(path: Path, env_steps: int) -> None:
+    """Rewrites progress.csv (atomically, header first) with its rows up to ``env_steps``,
+    the step the run (re)starts from: a resumed run drops the rows its killed self wrote
+    after the checkpoint and writes them again; a fresh run gets the header alone. Rows
+    a kill cut short are dropped too."""
+    rows = []
+    if path.exists():
+        with path.open(newline="") as f:
+            for row in csv.DictReader(f):
+                try:
+                    if None in row.values() or None in row or int(row["env_steps"]) > env_steps:
+                        continue
+                except (KeyError, ValueError):
+                    continue
+                rows.append(row)
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", newline="") as f:
+            log = csv.DictWriter(f, fieldnames=LOG_FIELDS, extrasaction="ignore")
+            log.writeheader()
+            log.writerows(rows)
+
+    write_atomic(path, write)
+
+
+def _tensorboard(out: Path, env_steps: int = 0):
+    """A TensorBoard writer when the tensorboard package is installed; the CSV always. A
+    resumed run hides the events its killed self logged after the checkpoint."""
     try:
         from torch.utils.tensorboard import SummaryWriter
     except ImportError:
         return None
-    return SummaryWriter(str(out / "tensorboard"))
+    return SummaryWriter(str(out / "tensorboard"), purge_step=env_steps + 1 if env_steps else None)
 
 
-def _refuse_a_folder_with_a_run(out: Path) -> None:
-    """A new run never writes over another's checkpoint."""
-    if (Path(out) / "checkpoint.pt").exists():
-        raise ValueError(f"{out} already holds a run: use --resume {out}, or another --out")
+# What a run folder holds. A run folder is a folder holding any of these; its run reached
+# a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
+RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml", "demo.csv")
+
+
+def claim_run_folder(out: Path, purpose: str) -> None:
+    """The one rule for a run folder, for each way into one (``purpose``): ``new`` (train,
+    and a branch's ``--out``) takes a folder that does not exist or holds no run files;
+    ``resume`` takes a folder whose run reached a checkpoint. Refusals (``ValueError``
+    saying how to go on) touch nothing; an accepted folder loses the temporary files a
+    kill during a write left of its run files."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out} is a file, not a run folder")
+    held = [name for name in RUN_FILES if (out / name).exists()]
+    if purpose == "new":
+        if "checkpoint.pt" in held:
+            raise ValueError(f"{out} already holds a run: use --resume {out} to continue it, or another --out "
+                             f"(or delete the folder to start again)")
+        if held:
+            raise ValueError(f"{out} already holds a run that never reached its first checkpoint "
+                             f"({', '.join(held)}): delete the folder to start it again, or use another --out")
+    elif purpose == "resume":
+        if not held:
+            raise ValueError(f"{out} holds no run to resume (no {' or '.join(RUN_FILES[:3])})")
+        if "checkpoint.pt" not in held:
+            raise ValueError(f"{out} holds a run that never reached its first checkpoint, so it cannot resume: "
+                             f"delete the folder and train it again")
+    else:
+        raise ValueError(f"purpose must be new or resume, got {purpose!r}")
+    remove_orphans(out, RUN_FILES)
 
 
 def train(config: TrainConfig, out: Path) -> Trainer:
     """Trains from scratch into ``out``."""
-    _refuse_a_folder_with_a_run(out)
+    config.validate()
+    claim_run_folder(out, "new")
     trainer = Trainer(config, out)
     if config.high_demo_via:
         trainer.imitate_route()
@@ -618,10 +680,10 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     ``branched_from.toml`` records the parent and what changed."""
     source = Path(source)
     path = source / "checkpoint.pt" if source.is_dir() else source
-    _refuse_a_folder_with_a_run(out)
-    payload = checkpoint.load(path)
-    parent = TrainConfig.of_saved(payload["config"], str(path))
-    config = parent.updated(read_toml(toml), str(toml)) if toml is not None else parent
+    claim_run_folder(out, "new")
+    payload, saved = checkpoint.load_run(path)
+    parent = TrainConfig.of_saved(saved, str(path))
+    config = parent.updated(read_toml(toml), str(toml), typed=True) if toml is not None else parent
     config = config.updated(changes, "command line")
     kept = [f"{name} ({getattr(parent, name)!r} -> {getattr(config, name)!r})"
             for name in KEPT_BY_A_BRANCH if getattr(config, name) != getattr(parent, name)]
@@ -630,7 +692,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
                          f"{path} instead")
     if config.init_actors != parent.init_actors:
         raise ValueError("a branch starts from its parent's networks; init_actors cannot change")
-    parent_steps = int(payload.get("counters", {}).get("env_steps", 0))
+    parent_steps = _steps_of(payload, path)
     if config.steps <= parent_steps:
         raise ValueError(f"steps counts the parent's steps too: {config.steps} is not past its {parent_steps}")
     changed = {name: value for name, value in dataclasses.asdict(config).items()
@@ -647,10 +709,25 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
 def resume(out: Path, steps: int | None = None) -> Trainer:
     """Continues the run in ``out`` from its checkpoint. With the same step total the
     continuation is exact; a new total also stretches the exploration-noise schedule."""
-    payload = checkpoint.load(Path(out) / "checkpoint.pt")
-    config = TrainConfig.of_saved(payload["config"], f"{out}/checkpoint.pt")
+    claim_run_folder(out, "resume")
+    path = Path(out) / "checkpoint.pt"
+    payload, saved = checkpoint.load_run(path)
+    config = TrainConfig.of_saved(saved, str(path))
     if steps is not None:
         config = config.updated({"steps": steps}, "--steps")
+        done = _steps_of(payload, path)
+        if config.steps <= done:
+            raise ValueError(f"--steps {config.steps} is not past the checkpoint's {done} steps: a resume "
+                             f"continues from there (steps counts them too)")
     trainer = Trainer(config, out, resume=payload)
     trainer.run()
     return trainer
+
+
+def _steps_of(payload: dict[str, Any], path: Path) -> int:
+    """The env steps a checkpoint was saved at."""
+    counters = payload.get("counters", {})
+    try:
+        return int(counters.get("env_steps", 0))
+    except (AttributeError, TypeError, ValueError):
+        raise ValueError(f"checkpoint {path} has no readable env_steps: not a run's checkpoint.pt") from None
