@@ -99,7 +99,7 @@ RANGES: dict[str, Range] = {
     "high_via_spread": _AT_LEAST_0, "high_via_share": _SHARE,
     "high_actor_starts": _AT_LEAST_0, "high_actor_search": Range(0, 256),
     "high_search_spread": Range(0, low_open=True), "high_self_imitation": _AT_LEAST_0,
-    "high_demo_via": _AT_LEAST_0, "high_demo_starts": Range(0, DEMO_SEEDS),
+    "high_demo_via": _AT_LEAST_0, "high_demo_starts": Range(0, DEMO_SEEDS - 1),
     "high_demo_switch": Range(0, finite=False, note=" (inf: never)"),
     "high_demo_bearing": Range(0, 90, high_open=True, note=" degrees"),
     "high_demo_rounds": Range(1, DEMO_SEEDS), "high_demo_episodes": Range(1, DEMO_SEEDS),
