@@ -1,6 +1,7 @@
 """``hrlnav train --branch``: a new run that continues another's checkpoint with other
 settings (a fine-tune, a change of learning rate, another scene)."""
 
+import csv
 import tomllib
 
 import pytest
@@ -8,7 +9,7 @@ import torch
 
 from hrlnav import checkpoint
 from hrlnav.cli import main
-from hrlnav.train import Trainer, branch
+from hrlnav.train import WALL_CLOCK_FIELDS, Trainer, branch
 
 from test_training import tiny, validated_at, weights
 
@@ -29,6 +30,10 @@ def test_a_branch_with_no_changes_continues_the_run_as_a_resume_would(tmp_path, 
     for x, y in zip(weights(straight), weights(child)):
         assert torch.equal(x, y)
     assert validated_at(tmp_path / "child") == validated_at(tmp_path / "straight")[1:], "the parent's are its own"
+    logged = lambda run: [{k: v for k, v in row.items() if k not in WALL_CLOCK_FIELDS}  # noqa: E731
+                          for row in csv.DictReader((run / "progress.csv").open())]
+    assert logged(tmp_path / "child") == [r for r in logged(tmp_path / "straight") if int(r["env_steps"]) > 120], \
+        "its rows are the uninterrupted run's after the branch point, losses and rates too"
     record = tomllib.loads((tmp_path / "child" / "branched_from.toml").read_text())
     assert record == {"checkpoint": str((parent / "checkpoint.pt").resolve()), "env_steps": 120, "changed": {}}
 
