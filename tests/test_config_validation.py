@@ -64,21 +64,18 @@ def test_the_ends_of_each_range_are_accepted(name):
         if end is None:
             continue
         value = end + inward * (1 if kind is int else 1e-6) if is_open else end
-        changes = {name: value}
-        if name in ("high_demo_rounds", "high_demo_episodes", "high_demo_starts") and value > 1000:
-            changes = {"high_demo_rounds": 1, "high_demo_episodes": 1, "high_demo_starts": 0, name: value}
-        assert getattr(TrainConfig().updated(changes, "test"), name) == value
+        assert getattr(TrainConfig().updated({name: value}, "test"), name) == value
 
 
 def test_the_messages_give_the_value_and_the_range():
     cases = {"tau": (math.nan, "tau must be in (0, 1], got nan"),
-             "val_episodes": (0, "val_episodes must be >= 1 and <= 1,000,000, got 0"),
-             "num_envs": (10**9, "num_envs must be >= 1 and <= 4,096, got 1000000000"),
-             "seed": (SEEDS, "seed must be >= 0 and <= 4,294,967,295"),
+             "val_episodes": (0, "val_episodes must be >= 1, got 0 (allowed: >= 1 and <= 1,000,000)"),
+             "num_envs": (10**9, "num_envs must be <= 4,096, got 1000000000 (allowed: >= 1 and <= 4,096)"),
+             "seed": (SEEDS, "seed must be <= 4,294,967,295, got 4294967296 (allowed: >= 0 and <= 4,294,967,295)"),
              "actor_lr": (0.0, "actor_lr must be finite and > 0, got 0.0"),
              "high_collision_reward": (math.inf, "high_collision_reward must be finite, got inf"),
              "success_share": (1.0, "success_share must be in (0, 1)"),
-             "humans": (10_001, "humans must be >= 0 and <= 10,000")}
+             "humans": (10_001, "humans must be <= 10,000, got 10001 (allowed: >= 0 and <= 10,000)")}
     for name, (value, message) in cases.items():
         with pytest.raises(ValueError) as e:
             TrainConfig().updated({name: value}, "flags")
@@ -102,6 +99,11 @@ def test_toml_is_typed_and_flags_are_text():
     assert (c.tau, c.steps, c.humans, c.protect) == (0.1, 300_000, None, False)
     assert TrainConfig.from_toml_text("steps = 3e5\nhigh_demo_switch = inf\n").steps == 300_000
     assert TrainConfig.from_toml_text(TrainConfig().to_toml()) == TrainConfig()
+
+
+def test_the_demonstration_s_seeds_are_bounded_together():
+    with pytest.raises(ValueError, match="high_demo_rounds . high_demo_episodes . high_demo_starts must be <= 100,000"):
+        TrainConfig().updated({"high_demo_episodes": 10**12}, "test")
 
 
 def test_a_trainer_checks_a_config_made_directly(tmp_path):

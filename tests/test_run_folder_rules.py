@@ -159,11 +159,12 @@ def test_bad_toml_values_are_one_line_errors(tmp_path, toml, fragment):
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("argv, fragment", [(["--seed", "99999999999999"], "seed must be >= 0 and <= 4,294,967,295"),
-                                            (["--num-envs", "1000000000"], "num_envs must be >= 1 and <= 4,096"),
-                                            (["--replay-size", "1e12"], "replay_size must be >= 1 and <= 1,000,000"),
-                                            (["--no-such-flag", "1"], "unrecognized arguments: --no-such-flag"),
-                                            (["--steps"], "expected one argument")])
+@pytest.mark.parametrize("argv, fragment", [
+    (["--seed", "99999999999999"], "seed must be <= 4,294,967,295, got 99999999999999"),
+    (["--num-envs", "1000000000"], "num_envs must be <= 4,096, got 1000000000"),
+    (["--replay-size", "1e12"], "replay_size must be <= 1,000,000, got 1000000000000"),
+    (["--no-such-flag", "1"], "unrecognized arguments: --no-such-flag"),
+    (["--steps"], "expected one argument")])
 def test_bad_flags_are_one_line_errors(tmp_path, argv, fragment):
     out = cli("train", "--out", str(tmp_path / "run"), *argv)
     assert_one_line_error(out, fragment)

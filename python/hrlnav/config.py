@@ -60,21 +60,28 @@ class Range:
             return False
         return self.high is None or (value < self.high if self.high_open else value <= self.high)
 
-    def text(self, integer: bool) -> str:
+    def text(self, integer: bool, note: bool = True) -> str:
+        note_text = self.note if note else ""
         number = (lambda x: f"{x:,}") if integer else (lambda x: f"{x:g}")
         if self.low is not None and self.high is not None and not integer:
             return (f"in {'(' if self.low_open else '['}{number(self.low)}, {number(self.high)}"
-                    f"{')' if self.high_open else ']'}{self.note}")
+                    f"{')' if self.high_open else ']'}{note_text}")
         parts = [] if integer or not self.finite else ["finite"]
         if self.low is not None:
             parts.append(f"{'>' if self.low_open else '>='} {number(self.low)}")
         if self.high is not None:
             parts.append(f"{'<' if self.high_open else '<='} {number(self.high)}")
-        return " and ".join(parts) + self.note
+        return " and ".join(parts) + note_text
 
     def check(self, name: str, value: float, integer: bool) -> None:
-        if not self.holds(value):
-            raise ValueError(f"{name} must be {self.text(integer)}, got {value!r}")
+        if self.holds(value):
+            return
+        if integer and self.low is not None and self.high is not None:  # the bound it broke first
+            low = Range(self.low, low_open=self.low_open)
+            broke = (low if not low.holds(value) else Range(high=self.high, high_open=self.high_open)).text(True)
+            allowed = self.text(True, note=False)
+            raise ValueError(f"{name} must be {broke}, got {value!r} (allowed: {allowed}){self.note}")
+        raise ValueError(f"{name} must be {self.text(integer)}, got {value!r}")
 
 
 _SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
@@ -99,10 +106,10 @@ RANGES: dict[str, Range] = {
     "high_via_spread": _AT_LEAST_0, "high_via_share": _SHARE,
     "high_actor_starts": _AT_LEAST_0, "high_actor_search": Range(0, 256),
     "high_search_spread": Range(0, low_open=True), "high_self_imitation": _AT_LEAST_0,
-    "high_demo_via": _AT_LEAST_0, "high_demo_starts": Range(0, DEMO_SEEDS - 1),
+    "high_demo_via": _AT_LEAST_0, "high_demo_starts": _AT_LEAST_0,
     "high_demo_switch": Range(0, finite=False, note=" (inf: never)"),
     "high_demo_bearing": Range(0, 90, high_open=True, note=" degrees"),
-    "high_demo_rounds": Range(1, DEMO_SEEDS), "high_demo_episodes": Range(1, DEMO_SEEDS),
+    "high_demo_rounds": _AT_LEAST_1, "high_demo_episodes": _AT_LEAST_1,  # their sum: validate()
     "high_demo_epochs": Range(1, 1000),
     "high_gamma": Range(0, 1, high_open=True), "goal_snap_distance": _AT_LEAST_0,
     "high_collision_reward": _COST, "high_timeout_reward": _COST,
