@@ -114,7 +114,7 @@ write_atomic({str(cut / "checkpoint.pt")!r}, write)
         (tmp_path / new).mkdir()
         (tmp_path / new / ".checkpoint.pt.abcd1234.tmp").write_text("orphan")
     hrlnav.train.claim_run_folder(tmp_path / "fresh", "new")
-    hrlnav.train.branch(cut, tmp_path / "child", {"steps": "120"})
+    hrlnav.train.branch(cut, tmp_path / "child", {"steps": "60"})
     assert not (tmp_path / "fresh" / ".checkpoint.pt.abcd1234.tmp").exists()
     assert not (tmp_path / "child" / ".checkpoint.pt.abcd1234.tmp").exists()
 
@@ -131,20 +131,23 @@ def test_resume_with_steps_below_the_checkpoint_is_refused_before_writing(cut):
     assert snapshot(cut) == before, "config.toml, progress.csv and checkpoint.pt as they were"
 
 
-def test_damaged_checkpoints_and_bad_settings_are_one_line_errors(tmp_path, cut):
-    nothing = tmp_path / "no-config"
-    nothing.mkdir()
-    (nothing / "config.toml").write_text((cut / "config.toml").read_text())
-    checkpoint.save({"counters": {"env_steps": 40}}, nothing / "checkpoint.pt")
-    assert_one_line_error(cli("train", "--resume", str(nothing)), "holds no training config")
-    assert_one_line_error(cli("train", "--branch", str(nothing), "--out", str(tmp_path / "b")),
-                          "holds no training config")
-    assert_one_line_error(cli("export", "--checkpoint", str(nothing / "checkpoint.pt"), "--out",
-                              str(tmp_path / "p.pt")), "holds no training config")
+@pytest.mark.parametrize("command", ["resume", "branch", "export"])
+def test_a_checkpoint_without_a_config_is_a_one_line_error(tmp_path, command):
+    run = tmp_path / "no-config"
+    run.mkdir()
+    (run / "config.toml").write_text("steps = 80\n")
+    checkpoint.save({"counters": {"env_steps": 40}}, run / "checkpoint.pt")
+    argv = {"resume": ["train", "--resume", str(run)],
+            "branch": ["train", "--branch", str(run), "--out", str(tmp_path / "b")],
+            "export": ["export", "--checkpoint", str(run / "checkpoint.pt"), "--out", str(tmp_path / "p.pt")]}
+    assert_one_line_error(cli(*argv[command]), "holds no training config")
+    assert not (tmp_path / "b").exists() and not (tmp_path / "p.pt").exists()
+
+
+def test_a_corrupt_checkpoint_is_a_one_line_error(cut):
     data = (cut / "checkpoint.pt").read_bytes()
     (cut / "checkpoint.pt").write_bytes(data[: len(data) // 3])
     assert_one_line_error(cli("train", "--resume", str(cut)), "truncated or corrupt")
-    assert not (tmp_path / "b").exists() and not (tmp_path / "p.pt").exists()
 
 
 @pytest.mark.parametrize("toml, fragment", [("steps = [1, 2]", "steps must be int, got [1, 2] (an array)"),
