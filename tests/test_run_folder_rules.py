@@ -114,7 +114,7 @@ write_atomic({str(cut / "checkpoint.pt")!r}, write)
         (tmp_path / new).mkdir()
         (tmp_path / new / ".checkpoint.pt.abcd1234.tmp").write_text("orphan")
     hrlnav.train.claim_run_folder(tmp_path / "fresh", "new")
-    hrlnav.train.branch(cut, tmp_path / "child", {"steps": "60"})
+    hrlnav.train.branch(cut, tmp_path / "child", {"steps": "100"})  # past the resumed 80
     assert not (tmp_path / "fresh" / ".checkpoint.pt.abcd1234.tmp").exists()
     assert not (tmp_path / "child" / ".checkpoint.pt.abcd1234.tmp").exists()
 
