@@ -21,3 +21,15 @@ def test_ci_runs_the_readme_test_command():
     assert "cargo test --workspace" in test_command and "pytest" in test_command
     ci_lines = (ROOT / ".ci" / "run").read_text().splitlines()
     assert test_command in ci_lines
+
+
+def test_readme_is_a_front_door_of_at_most_200_lines():
+    lines = (ROOT / "README.md").read_text().splitlines()
+    assert len(lines) <= 200, f"README.md has {len(lines)} lines; details belong in docs/"
+
+
+def test_every_doc_the_readme_links_exists():
+    links = re.findall(r"\]\((docs/[^)#]+)", (ROOT / "README.md").read_text())
+    assert links, "the README points into docs/"
+    for link in links:
+        assert (ROOT / link).is_file(), link
