@@ -84,7 +84,12 @@ class Scrambled(Exception):
 
 
 def world_outputs(sim) -> list:
-    return [sim._obs, sim.state(), sim.metrics()]
+    """Every array a world hands back. ``min_distance`` is +inf, the documented minimum
+    over nothing, until a human is measured (no humans, or no step yet): left out there."""
+    metrics = sim.metrics()
+    unmeasured = (sim.num_humans == 0) | (sim.state()["steps"] == 0)
+    metrics["min_distance"] = metrics["min_distance"][~unmeasured]
+    return [sim._obs, sim.state(), metrics]
 
 
 def check_world(sim, rng: np.random.Generator) -> None:
