@@ -58,10 +58,7 @@ impl FromStr for SceneKind {
     type Err = SimError;
 
     fn from_str(s: &str) -> Result<Self, SimError> {
-        SceneKind::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| SimError::UnknownScene { name: s.to_owned() })
+        SceneKind::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| SimError::UnknownScene { name: s.to_owned() })
     }
 }
 

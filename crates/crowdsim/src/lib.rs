@@ -48,7 +48,9 @@ pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_unculled, BEAMS, BEAM_DIRECTIONS};
 pub use metrics::{EpisodeMetrics, Outcome};
-pub use observation::{render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN};
+pub use observation::{
+    render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN,
+};
 pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};

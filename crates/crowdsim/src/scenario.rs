@@ -45,10 +45,7 @@ impl FromStr for Stream {
     type Err = SimError;
 
     fn from_str(s: &str) -> Result<Self, SimError> {
-        Stream::ALL
-            .into_iter()
-            .find(|k| k.name() == s)
-            .ok_or_else(|| SimError::UnknownStream { name: s.to_owned() })
+        Stream::ALL.into_iter().find(|k| k.name() == s).ok_or_else(|| SimError::UnknownStream { name: s.to_owned() })
     }
 }
 

@@ -17,7 +17,14 @@ fn unknown_scene_and_stream_names() {
 
 #[test]
 fn non_positive_or_nan_fields_are_named() {
-    for (field, value) in [("size", 0.0), ("size", -1.0), ("dt", f64::NAN), ("laser_range", 0.0), ("human_radius", f64::INFINITY), ("time_limit", -3.0)] {
+    for (field, value) in [
+        ("size", 0.0),
+        ("size", -1.0),
+        ("dt", f64::NAN),
+        ("laser_range", 0.0),
+        ("human_radius", f64::INFINITY),
+        ("time_limit", -3.0),
+    ] {
         let mut c = SceneConfig::new("circle").unwrap();
         c.set(field, value).unwrap();
         let e = World::new(c, Stream::Train, 0).unwrap_err();

@@ -158,7 +158,9 @@ fn golden_file_covers_every_scene_and_stream() {
     for scene in SceneKind::ALL {
         for stream in Stream::ALL {
             assert!(
-                cases.iter().any(|c| c["scenario"]["scene"] == scene.name() && c["scenario"]["stream"] == stream.name()),
+                cases
+                    .iter()
+                    .any(|c| c["scenario"]["scene"] == scene.name() && c["scenario"]["stream"] == stream.name()),
                 "{scene}/{stream} missing"
             );
         }

@@ -1,7 +1,9 @@
 //! The laser reads exact ray-disc distances in the requested frame, and culling changes
 //! nothing.
 
-use crowdsim::{scan, scan_unculled, LocalFrame, SceneConfig, Stream, Vec2, World, BEAMS, CHANNELS, LASER_LEN, VECTOR_LEN};
+use crowdsim::{
+    scan, scan_unculled, LocalFrame, SceneConfig, Stream, Vec2, World, BEAMS, CHANNELS, LASER_LEN, VECTOR_LEN,
+};
 
 const R: f64 = 0.3;
 const RANGE: f64 = 6.0;

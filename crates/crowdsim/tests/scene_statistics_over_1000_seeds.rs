@@ -68,7 +68,10 @@ fn square_starts_and_goals_stay_in_bounds_and_the_robot_travels_a_quarter() {
     let half = config.size / 2.0;
     let mut shortest = f64::INFINITY;
     for l in &layouts {
-        let all = [l.robot_start, l.robot_goal].into_iter().chain(l.human_starts.iter().copied()).chain(l.human_goals.iter().copied());
+        let all = [l.robot_start, l.robot_goal]
+            .into_iter()
+            .chain(l.human_starts.iter().copied())
+            .chain(l.human_goals.iter().copied());
         for p in all {
             assert!(p.x.abs() <= half && p.y.abs() <= half, "{p:?}");
         }

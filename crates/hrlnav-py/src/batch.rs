@@ -4,8 +4,8 @@
 
 use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error, text, whole};
 use crowdsim::{
-    Batch, ConfigValue, MAX_ENVS, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, OPTION_VALUES,
-    ROBOT_STATE_LEN, VECTOR_LEN,
+    Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS,
+    OPTION_VALUES, ROBOT_STATE_LEN, VECTOR_LEN,
 };
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -48,10 +48,7 @@ fn config_value(field: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> 
     } else if let Ok(x) = value.extract::<f64>() {
         Ok(ConfigValue::Number(x)) // numpy scalars
     } else {
-        Err(PyTypeError::new_err(format!(
-            "{field} must be a number, a bool or None, got {}",
-            value.get_type().name()?
-        )))
+        Err(PyTypeError::new_err(format!("{field} must be a number, a bool or None, got {}", value.get_type().name()?)))
     }
 }
 
@@ -161,7 +158,12 @@ impl PyBatch {
     /// Sets sub-goals (world points, float64 (B, 2)) for the envs in `mask` (bool (B,),
     /// all if None) and re-renders their observations in the new frame.
     #[pyo3(signature = (points, mask=None))]
-    fn set_subgoals(&mut self, py: Python<'_>, points: &Bound<'_, PyAny>, mask: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn set_subgoals(
+        &mut self,
+        py: Python<'_>,
+        points: &Bound<'_, PyAny>,
+        mask: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
         let points = f64_pairs(points, "points", self.batch.len())?;
         let mask = mask.map(|m| bool_mask(m, "mask", self.batch.len())).transpose()?;
         self.batch.set_subgoals(&points, mask.as_deref()).map_err(sim_error)?;
@@ -187,11 +189,7 @@ impl PyBatch {
     /// Fresh observations with +y toward world points `targets` (float64 (B, 2)), or
     /// toward each env's final goal when `targets` is None. Returns (laser, vector).
     #[pyo3(signature = (targets=None))]
-    fn observe<'py>(
-        &self,
-        py: Python<'py>,
-        targets: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Observation<'py>> {
+    fn observe<'py>(&self, py: Python<'py>, targets: Option<&Bound<'py, PyAny>>) -> PyResult<Observation<'py>> {
         let b = self.batch.len();
         let targets = targets.map(|t| f64_pairs(t, "targets", b)).transpose()?;
         let mut laser = vec![0.0f32; b * LASER_LEN];

@@ -1,9 +1,9 @@
 //! Conversions between numpy arrays and `Vec2` slices, with errors that name the
 //! argument and the shape that was expected.
 
+use crowdsim::SimError;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use orca::Vec2;
-use crowdsim::SimError;
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
@@ -87,10 +87,7 @@ fn shape_error(name: &str, want: &str) -> PyErr {
 fn finite(values: &[f64], name: &str) -> PyResult<()> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(PyValueError::new_err(format!(
-            "{name} must be finite, got {} at flat index {i}",
-            values[i]
-        ))),
+        Some(i) => Err(PyValueError::new_err(format!("{name} must be finite, got {} at flat index {i}", values[i]))),
     }
 }
 
@@ -125,7 +122,9 @@ pub(crate) fn f32_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: usize, out: &m
             let array = as_array(obj)?;
             let (kind, dtype) = dtype_of(&array)?;
             if kind != 'f' {
-                return Err(PyTypeError::new_err(format!("{name} must be a float32 array of shape ({rows}, 2), got dtype {dtype}")));
+                return Err(PyTypeError::new_err(format!(
+                    "{name} must be a float32 array of shape ({rows}, 2), got dtype {dtype}"
+                )));
             }
             array.call_method1("astype", ("float32",))?.cast_into::<PyArray2<f32>>().map_err(|_| {
                 PyValueError::new_err(format!("{name} must have shape ({rows}, 2), got {}", shape_text(&array)))
@@ -153,7 +152,9 @@ pub(crate) fn f64_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyRe
     let array = as_array(obj)?;
     let (kind, dtype) = dtype_of(&array)?;
     if kind != 'f' && kind != 'i' && kind != 'u' {
-        return Err(PyTypeError::new_err(format!("{name} must be a float array of shape ({rows}, 2), got dtype {dtype}")));
+        return Err(PyTypeError::new_err(format!(
+            "{name} must be a float array of shape ({rows}, 2), got dtype {dtype}"
+        )));
     }
     Ok(points(&array, name, Some(rows))?.into_iter().flat_map(|p| [p.x, p.y]).collect())
 }
@@ -165,9 +166,9 @@ pub(crate) fn bool_mask(obj: &Bound<'_, PyAny>, name: &str, rows: usize) -> PyRe
     if kind != 'b' {
         return Err(PyTypeError::new_err(format!("{name} must be a bool array of shape ({rows},), got dtype {dtype}")));
     }
-    let array = array.cast_into::<PyArray1<bool>>().map_err(|_| {
-        PyValueError::new_err(format!("{name} must have shape ({rows},)"))
-    })?;
+    let array = array
+        .cast_into::<PyArray1<bool>>()
+        .map_err(|_| PyValueError::new_err(format!("{name} must have shape ({rows},)")))?;
     if array.len() != rows {
         return Err(PyValueError::new_err(format!("{name} must have shape ({rows},), got ({},)", array.len())));
     }

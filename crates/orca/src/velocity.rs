@@ -294,16 +294,10 @@ fn obstacle_lines(agent: &Agent, neighbors: &[(f64, usize)], obstacles: &Obstacl
             left_leg = tangent_left(relative_position2, dist_sq2);
             right_leg = tangent_right(relative_position2, dist_sq2);
         } else {
-            left_leg = if vertices[o1].convex {
-                tangent_left(relative_position1, dist_sq1)
-            } else {
-                -vertices[o1].direction
-            };
-            right_leg = if vertices[o2].convex {
-                tangent_right(relative_position2, dist_sq2)
-            } else {
-                vertices[o1].direction
-            };
+            left_leg =
+                if vertices[o1].convex { tangent_left(relative_position1, dist_sq1) } else { -vertices[o1].direction };
+            right_leg =
+                if vertices[o2].convex { tangent_right(relative_position2, dist_sq2) } else { vertices[o1].direction };
         }
 
         // A leg pointing into a neighbouring edge is replaced by that edge ("foreign").
@@ -373,7 +367,10 @@ fn obstacle_lines(agent: &Agent, neighbors: &[(f64, usize)], obstacles: &Obstacl
             if left_foreign {
                 continue;
             }
-            lines.push(Line { direction: left_leg, point: left_cutoff + radius * inv_time_horizon_obst * perp(left_leg) });
+            lines.push(Line {
+                direction: left_leg,
+                point: left_cutoff + radius * inv_time_horizon_obst * perp(left_leg),
+            });
             continue;
         }
         if right_foreign {
