@@ -127,7 +127,7 @@ impl Batch {
         }
         config.validate()?;
         let agents = num_envs.checked_mul(config.humans + 1);
-        if !agents.is_some_and(|a| a <= MAX_BATCH_AGENTS) {
+        if agents.is_none_or(|a| a > MAX_BATCH_AGENTS) {
             return Err(SimError::InvalidField {
                 field: "num_envs",
                 value: num_envs.to_string(),

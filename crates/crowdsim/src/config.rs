@@ -534,7 +534,7 @@ impl SceneConfig {
         // Bounds the step counter (and the loop in `max_steps`): a limit of 1e10 s is a
         // typo, not an experiment.
         let steps = self.effective_time_limit() / self.dt;
-        if !(steps <= MAX_EPISODE_STEPS) {
+        if steps.is_nan() || steps > MAX_EPISODE_STEPS {
             let limit = Compact(self.effective_time_limit());
             return Err(invalid("time_limit", limit, "at most 1e6 steps of dt (and finite)"));
         }

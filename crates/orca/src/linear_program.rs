@@ -5,6 +5,8 @@
 //! the lines matters exactly as in RVO2: obstacle lines first, then agent lines by
 //! increasing distance.
 
+use std::cmp::Ordering;
+
 use crate::geometry::{det, normalize_or_zero, perp};
 use crate::{Vec2, EPSILON};
 
@@ -35,9 +37,9 @@ pub fn linear_program1(
     let line = lines[line_no];
     let dot = line.point.dot(&line.direction);
     let discriminant = dot * dot + radius * radius - line.point.norm_squared();
-    // `!(>= 0)` also catches NaN (a line so far out that its squares overflowed): a
-    // disc that does not reach the line, rather than bounds that compare with nothing.
-    if !(discriminant >= 0.0) {
+    // NaN (a line so far out that its squares overflowed) counts as a disc that does
+    // not reach the line, rather than bounds that compare with nothing.
+    if discriminant.is_nan() || discriminant < 0.0 {
         // The disc does not reach the line.
         return None;
     }
@@ -77,7 +79,7 @@ pub fn linear_program1(
         // projection (overflowed input) takes the left end here instead. For any other
         // value this is exactly `clamp(t_left, t_right)`.
         let t = line.direction.dot(&(opt_velocity - line.point));
-        if !(t >= t_left) {
+        if t.partial_cmp(&t_left).is_none_or(Ordering::is_lt) {
             t_left
         } else if t > t_right {
             t_right

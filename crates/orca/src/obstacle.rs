@@ -64,7 +64,8 @@ impl ObstacleSet {
         let n = vertices.len();
         for i in 0..n {
             // An edge whose squared length underflows has no computable direction.
-            if !((vertices[(i + 1) % n] - vertices[i]).norm_squared() >= f64::MIN_POSITIVE) {
+            let length_sq = (vertices[(i + 1) % n] - vertices[i]).norm_squared();
+            if length_sq.is_nan() || length_sq < f64::MIN_POSITIVE {
                 return Err(OrcaError::DegenerateEdge { index: i });
             }
         }
