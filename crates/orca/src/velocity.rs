@@ -40,7 +40,7 @@ impl Workspace {
 /// those ranges and whose arithmetic overflows gets the zero velocity.
 ///
 /// # Performance
-/// Neighbours come from a kd-tree from [`KD_TREE_MIN_AGENTS`] agents on, by brute force
+/// Neighbours come from a kd-tree from 48 agents on (`KD_TREE_MIN_AGENTS`), by brute force
 /// below; both give the same neighbours.
 pub fn compute_new_velocities(
     agents: &[Agent],
