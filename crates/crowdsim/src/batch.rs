@@ -36,8 +36,26 @@ fn too_many_envs(num_envs: usize) -> SimError {
 /// `events` code of a step that reset its env (Gymnasium NEXT_STEP autoreset).
 pub const EVENT_RESET: u8 = 4;
 
+/// Name of each `events` code, indexed by code: `"none"` for 0 (the episode goes on),
+/// [`Outcome::name`] for the ends 1-3, then `"reset"` ([`EVENT_RESET`]).
+pub const EVENT_NAMES: [&str; EVENT_RESET as usize + 1] = {
+    let mut names = ["none"; EVENT_RESET as usize + 1];
+    let mut k = 1;
+    while k < Outcome::ALL.len() {
+        assert!(Outcome::ALL[k] as usize == k, "Outcome::ALL is in code order");
+        names[k] = Outcome::ALL[k].name();
+        k += 1;
+    }
+    assert!(k == EVENT_RESET as usize, "EVENT_RESET follows the Outcome codes");
+    names[k] = "reset";
+    names
+};
+
 /// `f32`s per env in [`Batch::option_values`]: UnitGoal, ExtraPath, CloseDist, R.
 pub const OPTION_VALUES: usize = 4;
+
+/// Names of the [`Batch::option_values`] columns, in order.
+pub const OPTION_VALUE_NAMES: [&str; OPTION_VALUES] = ["unit_goal", "extra_path", "close_dist", "reward"];
 
 /// `f64`s per env in [`Batch::write_robot_states`].
 pub const ROBOT_STATE_LEN: usize = 9;

@@ -41,7 +41,8 @@ mod scene;
 mod world;
 
 pub use batch::{
-    Batch, Target, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES, ROBOT_STATE_LEN,
+    Batch, Target, EVENT_NAMES, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES,
+    OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
 pub use error::SimError;

@@ -18,6 +18,9 @@ pub enum Outcome {
 }
 
 impl Outcome {
+    /// Every outcome, in code order (`ALL[k] as u8 == k`).
+    pub const ALL: [Outcome; 4] = [Outcome::Running, Outcome::Success, Outcome::Collision, Outcome::Timeout];
+
     /// Whether the episode has ended.
     pub fn is_done(self) -> bool {
         self != Outcome::Running
@@ -34,7 +37,7 @@ impl Outcome {
     }
 
     /// The lowercase name (`running`, `success`, `collision`, `timeout`).
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Outcome::Running => "running",
             Outcome::Success => "success",
@@ -82,6 +85,10 @@ impl EpisodeMetrics {
     /// Number of `f64`s [`EpisodeMetrics::write`] emits.
     pub const LEN: usize = 7;
 
+    /// Names of the `f64`s [`EpisodeMetrics::write`] emits, in order (the fields' names).
+    pub const NAMES: [&'static str; Self::LEN] =
+        ["outcome", "steps", "time", "energy", "path_length", "min_distance", "discomfort_steps"];
+
     /// Accounts for one step.
     ///
     /// # Arguments
@@ -100,7 +107,7 @@ impl EpisodeMetrics {
     }
 
     /// Writes `[outcome code, steps, time, energy, path_length, min_distance,
-    /// discomfort_steps]` as `f64`s (for a flat numpy row).
+    /// discomfort_steps]` ([`EpisodeMetrics::NAMES`]) as `f64`s (for a flat numpy row).
     pub fn write(&self, out: &mut [f64]) {
         out[0] = f64::from(self.outcome as u8);
         out[1] = f64::from(self.steps);
