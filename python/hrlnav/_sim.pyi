@@ -1,11 +1,34 @@
 """Type stubs for the native module; tests check them against the module itself."""
 
 
+from typing import Final
+
 import numpy as np
 import numpy.typing as npt
 
 ArrayLike = npt.ArrayLike
 FloatArray = npt.NDArray[np.float64]
+
+# Observation layout, from crowdsim: laser (B, LASER_CHANNELS, BEAMS), channels
+# HISTORY_FRAMES oldest first then PREDICTED_FRAMES; vector part (B, VECTOR_LEN).
+LASER_CHANNELS: Final[int]  # 9
+BEAMS: Final[int]  # 360
+HISTORY_FRAMES: Final[int]  # 6
+PREDICTED_FRAMES: Final[int]  # 3
+VECTOR_LEN: Final[int]  # 5
+ROBOT_STATE_LEN: Final[int]  # 9, columns of Batch.robot_states()
+HUMAN_STATE_LEN: Final[int]  # 6, last axis of Batch.human_states()
+OPTION_VALUES: Final[int]  # 4, columns of Batch.option_values
+# Names of the Batch.event codes, indexed by code.
+EVENT_NAMES: Final[tuple[str, str, str, str, str]]  # ("none", "success", "collision", "timeout", "reset")
+# Columns of Batch.metrics(), in order.
+METRIC_NAMES: Final[tuple[str, str, str, str, str, str, str]]
+# Columns of Batch.option_values, in order.
+OPTION_VALUE_NAMES: Final[tuple[str, str, str, str]]  # ("unit_goal", "extra_path", "close_dist", "reward")
+# Input bounds: num_envs, humans, and |coordinate| (m) of per-step points.
+MAX_ENVS: Final[int]  # 100_000
+MAX_HUMANS: Final[int]  # 10_000
+MAX_INPUT_COORDINATE: Final[float]  # 1e12
 
 class Simulator:
     """Agents and static obstacles stepped with ORCA (RVO2 semantics, float64)."""

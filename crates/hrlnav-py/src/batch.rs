@@ -4,14 +4,15 @@
 
 use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error, text, whole};
 use crowdsim::{
-    Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS,
-    OPTION_VALUES, ROBOT_STATE_LEN, VECTOR_LEN,
+    Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, BEAMS, CHANNELS, EVENT_NAMES, HISTORY_FRAMES,
+    HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS, MAX_HUMANS, MAX_INPUT_COORDINATE, OPTION_VALUES, OPTION_VALUE_NAMES,
+    PREDICTED_FRAMES, ROBOT_STATE_LEN, VECTOR_LEN,
 };
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyTuple};
 
 /// A laser `(B, 9, 360)` and vector part `(B, 5)`, fresh arrays.
 type Observation<'py> = (Bound<'py, PyArray3<f32>>, Bound<'py, PyArray2<f32>>);
@@ -112,7 +113,7 @@ impl PyBatch {
         let b = num_envs;
         let this = PyBatch {
             actions: vec![0.0; 2 * b],
-            laser: PyArray3::zeros(py, [b, LASER_LEN / 360, 360], false).unbind(),
+            laser: PyArray3::zeros(py, [b, CHANNELS, BEAMS], false).unbind(),
             vector: PyArray2::zeros(py, [b, VECTOR_LEN], false).unbind(),
             reward: PyArray1::zeros(py, b, false).unbind(),
             terminated: PyArray1::from_vec(py, vec![false; b]).unbind(),
@@ -200,7 +201,7 @@ impl PyBatch {
             None => batch.observe(Target::Goal, &mut laser, &mut vector, None),
         })
         .map_err(sim_error)?;
-        let laser = PyArray1::from_vec(py, laser).reshape([b, LASER_LEN / 360, 360])?;
+        let laser = PyArray1::from_vec(py, laser).reshape([b, CHANNELS, BEAMS])?;
         let vector = PyArray1::from_vec(py, vector).reshape([b, VECTOR_LEN])?;
         Ok((laser, vector))
     }
@@ -333,5 +334,21 @@ fn config_fields<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyBatch>()?;
     m.add_function(wrap_pyfunction!(config_fields, m)?)?;
+    // The observation layout and the names of codes and columns, from crowdsim's own
+    // definitions, so that Python need not retype them.
+    m.add("LASER_CHANNELS", CHANNELS)?;
+    m.add("BEAMS", BEAMS)?;
+    m.add("HISTORY_FRAMES", HISTORY_FRAMES)?;
+    m.add("PREDICTED_FRAMES", PREDICTED_FRAMES)?;
+    m.add("VECTOR_LEN", VECTOR_LEN)?;
+    m.add("ROBOT_STATE_LEN", ROBOT_STATE_LEN)?;
+    m.add("HUMAN_STATE_LEN", HUMAN_STATE_LEN)?;
+    m.add("OPTION_VALUES", OPTION_VALUES)?;
+    m.add("EVENT_NAMES", PyTuple::new(m.py(), EVENT_NAMES)?)?;
+    m.add("METRIC_NAMES", PyTuple::new(m.py(), EpisodeMetrics::NAMES)?)?;
+    m.add("OPTION_VALUE_NAMES", PyTuple::new(m.py(), OPTION_VALUE_NAMES)?)?;
+    m.add("MAX_ENVS", MAX_ENVS)?;
+    m.add("MAX_HUMANS", MAX_HUMANS)?;
+    m.add("MAX_INPUT_COORDINATE", MAX_INPUT_COORDINATE)?;
     Ok(())
 }
