@@ -41,14 +41,17 @@ mod scene;
 mod world;
 
 pub use batch::{
-    Batch, Target, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES, ROBOT_STATE_LEN,
+    Batch, Target, EVENT_NAMES, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES,
+    OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_unculled, BEAMS, BEAM_DIRECTIONS};
 pub use metrics::{EpisodeMetrics, Outcome};
-pub use observation::{render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN};
+pub use observation::{
+    render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN,
+};
 pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};
