@@ -270,3 +270,16 @@ def test_orca_arrays_are_read_by_logical_index():
                               [0.3] * 3, [1.0] * 3, time_step=0.25)
     got = compute_velocities(positions, velocities, prefs, np.array([0.3] * 6)[::2], [1.0] * 3, time_step=0.25)
     assert np.array_equal(want, got)
+
+
+def test_the_vector_env_reads_fortran_ordered_actions_by_row():
+    from hrlnav.envs import NavVectorEnv
+
+    envs = [NavVectorEnv("circle", 3, protect=False) for _ in range(2)]
+    for env in envs:
+        env.reset(seed=0)
+    actions = np.array([[0.1, 0.2, 0.3], [0.4, 0.5, 0.6]], np.float32).T
+    want = envs[0].step(np.ascontiguousarray(actions))[0]
+    got = envs[1].step(actions)[0]
+    for key in want:
+        assert np.array_equal(want[key], got[key]), key

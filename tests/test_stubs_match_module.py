@@ -19,7 +19,9 @@ def stub_signatures() -> dict[str, list[str]]:
         return [p.arg for p in a.posonlyargs + a.args + a.kwonlyargs if p.arg != "self"]
 
     for node in tree.body:
-        if isinstance(node, ast.FunctionDef):
+        if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+            out[node.target.id] = []  # a module constant: checked for presence and value type
+        elif isinstance(node, ast.FunctionDef):
             out[node.name] = params(node)
         elif isinstance(node, ast.ClassDef):
             out[node.name] = []
@@ -37,6 +39,8 @@ def test_every_stub_name_exists_with_the_same_parameters():
     for name, params in stub_signatures().items():
         owner, _, attr = name.rpartition(".")
         obj = getattr(getattr(native, owner), attr) if owner else getattr(native, name)
+        if not owner and not callable(obj):
+            continue  # a module constant
         if isinstance(obj, property) or inspect.isdatadescriptor(obj) or attr == "__len__":
             continue
         if inspect.isclass(obj):

@@ -15,6 +15,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.vector.utils import batch_space
 
+from hrlnav import _sim
 from hrlnav.sim import BatchSim
 
 SCENES = {"Squeeze": "squeeze", "Circle": "circle", "Square": "square", "Concentric": "concentric"}
@@ -28,7 +29,7 @@ def _observation_space(config: dict[str, Any]) -> spaces.Dict:
     v = float(config["robot_v_pref"])
     return spaces.Dict(
         {
-            "laser": spaces.Box(0.0, laser_range, shape=(9, 360), dtype=np.float32),
+            "laser": spaces.Box(0.0, laser_range, shape=(_sim.LASER_CHANNELS, _sim.BEAMS), dtype=np.float32),
             "target": spaces.Box(-top, top, shape=(2,), dtype=np.float32),
             "velocity": spaces.Box(-v, v, shape=(2,), dtype=np.float32),
             "goal_distance": spaces.Box(0.0, top, shape=(1,), dtype=np.float32),

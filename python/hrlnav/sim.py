@@ -15,11 +15,11 @@ import numpy as np
 
 from hrlnav import _sim
 
-#: Names of the per-env event codes in ``info["event"]``.
-EVENT_NAMES = np.array(["none", "success", "collision", "timeout", "reset"])
+#: Names of the per-env event codes in ``info["event"]``, as the simulator defines them.
+EVENT_NAMES = np.array(_sim.EVENT_NAMES)
 
 #: Columns of ``Batch.metrics()``, the per-episode metrics in ``info["episode"]``.
-METRIC_NAMES = ("outcome", "steps", "time", "energy", "path_length", "min_distance", "discomfort_steps")
+METRIC_NAMES: tuple[str, ...] = _sim.METRIC_NAMES
 
 #: Every scene and world parameter ``BatchSim`` accepts by keyword (SPEC sections 1-4).
 CONFIG_FIELDS: tuple[str, ...] = tuple(_sim.config_fields())
@@ -108,10 +108,7 @@ class BatchSim:
         option_values = self._batch.option_values
         self._option = {
             "done": self._batch.option_done,
-            "unit_goal": option_values[:, 0],
-            "extra_path": option_values[:, 1],
-            "close_dist": option_values[:, 2],
-            "reward": option_values[:, 3],
+            **{name: option_values[:, k] for k, name in enumerate(_sim.OPTION_VALUE_NAMES)},
             "length": self._batch.option_length,
         }
 

@@ -98,7 +98,12 @@ fn exercise(config: &SceneConfig, label: &str) {
     for _ in 0..3 {
         let mut actions = flat;
         batch.local_to_world(&mut actions).unwrap();
-        batch.step(&actions).unwrap();
+        match batch.step(&actions) {
+            Ok(()) => {}
+            // An autoreset lays out the batch's next seed, which may be too dense too.
+            Err(SimError::TooDense { .. }) => return,
+            Err(e) => panic!("{label}: {e}"),
+        }
         let outputs = batch.laser().iter().chain(batch.vector()).chain(batch.rewards());
         assert!(outputs.copied().all(f32::is_finite), "{label}: batch outputs");
         for (i, done) in batch.option_done().iter().enumerate() {
