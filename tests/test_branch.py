@@ -44,18 +44,18 @@ def test_a_branch_learns_at_its_own_rates_and_keeps_its_own_best(tmp_path, paren
                    {"high_actor_lr": "0.003", "scene": "square", "steps": "360"})
     assert [g["lr"] for g in child.high_actor_opt.param_groups] == [0.003]
     assert child.actor_opt.param_groups[0]["lr"] == saved["nets"]["actor_opt"]["param_groups"][0]["lr"]
-    assert (child.config.scene, child.env_steps) == ("square", 360)
+    assert (child.config.world.scene, child.env_steps) == ("square", 360)
     assert 'scene = "square"' in (tmp_path / "child" / "config.toml").read_text()
     changed = tomllib.loads((tmp_path / "child" / "branched_from.toml").read_text())["changed"]
-    assert changed == {"high_actor_lr": 0.003, "scene": "square", "steps": 360}
+    assert changed == {"high": {"actor_lr": 0.003}, "world": {"scene": "square"}, "run": {"steps": 360}}
     best = checkpoint.load(tmp_path / "child" / "best.pt")
     assert best["env_steps"] > 120, "best.pt is one of the branch's own validations, whatever the parent scored"
 
 
 def test_a_branch_keeps_what_its_memories_and_random_streams_depend_on(tmp_path, parent):
-    for changes, name in (({"replay_size": "3000"}, "replay_size"), ({"seed": "4"}, "seed"),
-                          ({"high_collision_reward": "-5"}, "high_collision_reward"),
-                          ({"init_actors": str(parent / "checkpoint.pt")}, "init_actors"),
+    for changes, name in (({"replay_size": "3000"}, "low.replay_size"), ({"seed": "4"}, "run.seed"),
+                          ({"high_collision_reward": "-5"}, "high.collision_reward"),
+                          ({"high.gamma": "0.5"}, "high.gamma"),
                           ({"steps": "120"}, "parent's steps too")):
         with pytest.raises(ValueError, match=name):
             branch(parent, tmp_path / name, changes)
@@ -65,7 +65,7 @@ def test_a_branch_keeps_what_its_memories_and_random_streams_depend_on(tmp_path,
 def test_the_command_line_branches_and_names_its_mistakes(tmp_path, parent):
     main(["train", "--branch", str(parent), "--out", str(tmp_path / "child"), "--steps", "200",
           "--high-actor-lr", "0.002"])
-    assert tomllib.loads((tmp_path / "child" / "config.toml").read_text())["high_actor_lr"] == 0.002
+    assert tomllib.loads((tmp_path / "child" / "config.toml").read_text())["high"]["actor_lr"] == 0.002
     for argv, message in ((["--branch", str(parent)], "--out"),
                           (["--branch", str(parent), "--resume", str(parent), "--out", "x"], "pick one"),
                           (["--branch", str(tmp_path / "child"), "--out", str(tmp_path / "child")], "already holds"),

@@ -94,7 +94,7 @@ def test_bad_episode_count_is_refused():
 
 def test_a_policy_runs_under_its_own_guard():
     bare = evaluate(OrcaPolicy(Guard.bare()), "circle", episodes=40)
-    padded = evaluate(OrcaPolicy(Guard(safety_margin=0.3)), "circle", episodes=40)
+    padded = evaluate(OrcaPolicy(Guard(orca_safety_margin=0.3)), "circle", episodes=40)
     unguarded = evaluate(OrcaPolicy(Guard(protect=False)), "circle", episodes=40)
     rate = lambda r: r.summary()["collision"]["rate"]  # noqa: E731
     assert rate(padded) < rate(bare) < rate(unguarded)
@@ -104,18 +104,18 @@ def test_a_policy_runs_under_its_own_guard():
 
 
 def test_a_runs_guard_comes_from_its_saved_config():
-    of_run = lambda saved: Guard.of_config(TrainConfig.of_saved(saved, "test"))  # noqa: E731
+    of_run = lambda saved: TrainConfig.of_saved(saved, "test").guard  # noqa: E731
     assert of_run({"protect": False, "orca_safety_margin": 0.2}) == Guard(False, 0.2, False, 0.0)
     assert of_run({"protect": True}) == Guard.bare(), "runs from before the margin trained with the spec's guard"
     assert of_run({"orca_safety_margin": 0.4, "orca_margin_scales_with_speed": True}) == Guard(True, 0.4, True, 0.0)
-    assert of_run({"orca_imminent_horizon": 0.5}).imminent_horizon == 0.5
-    assert OrcaPolicy().guard == Guard.of_config(TrainConfig()), "the baseline shares the learned policies' default guard"
+    assert of_run({"orca_imminent_horizon": 0.5}).orca_imminent_horizon == 0.5
+    assert OrcaPolicy().guard == TrainConfig().guard, "the baseline shares the learned policies' default guard"
 
 
 def test_a_guard_that_scales_its_margin_says_so_and_differs_from_a_fixed_one():
-    fixed = evaluate(OrcaPolicy(Guard(safety_margin=0.4, scales_with_speed=False, imminent_horizon=0.0)), "square",
+    fixed = evaluate(OrcaPolicy(Guard(orca_safety_margin=0.4, orca_margin_scales_with_speed=False, orca_imminent_horizon=0.0)), "square",
                      episodes=100, stream="val").summary()
-    scaled = evaluate(OrcaPolicy(Guard(safety_margin=0.4, scales_with_speed=True, imminent_horizon=0.0)), "square",
+    scaled = evaluate(OrcaPolicy(Guard(orca_safety_margin=0.4, orca_margin_scales_with_speed=True, orca_imminent_horizon=0.0)), "square",
                       episodes=100, stream="val").summary()
     assert scaled["protection"] == "ORCA protection with a 0.4 m margin, scaled by each human's speed"
     assert fixed["protection"] == "ORCA protection with a 0.4 m margin"

@@ -126,7 +126,7 @@ def test_resume_with_steps_below_the_checkpoint_is_refused_before_writing(cut):
         main(["train", "--resume", str(cut), "--steps", "20"])
     with pytest.raises(SystemExit, match=f"--steps {saved} is not past"):
         main(["train", "--resume", str(cut), "--steps", str(saved)])
-    with pytest.raises(SystemExit, match="steps must be int, got 'abc'"):
+    with pytest.raises(SystemExit, match="run.steps must be int, got 'abc'"):
         main(["train", "--resume", str(cut), "--steps", "abc"])
     assert snapshot(cut) == before, "config.toml, progress.csv and checkpoint.pt as they were"
 
@@ -135,7 +135,7 @@ def test_resume_with_steps_below_the_checkpoint_is_refused_before_writing(cut):
 def test_a_checkpoint_without_a_config_is_a_one_line_error(tmp_path, command):
     run = tmp_path / "no-config"
     run.mkdir()
-    (run / "config.toml").write_text("steps = 80\n")
+    (run / "config.toml").write_text("[run]\nsteps = 80\n")
     checkpoint.save({"counters": {"env_steps": 40}}, run / "checkpoint.pt")
     argv = {"resume": ["train", "--resume", str(run)],
             "branch": ["train", "--branch", str(run), "--out", str(tmp_path / "b")],
@@ -150,11 +150,14 @@ def test_a_corrupt_checkpoint_is_a_one_line_error(cut):
     assert_one_line_error(cli("train", "--resume", str(cut)), "truncated or corrupt")
 
 
-@pytest.mark.parametrize("toml, fragment", [("steps = [1, 2]", "steps must be int, got [1, 2] (an array)"),
-                                            ("steps = 1979-05-27", "steps must be int, got datetime.date"),
-                                            ('tau = "0.1"', "tau must be float, got '0.1' (a string)"),
-                                            ("tau = nan", "tau must be in (0, 1], got nan"),
-                                            ("val_episodes = 0", "val_episodes must be >= 1")])
+@pytest.mark.parametrize("toml, fragment", [
+    ("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
+    ("[run]\nsteps = 1979-05-27", "run.steps must be int, got datetime.date"),
+    ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
+    ("[low]\ntau = nan", "low.tau must be in (0, 1], got nan"),
+    ("[run]\nval_episodes = 0", "run.val_episodes must be >= 1"),
+    ("steps = 10", "'steps' belongs in section [run] as 'steps'"),
+    ("[low]\nsteps = 10", "unknown setting 'steps' in [low]")])
 def test_bad_toml_values_are_one_line_errors(tmp_path, toml, fragment):
     (tmp_path / "bad.toml").write_text(toml + "\n")
     out = cli("train", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "run"))
@@ -163,9 +166,10 @@ def test_bad_toml_values_are_one_line_errors(tmp_path, toml, fragment):
 
 
 @pytest.mark.parametrize("argv, fragment", [
-    (["--seed", "99999999999999"], "seed must be <= 4,294,967,295, got 99999999999999"),
-    (["--num-envs", "1000000000"], "num_envs must be <= 4,096, got 1000000000"),
-    (["--replay-size", "1e12"], "replay_size must be <= 1,000,000, got 1000000000000"),
+    (["--seed", "99999999999999"], "run.seed must be <= 4,294,967,295, got 99999999999999"),
+    (["--num-envs", "1000000000"], "run.num_envs must be <= 4,096, got 1000000000"),
+    (["--replay-size", "1e12"], "low.replay_size must be <= 1,000,000, got 1000000000000"),
+    (["--high-replay-size", "1e12"], "high.replay_size must be <= 1,000,000, got 1000000000000"),
     (["--no-such-flag", "1"], "unrecognized arguments: --no-such-flag"),
     (["--steps"], "expected one argument")])
 def test_bad_flags_are_one_line_errors(tmp_path, argv, fragment):

@@ -45,3 +45,5 @@ def test_a_negative_snap_distance_is_refused_by_name():
 
     with pytest.raises(ValueError, match="goal_snap_distance"):
         TrainConfig().updated({"goal_snap_distance": -1.0}, "test")
+    with pytest.raises(ValueError, match="high.goal_snap_distance must be finite and >= 0"):
+        TrainConfig().updated({"high": {"goal_snap_distance": -1.0}}, "test")

@@ -208,32 +208,32 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
     from hrlnav.config import TrainConfig
     from hrlnav.train import Trainer
 
-    config = TrainConfig(scene=scene, torch_threads=threads)
+    config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads}, "bench")
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, Path(out))
         options = 0
-        while len(trainer.replay) < config.learning_starts or len(trainer.high_replay) < config.high_batch_size:
+        while len(trainer.replay) < config.low.learning_starts or len(trainer.high_replay) < config.high.batch_size:
             options += trainer.collect_step()
         steps_so_far = trainer.env_steps
         collect = mean_seconds(trainer.collect_step, min_seconds)
-        actions = np.zeros((config.num_envs, 2), np.float32)
+        actions = np.zeros((config.run.num_envs, 2), np.float32)
         sim = mean_seconds(lambda: trainer.sim.step(actions, local=True), min_seconds)
         low = mean_seconds(trainer.update_low, min_seconds)
         high = mean_seconds(trainer.update_high, min_seconds)
     options_per_step = options / max(steps_so_far, 1)
     per_step = {
-        "simulator": sim / config.num_envs,
-        "inference and bookkeeping": (collect - sim) / config.num_envs,
-        "low-level updates": low * config.updates_per_step,
-        "high-level updates": high * config.high_updates_per_option * options_per_step,
+        "simulator": sim / config.run.num_envs,
+        "inference and bookkeeping": (collect - sim) / config.run.num_envs,
+        "low-level updates": low * config.low.updates_per_step,
+        "high-level updates": high * config.high.updates_per_option * options_per_step,
     }
     total = sum(per_step.values())
-    print(f"training step costs, {scene}, {config.num_envs} worlds, torch threads {threads} "
+    print(f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
           f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part")
-    print(f"  one low-level update (batch {config.batch_size}): {low * 1e3:.1f} ms, "
-          f"{config.updates_per_step} per env-step")
-    print(f"  one high-level update (batch {config.high_batch_size}): {high * 1e3:.1f} ms, "
-          f"{config.high_updates_per_option * options_per_step:.3f} per env-step")
+    print(f"  one low-level update (batch {config.low.batch_size}): {low * 1e3:.1f} ms, "
+          f"{config.low.updates_per_step} per env-step")
+    print(f"  one high-level update (batch {config.high.batch_size}): {high * 1e3:.1f} ms, "
+          f"{config.high.updates_per_option * options_per_step:.3f} per env-step")
     print(f"{'part':>28} {'ms per env-step':>16} {'share':>7}")
     for name, seconds in per_step.items():
         print(f"{name:>28} {seconds * 1e3:>16.3f} {seconds / total:>6.1%}")

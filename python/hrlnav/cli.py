@@ -6,6 +6,8 @@
 ``hrlnav table N``: the paper's Table N (1-3) rerun on the shipped policies.
 ``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
+``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
+(``hrlnav.route``).
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
 checked by eye: every agent should arrive and the smallest gap should stay >= 0.
 ``hrlnav bench ...``: the benchmarks of ``hrlnav.bench``.
@@ -76,37 +78,32 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
 
 def guard_flags(args: argparse.Namespace) -> dict:
     """The guard flags of ``eval`` and ``render`` that were given."""
-    given = {"safety_margin": args.orca_safety_margin, "imminent_horizon": args.orca_imminent_horizon}
+    given = {"orca_safety_margin": args.orca_safety_margin, "orca_imminent_horizon": args.orca_imminent_horizon}
     return {name: value for name, value in given.items() if value is not None}
 
 
-def add_config_flags(parser: argparse.ArgumentParser) -> None:
-    """One ``--flag`` per ``TrainConfig`` field, its docstring as the help."""
-    from hrlnav.config import TrainConfig
+def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
+    """One ``--flag`` per field of ``kind`` (``TrainConfig``, ``RouteConfig``): the
+    field's flat name (``kind.flat_name``), its ``section.field`` and docstring as the help."""
+    from hrlnav.config import field_docs
 
-    docs = _field_docs(TrainConfig)
-    for name in TrainConfig.field_types():
-        parser.add_argument("--" + name.replace("_", "-"), dest=name, default=None, metavar="VALUE",
-                            help=docs.get(name, ""))
+    docs = {f"{section}.{name}": doc for section, cls in kind.sections().items()
+            for name, doc in field_docs(cls).items()}
+    for flat, name in kind.flat_names().items():
+        parser.add_argument("--" + flat.replace("_", "-"), dest=name, default=None, metavar="VALUE",
+                            help=f"[{name}] " + docs.get(name, "").replace("%", "%%"))
 
 
-def _field_docs(cls) -> dict[str, str]:
-    import ast
-    import inspect
-
-    tree = ast.parse(inspect.getsource(cls))
-    docs, body = {}, tree.body[0].body
-    for a, b in zip(body, body[1:]):
-        if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant):
-            docs[a.target.id] = " ".join(str(b.value.value).split()).replace("%", "%%")
-    return docs
+def given_flags(args: argparse.Namespace, kind) -> dict:
+    """The config flags that were given, by ``section.field``."""
+    return {k: v for k, v in vars(args).items() if k in kind.field_types() and v is not None}
 
 
 def cmd_train(args: argparse.Namespace) -> None:
     from hrlnav.config import TrainConfig
     from hrlnav.train import branch, resume, train
 
-    flags = {k: v for k, v in vars(args).items() if k in TrainConfig.field_types() and v is not None}
+    flags = given_flags(args, TrainConfig)
     if args.resume and args.branch:
         raise SystemExit("error: --resume continues a run and --branch starts a new one from it; pick one")
     if args.branch:
@@ -115,17 +112,24 @@ def cmd_train(args: argparse.Namespace) -> None:
         branch(Path(args.branch), Path(args.out), flags, Path(args.config) if args.config else None)
         return
     if args.resume:
-        unknown = set(flags) - {"steps"}
+        unknown = set(flags) - {"run.steps"}
         if unknown or args.config:
             raise SystemExit("error: --resume continues a run as configured, so only --steps may change; "
                              "--branch RUN --out NEW starts a new run from it with other settings")
-        resume(Path(args.resume), flags.get("steps"))
+        resume(Path(args.resume), flags.get("run.steps"))
         return
     if args.out is None:
         raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
     config = TrainConfig.from_toml(Path(args.config)) if args.config else TrainConfig()
     config = config.updated(flags, "command line")
     train(config, Path(args.out))
+
+
+def cmd_clone_route(args: argparse.Namespace) -> None:
+    from hrlnav.route import RouteConfig, clone
+
+    config = RouteConfig.from_toml(Path(args.config)) if args.config else RouteConfig()
+    clone(config.updated(given_flags(args, RouteConfig), "command line"), Path(args.out))
 
 
 def write_text(path: str, text: str) -> None:
@@ -169,15 +173,16 @@ def cmd_render(args: argparse.Namespace) -> None:
 
 def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.checkpoint import load_run
+    from hrlnav.config import TrainConfig
     from hrlnav.policy import export_policy
 
     load_run(Path(args.checkpoint))  # a file without a training config: one line, before export reads it
     deployment = dict(_setting(text) for text in args.deploy)
     meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
-    c = meta["config"]
+    c = TrainConfig.of_saved(meta["config"], args.checkpoint)
     settings = ", ".join(f"{k} = {v}" for k, v in meta["deployment"].items())
     deployed = f", deployed with {settings}" if settings else ""
-    print(f"wrote {args.out}: {c['policy']} on {c['scene']}, {meta['env_steps']} env-steps, "
+    print(f"wrote {args.out}: {c.run.policy} on {c.world.scene}, {meta['env_steps']} env-steps, "
           f"validation success {meta['val_success']}{deployed}")
 
 
@@ -196,18 +201,20 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> None:
-    from hrlnav.config import TrainConfig
+    from hrlnav.config import Guard, TrainConfig
+    from hrlnav.route import RouteConfig
 
     parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
     t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
-    t.add_argument("--config", help="TOML file with TrainConfig fields; flags override it")
+    t.add_argument("--config", help="TOML file with TrainConfig's sections ([world], [guard], [low], [high], "
+                                    "[run]); flags override it")
     t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
     t.add_argument("--branch", metavar="RUN",
                    help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
                         "its settings changed by --config and flags; --steps counts its steps too")
-    add_config_flags(t)
+    add_config_flags(t, TrainConfig)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
         e = sub.add_parser(name, help=helptext)
         e.add_argument("--policy", choices=["hrl", "route", "mono", "orca"], default="hrl",
@@ -219,10 +226,10 @@ def main(argv: list[str] | None = None) -> None:
         e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
         e.add_argument("--orca-safety-margin", type=float, metavar="M",
                        help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
-                            "they trained with; orca: %g)" % TrainConfig.orca_safety_margin)
+                            "they trained with; orca: %g)" % Guard().orca_safety_margin)
         e.add_argument("--orca-imminent-horizon", type=float, metavar="S",
                        help="run the policy with contact this many seconds ahead ruled out instead of its own "
-                            "horizon (0: plain ORCA; orca: %g)" % TrainConfig.orca_imminent_horizon)
+                            "horizon (0: plain ORCA; orca: %g)" % Guard().orca_imminent_horizon)
         if name == "eval":
             e.add_argument("--episodes", type=int, default=500)
             e.add_argument("--json", help="also write the report and every episode here")
@@ -240,15 +247,21 @@ def main(argv: list[str] | None = None) -> None:
     d.add_argument("--steps", type=int, default=1200)
     b = sub.add_parser("bench", help="benchmarks (see python -m hrlnav.bench --help)")
     b.add_argument("rest", nargs=argparse.REMAINDER)
+    r = sub.add_parser("clone-route", help="copy a scripted route into a hierarchy's high actor (concentric)")
+    r.add_argument("--out", required=True, help="run folder (config.toml, demo.csv, best.pt)")
+    r.add_argument("--config", help="TOML file with RouteConfig's sections ([world], [guard], [high], [route], "
+                                    "[run]); flags override it")
+    add_config_flags(r, RouteConfig)
     x = sub.add_parser("export", help="write a run's actors as a small inference file")
     x.add_argument("--checkpoint", required=True, help="best.pt or checkpoint.pt of a run")
     x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
     x.add_argument("--deploy", action="append", default=[], metavar="NAME=VALUE",
                    help="run the policy with this setting instead of the one it trained with (repeatable; "
                         "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
-                        "goal_snap_distance)")
+                        "goal_snap_distance, or their section.field names)")
     args = parser.parse_args(argv)
-    commands = {"export": cmd_export, "train": cmd_train, "eval": cmd_eval, "table": cmd_table, "render": cmd_render}
+    commands = {"export": cmd_export, "train": cmd_train, "eval": cmd_eval, "table": cmd_table, "render": cmd_render,
+                "clone-route": cmd_clone_route}
     if args.command in commands:
         try:
             commands[args.command](args)

@@ -21,62 +21,23 @@ from typing import Any, Protocol
 import numpy as np
 import torch
 
-from hrlnav.config import TrainConfig
+from hrlnav.config import Guard, TrainConfig
 from hrlnav.nets import Actor, subgoal_actor, vector_of
 from hrlnav.sim import BatchSim
 
 
 @dataclasses.dataclass(frozen=True)
-class Guard:
-    """The robot's ORCA protection: on or off, the clearance it keeps beyond contact,
-    whether that clearance shrinks for slower humans (none for a standing one), and how
-    far ahead contact is ruled out outright (``TrainConfig.orca_imminent_horizon``)."""
-
-    protect: bool = True
-    safety_margin: float = TrainConfig.orca_safety_margin
-    scales_with_speed: bool = TrainConfig.orca_margin_scales_with_speed
-    imminent_horizon: float = TrainConfig.orca_imminent_horizon
-
-    @classmethod
-    def of_config(cls, config: TrainConfig) -> "Guard":
-        return cls(config.protect, config.orca_safety_margin, config.orca_margin_scales_with_speed,
-                   config.orca_imminent_horizon)
-
-    @classmethod
-    def bare(cls) -> "Guard":
-        """The spec's protection: plain ORCA, no margin, every constraint alike."""
-        return cls(True, 0.0, False, 0.0)
-
-    def sim_settings(self) -> dict[str, Any]:
-        """The ``BatchSim`` settings that put this guard between policy and world."""
-        return {"protect": self.protect, "orca_safety_margin": self.safety_margin,
-                "orca_margin_scales_with_speed": self.scales_with_speed,
-                "orca_imminent_horizon": self.imminent_horizon}
-
-    def describe(self) -> str:
-        if not self.protect:
-            return "no ORCA protection"
-        parts = []
-        if self.safety_margin > 0:
-            scaling = ", scaled by each human's speed" if self.scales_with_speed else ""
-            parts.append(f"a {self.safety_margin:g} m margin{scaling}")
-        if self.imminent_horizon > 0:
-            parts.append(f"contact within {self.imminent_horizon:g} s ruled out")
-        return "ORCA protection with " + ", ".join(parts) if parts else "plain ORCA protection (the spec's)"
-
-
-@dataclasses.dataclass(frozen=True)
 class SubgoalRule:
     """How a hierarchical policy turns its high actor's offsets into options, the same
-    in training and at evaluation: ``paced`` (``TrainConfig.subgoal_pace``) and
-    ``goal_snap_distance`` (``TrainConfig.goal_snap_distance``)."""
+    in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``) and
+    ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``)."""
 
-    paced: bool = TrainConfig.subgoal_pace
-    goal_snap_distance: float = TrainConfig.goal_snap_distance
+    paced: bool = True
+    goal_snap_distance: float = 2.0
 
     @classmethod
     def of_config(cls, config: TrainConfig) -> "SubgoalRule":
-        return cls(config.subgoal_pace, config.goal_snap_distance)
+        return cls(config.high.subgoal_pace, config.high.goal_snap_distance)
 
     def options(self, offsets: np.ndarray, goal_distance: np.ndarray,
                 subgoal_radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -93,7 +54,7 @@ class SubgoalRule:
 
 
 def option_pace(offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float) -> np.ndarray:
-    """Each new option's speed cap as a share of ``v_pref`` (``TrainConfig.subgoal_pace``):
+    """Each new option's speed cap as a share of ``v_pref`` (``TrainConfig.high.subgoal_pace``):
     the sub-goal's distance over the distance the option could usefully cover, the
     sub-goal disc's radius or the goal's distance when that is nearer. The high actor's
     straight-at-the-goal start gives 1, full speed."""
@@ -210,7 +171,7 @@ class LearnedPolicy:
         payload = checkpoint.load(path)
         try:
             nets = payload["actors"]
-            saved = TrainConfig.of_saved({**payload["config"], **payload.get("deployment", {})}, str(path))
+            saved = deployed_config(payload, str(path))
             low = Actor(nets["laser_range"], nets["low_scale"])
             low.load_state_dict(nets["low"])
             high = None
@@ -219,13 +180,13 @@ class LearnedPolicy:
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
-        return cls(low, high, saved.policy, Guard.of_config(saved), SubgoalRule.of_config(saved))
+        return cls(low, high, saved.run.policy, saved.guard, SubgoalRule.of_config(saved))
 
 
 SHIPPED = Path(__file__).resolve().parent / "policies"
 
-#: Shipped hierarchies: ``hrl``, the paper's method, and ``route``, whose high actor began
-#: as a copy of a scripted route (``TrainConfig.high_demo_via``; concentric only).
+#: Shipped hierarchies: ``hrl``, the paper's method, and ``route``, whose high actor is a
+#: copy of a scripted route (``hrlnav clone-route``, ``hrlnav.route``; concentric only).
 HIERARCHICAL_KINDS = ("hrl", "route")
 
 
@@ -242,35 +203,52 @@ def shipped_policy(kind: str, scene: str) -> Policy:
 
 #: The settings that sit between the actors and the world rather than in the weights, so
 #: a policy can be deployed with values other than those it trained with.
-DEPLOYMENT_SETTINGS = ("protect", "orca_safety_margin", "orca_margin_scales_with_speed", "orca_imminent_horizon",
-                       "goal_snap_distance")
+DEPLOYMENT_SETTINGS = ("guard.protect", "guard.orca_safety_margin", "guard.orca_margin_scales_with_speed",
+                       "guard.orca_imminent_horizon", "high.goal_snap_distance")
+
+
+def deployment_settings(values: dict[str, Any], source: str) -> dict[str, Any]:
+    """Deployment settings by ``section.field``, from either those or their flat names
+    (``orca_safety_margin``: what files exported before the config was nested hold)."""
+    flat = TrainConfig.flat_names()
+    named = {flat.get(name, name): value for name, value in values.items()}
+    unknown = sorted(set(named) - set(DEPLOYMENT_SETTINGS))
+    if unknown:
+        raise ValueError(f"{source}: cannot deploy with {', '.join(unknown)}: only "
+                         f"{', '.join(DEPLOYMENT_SETTINGS)} sit outside the weights")
+    return named
+
+
+def deployed_config(payload: dict[str, Any], source: str) -> TrainConfig:
+    """The config a policy runs with: what its run saved, then its deployment settings."""
+    saved = TrainConfig.of_saved(payload["config"], source)
+    return saved.updated(deployment_settings(payload.get("deployment", {}), source), source)
 
 
 def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | None = None) -> dict:
     """Writes the inference part of a run's checkpoint (``best.pt`` or ``checkpoint.pt``):
     the actors in float16 (half the bytes; inference runs them in float32 again) with
     the run's config and validation score, for shipping under ``hrlnav/policies``.
-    ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` for every use of the file, on top
-    of any the source already had; the file keeps it apart from the config the run
-    trained with. Returns what was written, less the weights."""
+    ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` (by ``section.field`` or flat name)
+    for every use of the file, on top of any the source already had; the file keeps it
+    apart from the config the run trained with. Returns what was written, less the weights."""
     from hrlnav import checkpoint
 
     payload = checkpoint.load(source)
     if "actors" not in payload:
         raise ValueError(f"{source} holds no actors")
-    deployment = {**payload.get("deployment", {}), **(deployment or {})}
-    unknown = sorted(set(deployment) - set(DEPLOYMENT_SETTINGS))
-    if unknown:
-        raise ValueError(f"cannot deploy with {', '.join(unknown)}: only {', '.join(DEPLOYMENT_SETTINGS)} "
-                         "sit outside the weights")
-    deployed = TrainConfig.of_saved({**payload["config"], **deployment}, "the deployment settings")
-    deployment = {name: getattr(deployed, name) for name in deployment}
+    deployment = {**deployment_settings(payload.get("deployment", {}), str(source)),
+                  **deployment_settings(deployment or {}, "the deployment settings")}
+    deployed = deployed_config({**payload, "deployment": deployment}, "the deployment settings")
+    deployment = {name: deployed.get(name) for name in deployment}
     actors = dict(payload["actors"])
     for level in ("low", "high"):
         if actors.get(level) is not None:
             actors[level] = {k: v.half() if v.is_floating_point() else v for k, v in actors[level].items()}
     meta = {"config": payload["config"], "val_success": payload.get("val_success"),
             "env_steps": payload.get("env_steps"), "deployment": deployment}
+    if "route" in payload:  # hrlnav clone-route's own settings
+        meta["route"] = payload["route"]
     checkpoint.save({**meta, "actors": actors}, destination)
     LearnedPolicy.load(destination)  # refuse to leave a file that does not load
     return meta

@@ -8,7 +8,7 @@ The method (SPEC 4):
 - Every option (at most ``option_steps`` = 20 steps) the high actor picks a sub-goal
   offset in its goal frame (clamped to the 5 m disc); the low actor then drives toward
   it, acting in the sub-goal frame; the simulator's ORCA guards the executed velocity,
-  keeping ``orca_safety_margin`` of clearance. With ``subgoal_pace`` the sub-goal's
+  keeping ``guard.orca_safety_margin`` of clearance. With ``high.subgoal_pace`` the sub-goal's
   distance also caps the low level's speed for the option (``hrlnav.policy.option_pace``):
   transitions keep their cap, and the low actor is trained on its proposal times the cap.
 - Low level: DDPG with discount 0.6 on the low-level reward; an option that ends in a
@@ -16,24 +16,19 @@ The method (SPEC 4):
   0.4 from them. Transitions are terminal at collision, success and sub-goal reached.
 - High level: a one-step problem on the option reward R: critic loss
   ``(Critic(s, g) - R)^2``, actor loss ``-Critic_target(s, Actor(s))``, target copied
-  every ``high_target_every`` updates; the actor starts learning at the first copy, and
-  its loss adds ``high_prior_weight`` times the squared distance of its sub-goal from
-  straight-at-the-goal (``high_prior_toward start``: from the sub-goal of the high
-  actor the run began with), which keeps it where the critic has data. With ``high_gamma``
-  the critic bootstraps from the next option's start instead, or with
-  ``high_episode_return`` regresses on the option's discounted return to its episode's
-  end (neither is the spec's scheme). ``high_via_spread`` explores whole routes
-  (``hrlnav.explore``), ``high_mirror`` trains the critic on each option's mirror image
-  too (``hrlnav.symmetry``), ``high_actor_starts`` lets the critic learn alone first, and
-  ``high_actor_search`` has the actor regress on the best of several sub-goals instead of
-  following the critic's gradient (``hrlnav.search``); ``high_self_imitation`` pulls it
-  toward replayed sub-goals whose return beat the critic's expectation
-  (``hrlnav.imitation``). ``high_demo_via`` first copies a scripted route round the
-  scene's centre into the high actor (``hrlnav.demo``; not the paper's method).
-  Near the goal, ``goal_snap_distance`` makes the option aim at the goal itself.
+  every ``high.target_every`` updates; the actor starts learning at the first copy, and
+  its loss adds ``high.prior_weight`` times the squared distance of its sub-goal from
+  straight-at-the-goal, which keeps it where the critic has data. With ``high.gamma``
+  the critic bootstraps from the next option's start instead (not the spec's scheme).
+  Near the goal, ``high.goal_snap_distance`` makes the option aim at the goal itself.
 - Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
 - Mono: no high level; the sub-goal is the final goal, all else as the low level.
+
+The experiments that once lived here (whole-route exploration, mirrored options, a
+searching actor, self-imitation, episode returns, a prior toward the start) left with
+docs/experiments.md (git tag ``archive/concentric-experiments``); copying a scripted
+route into the high actor is ``hrlnav clone-route`` (``hrlnav.route``).
 
 Checkpoints are synchronisation points of the algorithm: right after one is written
 every world starts a new episode, so a resumed run continues exactly as the
@@ -43,7 +38,6 @@ uninterrupted one (same seed on CPU, same bits).
 from __future__ import annotations
 
 import csv
-import dataclasses
 import math
 import sys
 import time
@@ -57,16 +51,11 @@ from torch import nn
 from hrlnav import checkpoint
 from hrlnav.atomic import remove_orphans, write_atomic
 from hrlnav.config import TrainConfig, read_toml, toml_line
-from hrlnav.demo import Round, clone_route
 from hrlnav.evaluate import evaluate
-from hrlnav.explore import ViaPoints
-from hrlnav.imitation import self_imitation_loss
 from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, replan_mask
+from hrlnav.policy import LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.replay import OptionReplay, SubgoalReplay
-from hrlnav.search import best_subgoals
 from hrlnav.sim import BatchSim
-from hrlnav.symmetry import with_mirror_images
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
 LOG_FIELDS = ("env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
@@ -75,6 +64,10 @@ LOG_FIELDS = ("env_steps", "episodes", "success", "collision", "low_critic", "lo
 # log equals the uninterrupted one's in every other column.
 WALL_CLOCK_FIELDS = ("steps_per_s", "seconds")
 EPISODE_ENDS = ("success", "collision", "timeout")  # the events (``EVENT_NAMES``) that end an episode
+
+# The networks of a run, in the order they are made: the torch generator's draws follow
+# this order, so whatever seeds torch and makes them here starts from the same weights.
+NETWORKS = ("actor", "critic", "actor_target", "critic_target", "high_actor", "high_critic", "high_critic_target")
 
 
 def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
@@ -85,6 +78,19 @@ def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
 
 def hard_update(target: nn.Module, source: nn.Module) -> None:
     target.load_state_dict(source.state_dict())
+
+
+def make_networks(laser_range: float, v_pref: float, subgoal_radius: float) -> dict[str, nn.Module]:
+    """Both levels' actors, critics and targets (``NETWORKS``), targets equal to their
+    networks: one architecture, separate weights per level and role."""
+    nets = {"actor": Actor(laser_range, v_pref), "critic": Critic(laser_range, v_pref),
+            "actor_target": Actor(laser_range, v_pref), "critic_target": Critic(laser_range, v_pref),
+            "high_actor": subgoal_actor(laser_range, subgoal_radius),
+            "high_critic": Critic(laser_range, subgoal_radius),
+            "high_critic_target": Critic(laser_range, subgoal_radius)}
+    for name in ("actor", "critic", "high_critic"):
+        hard_update(nets[name + "_target"], nets[name])
+    return nets
 
 
 def tensors(batch: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
@@ -99,49 +105,33 @@ class Trainer:
         self.config = c = config
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
-        torch.set_num_threads(c.torch_threads)
+        torch.set_num_threads(c.run.torch_threads)
         torch.use_deterministic_algorithms(True)
-        torch.manual_seed(c.seed)
-        self.rng = np.random.default_rng(c.seed)
-        self.guard, self.rule = Guard.of_config(c), SubgoalRule.of_config(c)
+        torch.manual_seed(c.run.seed)
+        self.rng = np.random.default_rng(c.run.seed)
+        self.guard, self.rule = c.guard, SubgoalRule.of_config(c)
 
         # Worlds: the train stream, episode seeds from seed * 1e6 on.
-        self.sim = BatchSim(c.scene, c.num_envs, size=c.size, humans=c.humans, robot_visible=c.robot_visible,
-                            **self.guard.sim_settings(), stream="train", seed=c.seed * 1_000_000)
+        self.sim = BatchSim(c.world.scene, c.run.num_envs, size=c.world.size, robot_visible=c.world.robot_visible,
+                            **self.guard.sim_settings(), stream="train", seed=c.run.seed * 1_000_000)
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
         self.subgoal_radius = self.sim.subgoal_radius
-        laser_range = float(sim_config["laser_range"])
 
-        # Networks: one architecture, separate weights per level and role.
-        self.actor = Actor(laser_range, self.v_pref)
-        self.critic = Critic(laser_range, self.v_pref)
-        self.actor_target, self.critic_target = Actor(laser_range, self.v_pref), Critic(laser_range, self.v_pref)
-        hard_update(self.actor_target, self.actor)
-        hard_update(self.critic_target, self.critic)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.actor_lr)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.critic_lr)
-        self.hierarchical = c.policy == "hrl"
-        self.high_actor = subgoal_actor(laser_range, self.subgoal_radius)
-        self.high_critic = Critic(laser_range, self.subgoal_radius)
-        self.high_critic_target = Critic(laser_range, self.subgoal_radius)
-        hard_update(self.high_critic_target, self.high_critic)
-        self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high_actor_lr)
-        self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high_critic_lr)
-        # ``high_prior_toward start``: a frozen copy of the high actor the run began with.
-        self.high_anchor = None
-        if c.high_prior_toward == "start":
-            self.high_anchor = subgoal_actor(laser_range, self.subgoal_radius).eval().requires_grad_(False)
-
-        if c.init_actors and resume is None:
-            self._start_from_actors(Path(c.init_actors))
+        # Networks and their optimizers.
+        for name, net in make_networks(float(sim_config["laser_range"]), self.v_pref, self.subgoal_radius).items():
+            setattr(self, name, net)
+        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.low.actor_lr)
+        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.low.critic_lr)
+        self.hierarchical = c.run.policy == "hrl"
+        self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high.actor_lr)
+        self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high.critic_lr)
 
         # Memories.
-        self.replay = OptionReplay(c.replay_size, c.success_share)
-        self.bootstraps = c.high_gamma > 0 and not c.high_episode_return
-        self.high_replay = SubgoalReplay(c.high_replay_size, bootstrapped=self.bootstraps)
-        self.via = ViaPoints(c.num_envs, c.high_via_spread, c.high_via_share, self.subgoal_radius)
+        self.replay = OptionReplay(c.low.replay_size, c.low.success_share)
+        self.bootstraps = c.high.gamma > 0
+        self.high_replay = SubgoalReplay(c.high.replay_size, bootstrapped=self.bootstraps)
 
         # Counters and running statistics.
         self.env_steps = 0
@@ -159,69 +149,21 @@ class Trainer:
         self.next_episode_seed = self.sim.seed
         if resume is not None:
             self._restore(resume)
-        if self.high_anchor is not None and (resume is None or "high_anchor" not in resume["nets"]):
-            self.anchor_high_prior()  # a fresh run or a branch: where it starts from
         self._start_episodes()
-
-    def anchor_high_prior(self) -> None:
-        """``high_prior_toward start``: the prior pulls toward the high actor as it is now."""
-        hard_update(self.high_anchor, self.high_actor)
-
-    def _start_from_actors(self, path: Path) -> None:
-        """Loads ``init_actors``: the low actor (and its target), and the high actor where
-        the file has one and this run is hierarchical."""
-        policy = LearnedPolicy.load(path)
-        self.actor.load_state_dict(policy.low.state_dict())
-        hard_update(self.actor_target, self.actor)
-        if self.hierarchical and policy.high is not None:
-            self.high_actor.load_state_dict(policy.high.state_dict())
-
-    def imitate_route(self) -> list[Round]:
-        """``high_demo_via``: the high actor learns to follow the scripted route
-        (``hrlnav.demo``), then validates, so the copy itself may become ``best.pt``;
-        writes ``demo.csv``. The worlds restart at the seeds they started at, their first
-        options planned by the copy."""
-        c = self.config
-        rounds = clone_route(self.high_actor, self.actor, self.guard, self.rule, scene=c.scene,
-                             sim_kwargs=dict(size=c.size, humans=c.humans, robot_visible=c.robot_visible),
-                             via=c.high_demo_via, rounds=c.high_demo_rounds, episodes=c.high_demo_episodes,
-                             seed=c.seed, side=c.high_demo_side, starts=c.high_demo_starts,
-                             switch=c.high_demo_switch, epochs=c.high_demo_epochs, bearing=c.high_demo_bearing,
-                             loss=c.high_demo_loss)
-        if self.high_anchor is not None:
-            self.anchor_high_prior()
-        val = self.validate()
-
-        def write(tmp: str) -> None:
-            with open(tmp, "w", newline="") as f:
-                log = csv.DictWriter(f, fieldnames=[f.name for f in dataclasses.fields(Round)] + ["val_success"])
-                log.writeheader()
-                for r in rounds:
-                    log.writerow({**dataclasses.asdict(r), "val_success": val if r is rounds[-1] else None})
-
-        write_atomic(self.out / "demo.csv", write)
-        for r in rounds:
-            print(f"route demo round {r.number} ({r.driver} drove {r.episodes} episodes): success {r.success:.3f}  "
-                  f"collision {r.collision:.3f}  timeout {r.timeout:.3f}  fit {r.fit_loss:.4f} m^2 over "
-                  f"{r.labels} sub-goals", file=sys.stderr)
-        print(f"route demo copied: val success {val:.3f}", file=sys.stderr)
-        self.next_episode_seed = self.sim.seed
-        self._start_episodes()
-        return rounds
 
     # -- collecting ------------------------------------------------------------------
 
     def _start_episodes(self) -> None:
         """Every world starts a fresh episode (at the start and after each checkpoint)."""
-        seeds = np.arange(self.next_episode_seed, self.next_episode_seed + self.config.num_envs)
-        self.next_episode_seed += self.config.num_envs
+        n = self.config.run.num_envs
+        seeds = np.arange(self.next_episode_seed, self.next_episode_seed + n)
+        self.next_episode_seed += n
         obs = self.sim.reset(seeds)
-        self.option_steps: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]
-        self.pending_high: list[tuple | None] = [None] * self.config.num_envs
-        self.awaiting_next: list[tuple | None] = [None] * self.config.num_envs  # finished, next start unknown
-        self.episode_options: list[list[tuple]] = [[] for _ in range(self.config.num_envs)]  # return unknown
-        self.pace = np.ones(self.config.num_envs, np.float32)  # each option's speed cap / v_pref
-        self._plan(np.ones(self.config.num_envs, bool))  # re-renders ``obs`` in place
+        self.option_steps: list[list[tuple]] = [[] for _ in range(n)]
+        self.pending_high: list[tuple | None] = [None] * n
+        self.awaiting_next: list[tuple | None] = [None] * n  # finished, next start unknown
+        self.pace = np.ones(n, np.float32)  # each option's speed cap / v_pref
+        self._plan(np.ones(n, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
 
     @staticmethod
@@ -232,15 +174,13 @@ class Trainer:
     def _plan(self, mask: np.ndarray) -> None:
         """New options for the envs in ``mask``: explored high-level sub-goals made options
         by ``self.rule`` (hrl), or the final goal kept (mono). Options waiting for their
-        next start (``high_gamma``) get it here."""
+        next start (``high.gamma``) get it here."""
         if not self.hierarchical:
             return
         obs = self.sim.observe()
         with torch.no_grad():
             offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
-        if self.via.active:
-            offsets = self.via.steer(offsets, mask, self.sim.state(), self.rng)
-        noisy = offsets + self.rng.normal(0, self.config.high_noise, offsets.shape)
+        noisy = offsets + self.rng.normal(0, self.config.high.noise, offsets.shape)
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
@@ -255,8 +195,8 @@ class Trainer:
 
     def _noise_std(self) -> float:
         c = self.config
-        frac = min(1.0, self.env_steps / c.steps)
-        return c.noise_start + frac * (c.noise_end - c.noise_start)
+        frac = min(1.0, self.env_steps / c.run.steps)
+        return c.low.noise_start + frac * (c.low.noise_end - c.low.noise_start)
 
     def collect_step(self) -> int:
         """One step of every world; returns how many options finished."""
@@ -274,7 +214,7 @@ class Trainer:
         terminal = (event == "collision") | (event == "success") | reached
         option_done = info["option"]["done"]
         finished_options = 0
-        for i in range(self.config.num_envs):
+        for i in range(self.config.run.num_envs):
             if event[i] == "reset":
                 continue  # the autoreset step: the action was ignored
             self.option_steps[i].append((laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i],
@@ -298,10 +238,10 @@ class Trainer:
         the high level bootstraps and the episode goes on; an episode's end (a timeout
         too: its last observation is gone after the reset) ends the bootstrap.
         ``option_reward`` None (a checkpoint's cut) drops it. A low level that never
-        learns (``updates_per_step`` 0) keeps no memory."""
+        learns (``low.updates_per_step`` 0) keeps no memory."""
         collided = event == "collision"
         steps = self.option_steps[i]
-        if steps and self.config.updates_per_step > 0:
+        if steps and self.config.low.updates_per_step > 0:
             cols = list(zip(*steps))
             self.replay.add_option(
                 dict(laser=np.stack(cols[0]), vector=np.stack(cols[1]), action=np.stack(cols[2]),
@@ -314,35 +254,18 @@ class Trainer:
         pending, self.pending_high[i] = self.pending_high[i], None
         if pending is not None and option_reward is not None:
             if collided:
-                option_reward += self.config.high_collision_reward
-            if event == "timeout":
-                option_reward += self.config.high_timeout_reward
+                option_reward += self.config.high.collision_reward
             laser, vector, offset = pending
             sample = (laser[None], vector[None], offset[None], np.array([option_reward], np.float32))
-            if self.config.high_gamma == 0:
-                self.high_replay.add(*sample)
-            elif self.config.high_episode_return:
-                self.episode_options[i].append(sample)
-                if event in EPISODE_ENDS:
-                    self._store_episode_returns(i)
-            elif event in EPISODE_ENDS:
+            if not self.bootstraps or event in EPISODE_ENDS:
                 self.high_replay.add(*sample)
             else:
                 self.awaiting_next[i] = sample
 
-    def _store_episode_returns(self, i: int) -> None:
-        """Env ``i``'s ended episode's options, each with its discounted return to the end
-        (``high_episode_return``)."""
-        episode_return = 0.0
-        for laser, vector, offset, reward in reversed(self.episode_options[i]):
-            episode_return = float(reward[0]) + self.config.high_gamma * episode_return
-            self.high_replay.add(laser, vector, offset, np.array([episode_return], np.float32))
-        self.episode_options[i] = []
-
     # -- learning ----------------------------------------------------------------------
 
     def update_low(self) -> None:
-        c = self.config
+        c = self.config.low
         b = tensors(self.replay.sample(c.batch_size, self.rng))
         pace = b["pace"][:, None]  # the actor proposes at full scale; its option caps the speed
         with torch.no_grad():
@@ -367,15 +290,13 @@ class Trainer:
         self.losses["low_actor"] = actor_loss.item()
 
     def update_high(self) -> None:
-        c = self.config
-        b = tensors(self.high_replay.sample(c.high_batch_size, self.rng))
-        if c.high_mirror:
-            b = with_mirror_images(b)
+        c = self.config.high
+        b = tensors(self.high_replay.sample(c.batch_size, self.rng))
         target = b["reward"]
         if self.bootstraps:
             with torch.no_grad():
                 next_offset = self.high_actor(b["next_laser"], b["next_vector"])
-                target = target + c.high_gamma * (1 - b["end"]) * self.high_critic_target(
+                target = target + c.gamma * (1 - b["end"]) * self.high_critic_target(
                     b["next_laser"], b["next_vector"], next_offset)
         critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), target)
         self.high_critic_opt.zero_grad()
@@ -384,72 +305,53 @@ class Trainer:
         # The actor follows the target critic only once that is a trained copy: before
         # the first copy it is the random initial critic, whose gradient would walk the
         # actor away from its straight-at-the-goal start for nothing.
-        if self.high_updates >= max(c.high_target_every, c.high_actor_starts):
+        if self.high_updates >= c.target_every:
             with torch.no_grad():
                 features = self.high_critic_target.features(b["laser"])
             offset = self.high_actor(b["laser"], b["vector"])
-            if self.high_anchor is None:
-                prior = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
-            else:  # frozen: no graph is built through it
-                prior = self.high_anchor(b["laser"], b["vector"])
+            prior = into_disc(b["vector"][:, :2], self.subgoal_radius)  # the goal, or 5 m toward it
             drift = ((offset - prior) / self.subgoal_radius).square().sum(dim=1).mean()
-            if c.high_actor_search:
-                jumps = torch.as_tensor(self.rng.standard_normal((len(offset), c.high_actor_search, 2)),
-                                        dtype=torch.float32) * c.high_search_spread
-                aim = best_subgoals(self.high_critic_target, features, b["vector"], offset, jumps,
-                                    self.subgoal_radius)
-                follow = ((offset - aim) / self.subgoal_radius).square().sum(dim=1).mean()
-                expected = None
-            else:
-                expected = self.high_critic_target.value(features, b["vector"], offset)
-                follow = -expected.mean()
-            actor_loss = follow + c.high_prior_weight * drift
-            if c.high_self_imitation:
-                if expected is None:
-                    with torch.no_grad():
-                        expected = self.high_critic_target.value(features, b["vector"], offset)
-                actor_loss = actor_loss + c.high_self_imitation * self_imitation_loss(
-                    offset, b["offset"], b["reward"], expected, self.subgoal_radius)
+            follow = -self.high_critic_target.value(features, b["vector"], offset).mean()
+            actor_loss = follow + c.prior_weight * drift
             self.high_actor_opt.zero_grad()
             actor_loss.backward()
             self.high_actor_opt.step()
             self.losses["high_actor"] = actor_loss.item()
         self.high_updates += 1
-        if self.high_updates % c.high_target_every == 0:
+        if self.high_updates % c.target_every == 0:
             hard_update(self.high_critic_target, self.high_critic)
         self.losses["high_critic"] = critic_loss.item()
 
     def learn(self, finished_options: int) -> None:
         c = self.config
-        self.update_credit += c.num_envs * c.updates_per_step
-        while self.update_credit >= 1.0 and len(self.replay) >= c.learning_starts:
+        self.update_credit += c.run.num_envs * c.low.updates_per_step
+        while self.update_credit >= 1.0 and len(self.replay) >= c.low.learning_starts:
             self.update_low()
             self.update_credit -= 1.0
-        if len(self.replay) < c.learning_starts:
+        if len(self.replay) < c.low.learning_starts:
             self.update_credit = 0.0
         if self.hierarchical:
-            self.high_credit += finished_options * c.high_updates_per_option
-            while self.high_credit >= 1.0 and len(self.high_replay) >= c.high_learning_starts:
+            self.high_credit += finished_options * c.high.updates_per_option
+            while self.high_credit >= 1.0 and len(self.high_replay) >= c.high.learning_starts:
                 self.update_high()
                 self.high_credit -= 1.0
-            if len(self.high_replay) < c.high_learning_starts:
+            if len(self.high_replay) < c.high.learning_starts:
                 self.high_credit = 0.0
 
     # -- validating, logging, saving -------------------------------------------------------
 
     def policy(self) -> LearnedPolicy:
-        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.policy,
+        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.run.policy,
                              self.guard, self.rule)
 
     def validate(self) -> float:
         c = self.config
-        report = evaluate(self.policy(), c.scene, size=c.size, episodes=c.val_episodes, stream="val",
-                          robot_visible=c.robot_visible, num_envs=min(50, c.val_episodes), humans=c.humans)
+        report = validate(self.policy(), c.world, c.run.val_episodes)
         self.actor.train(), self.high_actor.train()
         rate = report.summary()["success"]["rate"]
         if rate > self.best_val:
             self.best_val = rate
-            checkpoint.save({"config": dataclasses.asdict(c), "actors": self._actors(), "val_success": rate,
+            checkpoint.save({"config": c.as_dict(), "actors": self._actors(), "val_success": rate,
                              "env_steps": self.env_steps}, self.out / "best.pt")
         return rate
 
@@ -466,12 +368,9 @@ class Trainer:
         """Everything a resumed run needs (the worlds restart at checkpoints, see the
         module docstring)."""
         nets = {name: getattr(self, name).state_dict() for name in (
-            "actor", "critic", "actor_target", "critic_target", "high_actor", "high_critic", "high_critic_target",
-            "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")}
-        if self.high_anchor is not None:
-            nets["high_anchor"] = self.high_anchor.state_dict()
+            *NETWORKS, "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")}
         return {
-            "config": dataclasses.asdict(self.config),
+            "config": self.config.as_dict(),
             "actors": self._actors(),
             "nets": nets,
             "replay": self.replay.state_dict(),
@@ -489,8 +388,6 @@ class Trainer:
     def _restore(self, payload: dict[str, Any]) -> None:
         try:
             for name, value in payload["nets"].items():
-                if name == "high_anchor" and self.high_anchor is None:
-                    continue  # a branch that went back to the prior toward straight
                 getattr(self, name).load_state_dict(value)
             self.replay.load_state_dict(checkpoint.from_storable(payload["replay"]))
             self.high_replay.load_state_dict(checkpoint.from_storable(payload["high_replay"]))
@@ -509,18 +406,18 @@ class Trainer:
         # The optimizers and the low memory come back with the values they were saved
         # with; the config's own apply (they differ only in a branch).
         c = self.config
-        for opt, lr in ((self.actor_opt, c.actor_lr), (self.critic_opt, c.critic_lr),
-                        (self.high_actor_opt, c.high_actor_lr), (self.high_critic_opt, c.high_critic_lr)):
+        for opt, lr in ((self.actor_opt, c.low.actor_lr), (self.critic_opt, c.low.critic_lr),
+                        (self.high_actor_opt, c.high.actor_lr), (self.high_critic_opt, c.high.critic_lr)):
             for group in opt.param_groups:
                 group["lr"] = lr
-        self.replay.success_share = c.success_share
+        self.replay.success_share = c.low.success_share
 
     def save_checkpoint(self) -> None:
         # Flush running options as truncated (non-terminal transitions are kept), save,
         # then restart the worlds: the resumed run restarts them identically.
-        for i in range(self.config.num_envs):
+        for i in range(self.config.run.num_envs):
             self._finish_option(i, "none", option_reward=None)
-        if self.config.fresh_seeds_after_checkpoint:
+        if self.config.run.fresh_seeds_after_checkpoint:
             self.next_episode_seed = self.sim.next_seed
         self.last_checkpoint = self.env_steps
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
@@ -531,11 +428,11 @@ class Trainer:
         return self.recent.count("success") / n, self.recent.count("collision") / n
 
     def run(self, until: int | None = None) -> None:
-        """Trains to ``config.steps`` environment steps (or stops early at ``until``, as
+        """Trains to ``config.run.steps`` environment steps (or stops early at ``until``, as
         an interrupted run would; ``resume`` then continues it exactly)."""
-        c = self.config
+        c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
-        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(c.to_toml()))
+        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log_path = self.out / "progress.csv"
         _log_up_to(log_path, self.env_steps)
         log_file = log_path.open("a", newline="")
@@ -571,6 +468,12 @@ class Trainer:
             if writer is not None:
                 writer.close()
         print(file=sys.stderr)
+
+
+def validate(policy: LearnedPolicy, world, episodes: int):
+    """A validation: ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
+    return evaluate(policy, world.scene, size=world.size, episodes=episodes, stream="val",
+                    robot_visible=world.robot_visible, num_envs=min(50, episodes))
 
 
 def _progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
@@ -620,10 +523,10 @@ def _tensorboard(out: Path, env_steps: int = 0):
 
 # What a run folder holds. A run folder is a folder holding any of these; its run reached
 # a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
-RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml", "demo.csv")
+RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml")
 
 
-def claim_run_folder(out: Path, purpose: str) -> None:
+def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_FILES) -> None:
     """The one rule for a run folder, for each way into one (``purpose``): ``new`` (train,
     and a branch's ``--out``) takes a folder that does not exist or holds no run files;
     ``resume`` takes a folder whose run reached a checkpoint. Refusals (``ValueError``
@@ -632,7 +535,7 @@ def claim_run_folder(out: Path, purpose: str) -> None:
     out = Path(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"{out} is a file, not a run folder")
-    held = [name for name in RUN_FILES if (out / name).exists()]
+    held = [name for name in run_files if (out / name).exists()]
     if purpose == "new":
         if "checkpoint.pt" in held:
             raise ValueError(f"{out} already holds a run: use --resume {out} to continue it, or another --out "
@@ -642,13 +545,13 @@ def claim_run_folder(out: Path, purpose: str) -> None:
                              f"({', '.join(held)}): delete the folder to start it again, or use another --out")
     elif purpose == "resume":
         if not held:
-            raise ValueError(f"{out} holds no run to resume (no {' or '.join(RUN_FILES[:3])})")
+            raise ValueError(f"{out} holds no run to resume (no {' or '.join(run_files[:3])})")
         if "checkpoint.pt" not in held:
             raise ValueError(f"{out} holds a run that never reached its first checkpoint, so it cannot resume: "
                              f"delete the folder and train it again")
     else:
         raise ValueError(f"purpose must be new or resume, got {purpose!r}")
-    remove_orphans(out, RUN_FILES)
+    remove_orphans(out, run_files)
 
 
 def train(config: TrainConfig, out: Path) -> Trainer:
@@ -656,19 +559,14 @@ def train(config: TrainConfig, out: Path) -> Trainer:
     config.validate()
     claim_run_folder(out, "new")
     trainer = Trainer(config, out)
-    if config.high_demo_via:
-        trainer.imitate_route()
     trainer.run()
     return trainer
 
 
 # What a branch keeps from its parent: its identity (policy, seed, whose random streams
-# it continues), the memories' capacities, what the high memory's values mean, and how
-# the run began.
-KEPT_BY_A_BRANCH = ("policy", "seed", "replay_size", "high_replay_size", "high_gamma", "high_episode_return",
-                    "high_collision_reward", "high_timeout_reward", "high_demo_via", "high_demo_rounds",
-                    "high_demo_episodes", "high_demo_side", "high_demo_starts", "high_demo_switch",
-                    "high_demo_epochs", "high_demo_bearing", "high_demo_loss")
+# it continues), the memories' capacities and what the high memory's values mean.
+KEPT_BY_A_BRANCH = ("run.policy", "run.seed", "low.replay_size", "high.replay_size", "high.gamma",
+                    "high.collision_reward")
 
 
 def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:
@@ -682,21 +580,18 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     path = source / "checkpoint.pt" if source.is_dir() else source
     claim_run_folder(out, "new")
     payload, saved = checkpoint.load_run(path)
-    parent = TrainConfig.of_saved(saved, str(path))
+    parent = TrainConfig.of_saved(saved, str(path), resuming=True)
     config = parent.updated(read_toml(toml), str(toml), typed=True) if toml is not None else parent
     config = config.updated(changes, "command line")
-    kept = [f"{name} ({getattr(parent, name)!r} -> {getattr(config, name)!r})"
-            for name in KEPT_BY_A_BRANCH if getattr(config, name) != getattr(parent, name)]
+    kept = [f"{name} ({parent.get(name)!r} -> {config.get(name)!r})"
+            for name in KEPT_BY_A_BRANCH if config.get(name) != parent.get(name)]
     if kept:
-        raise ValueError(f"a branch keeps its parent's {', '.join(kept)}; train a new run with --init-actors "
-                         f"{path} instead")
-    if config.init_actors != parent.init_actors:
-        raise ValueError("a branch starts from its parent's networks; init_actors cannot change")
+        raise ValueError(f"a branch keeps its parent's {', '.join(kept)}; train a new run instead")
     parent_steps = _steps_of(payload, path)
-    if config.steps <= parent_steps:
-        raise ValueError(f"steps counts the parent's steps too: {config.steps} is not past its {parent_steps}")
-    changed = {name: value for name, value in dataclasses.asdict(config).items()
-               if value != getattr(parent, name)}
+    if config.run.steps <= parent_steps:
+        raise ValueError(f"run.steps counts the parent's steps too: {config.run.steps} is not past its "
+                         f"{parent_steps}")
+    changed = parent.changes(config)
     trainer = Trainer(config, out, resume=payload)
     trainer.best_val = -1.0  # the parent's best is in the parent's best.pt
     record = (toml_line("checkpoint", str(path.resolve())) + toml_line("env_steps", trainer.env_steps) + "\n[changed]\n"
@@ -712,12 +607,12 @@ def resume(out: Path, steps: int | None = None) -> Trainer:
     claim_run_folder(out, "resume")
     path = Path(out) / "checkpoint.pt"
     payload, saved = checkpoint.load_run(path)
-    config = TrainConfig.of_saved(saved, str(path))
+    config = TrainConfig.of_saved(saved, str(path), resuming=True)
     if steps is not None:
-        config = config.updated({"steps": steps}, "--steps")
+        config = config.updated({"run.steps": steps}, "--steps")
         done = _steps_of(payload, path)
-        if config.steps <= done:
-            raise ValueError(f"--steps {config.steps} is not past the checkpoint's {done} steps: a resume "
+        if config.run.steps <= done:
+            raise ValueError(f"--steps {config.run.steps} is not past the checkpoint's {done} steps: a resume "
                              f"continues from there (steps counts them too)")
     trainer = Trainer(config, out, resume=payload)
     trainer.run()

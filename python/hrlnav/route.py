@@ -1,50 +1,199 @@
-"""Starting the high actor from a demonstrated route: a scripted detour, cloned.
+"""Scripted routes round the scene's centre, and ``hrlnav clone-route``: a high actor
+that copies one.
 
-On concentric every learned high level stays within a few points of straight through
-the centre, where all ten humans cross (README: 0.92-0.95 on test, however it learns),
-while a scripted route round the centre does what none of them learns. So a run may
-start its high actor as a copy of that route (``TrainConfig.high_demo_via``): sub-goals
-5 m at a time toward a via point ``via`` metres to the left of the start-goal midpoint,
-until within 1.5 m of it or as near the goal as it, then at the goal; or
-(``TrainConfig.high_demo_bearing``, ``BearingRoute``) sub-goals at a bearing off the goal
-direction that narrows as the goal nears, which the high level's observation shows all
-it depends on. The route goes round the left, or (``TrainConfig.high_demo_side``
-``predicted``) round the side that ``PredictedSide`` picks at the episode's start from
-the humans in view.
+The routes are a baseline of their own, hand-made for concentric: sub-goals 5 m at a time
+toward a via point ``via`` metres to the left of the start-goal midpoint, until within
+``ARRIVE`` of it or as near the goal as it, then at the goal (``Route``); or sub-goals at
+a bearing off the goal direction that narrows as the goal nears (``BearingRoute``), which
+depend only on what the high level's observation shows. A route goes round the left, or
+round the side that ``PredictedSide`` picks at the episode's start from the humans in
+view. Why a route at all, and how the copy compares with what DDPG learns:
+docs/design.md and docs/experiments.md.
 
-Cloning is DAgger (Ross et al.): the first round's episodes follow the route, each later
-round's follow the clone so far, and every option start of every round is labelled with
-the route's sub-goal from there; the actor regresses on all labels gathered (on their
-mean, or with ``high_demo_loss`` ``absolute`` their median). A clone
-trained on the route's states alone has never seen the states its own small errors lead
-to. The episodes run on the train stream from seed ``seed * 1_000_000 + 900_000``, after
-any the run itself plays, under the run's guard and sub-goal rule, driven by its low
-actor. Episode starts labelled alone (``high_demo_starts``) take the seeds after the
+``hrlnav clone-route`` (``clone``) copies a route into the high actor of an existing
+hierarchy (``RouteConfig.run.start``) by DAgger (Ross et al.): the first round's
+episodes follow the route, each later round's follow the copy so far, and every option
+start of every round is labelled with the route's sub-goal from there; the actor
+regresses on all labels gathered (on their mean, or with ``route.loss`` ``absolute``
+their median). A copy trained on the route's states alone has never seen the states its
+own small errors lead to. The episodes run on the train stream from seed ``seed *
+1_000_000 + 900_000`` under the run's guard and sub-goal rule, driven by the start's low
+actor. Episode starts labelled alone (``route.starts``) take the seeds after the
 rounds': a side decided once per episode gives the rounds one example of the decision
-per episode, too few to learn it from.
+per episode, too few to learn it from. Then one validation, and the copy is the run's
+``best.pt``.
+
+The command runs no DDPG after the copy. ``hrlnav train --high-demo-via`` (before this
+command, tag ``archive/concentric-experiments``) went on with 25,000 DDPG steps of the
+high level; they only lowered the validation, so the shipped ``concentric-route.pt`` is
+the copy as validated right after cloning, which is what this command writes, bit for bit
+on the same machine and torch build.
 """
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import math
+import sys
 from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import torch
 
-from hrlnav.config import DEMO_LOSSES, DEMO_SEEDS, DEMO_SIDES
+from hrlnav import checkpoint
+from hrlnav.atomic import write_atomic
+from hrlnav.config import (RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World,
+                           is_nested)
 from hrlnav.evaluate import run_episodes
-from hrlnav.explore import ARRIVE, offset_toward
 from hrlnav.nets import Actor, vector_of
-from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule
+from hrlnav.policy import LearnedPolicy, SubgoalRule
 from hrlnav.sim import BatchSim
 
+DEMO_SEEDS = 100_000  # train seeds of a run set aside for the route's episodes, after its own 900,000
+DEMO_SIDES = ("left", "predicted")  # the values of route.side
+DEMO_LOSSES = ("squared", "absolute")  # the values of route.loss
 MIN_UPDATES = 200  # per round at least, so that a small demonstration is fitted too
 BATCH = 256
 STARTS_CHUNK = 1000  # labelled starts reset together
 LEARNING_RATE = 3e-4
 SEED_OFFSET = 1_000_000 - DEMO_SEEDS  # demonstration episodes start here within the run's train seeds
+ARRIVE = 1.5  # m from its via point at which a route stops heading for it
+
+
+# -- the command's config -----------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class Rule:
+    """How the copy's offsets become options (``TrainConfig.high``'s fields of that name)."""
+
+    subgoal_pace: bool = False
+    """The sub-goal's distance also caps the low level's speed (``policy.option_pace``)."""
+    goal_snap_distance: float = 6.0
+    """An option starting nearer the goal than this (m) aims at the goal itself (0: never)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Demo:
+    """The route and its DAgger rounds."""
+
+    via: float = 6.0
+    """Metres left (or right) of the start-goal midpoint of the route's via point."""
+    side: str = "predicted"
+    """``left``, always, or ``predicted``: per episode by ``PredictedSide``."""
+    starts: int = 80_000
+    """Episode starts labelled with the route's first sub-goal alone, before the first fit."""
+    switch: float = 2.0
+    """M across the start-goal line on the other side at which the route goes that way (inf: never)."""
+    bearing: float = 50.0
+    """Degrees off the goal direction of a ``BearingRoute`` (0: the via point's ``Route``)."""
+    loss: str = "absolute"
+    """What the fits minimise: ``squared`` distance or ``absolute`` error per coordinate."""
+    rounds: int = 6
+    """DAgger rounds: the first follows the route, each later one the copy so far."""
+    episodes: int = 2000
+    """Train-stream episodes per round."""
+    epochs: int = 8
+    """Passes over all sub-goals gathered so far in each round's fit."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Start:
+    """Where the copy starts and how it is seeded and validated."""
+
+    start: str = "python/hrlnav/policies/concentric-hrl.pt"
+    """Policy file or checkpoint whose actors the copy starts from (its low actor drives)."""
+    seed: int = 0
+    """Seeds torch (minibatch order) and the train-stream seeds of the route's episodes."""
+    torch_threads: int = 1
+    """CPU threads for torch."""
+    val_episodes: int = 500
+    """Episodes of the val stream that validate the copy."""
+
+
+ROUTE_RANGES: dict[str, Range] = {
+    **{name: RANGES[name] for name in ("world.size", "guard.orca_safety_margin", "guard.orca_imminent_horizon",
+                                       "high.goal_snap_distance")},
+    "route.via": Range(0, low_open=True), "route.starts": Range(0),
+    "route.switch": Range(0, finite=False, note=" (inf: never)"),
+    "route.bearing": Range(0, 90, high_open=True, note=" degrees"),
+    "route.rounds": Range(1), "route.episodes": Range(1),  # with starts, bounded by DEMO_SEEDS: check_rules
+    "route.epochs": Range(1, 1000),
+    **{"run." + name: RANGES["run." + name] for name in ("seed", "torch_threads", "val_episodes")},
+}
+ROUTE_CHOICES = {"world.scene": SCENES, "route.side": DEMO_SIDES, "route.loss": DEMO_LOSSES}
+
+
+@dataclasses.dataclass(frozen=True)
+class RouteConfig(Sectioned):
+    """``hrlnav clone-route``'s settings, sections ``[world]``, ``[guard]``, ``[high]``,
+    ``[route]``, ``[run]``; each field's flag is its own name (``--rounds``)."""
+
+    RANGES = ROUTE_RANGES
+    CHOICES = ROUTE_CHOICES
+
+    world: World = dataclasses.field(default_factory=lambda: World(scene="concentric"))
+    guard: Guard = dataclasses.field(default_factory=Guard)
+    high: Rule = dataclasses.field(default_factory=Rule)
+    route: Demo = dataclasses.field(default_factory=Demo)
+    run: Start = dataclasses.field(default_factory=Start)
+
+    def check_rules(self) -> None:
+        r = self.route
+        seeds = r.rounds * r.episodes + r.starts
+        if seeds > DEMO_SEEDS:
+            raise ValueError(f"route.rounds * route.episodes + route.starts must be <= {DEMO_SEEDS:,} (the "
+                             f"demonstration's share of the run's train seeds), got {seeds:,}")
+
+    def train_config(self) -> TrainConfig:
+        """The ``TrainConfig`` the copy's policy file carries: what evaluation reads of it
+        (world, guard, sub-goal rule, policy ``hrl``) and the seed; the rest default."""
+        return TrainConfig(world=self.world, guard=self.guard,
+                           high=High(subgoal_pace=self.high.subgoal_pace,
+                                     goal_snap_distance=self.high.goal_snap_distance),
+                           run=Run(policy="hrl", seed=self.run.seed, torch_threads=self.run.torch_threads,
+                                   val_episodes=self.run.val_episodes))
+
+    @classmethod
+    def of_saved(cls, values: dict[str, Any], source: str) -> "RouteConfig":
+        """A copy's saved settings: nested, or the flat ``TrainConfig`` of a run of
+        ``hrlnav train --high-demo-via`` (``LEGACY_NAMES``; its other settings ignored)."""
+        if is_nested(values, cls):
+            return cls().updated(values, source)
+        return cls().updated({LEGACY_NAMES[k]: v for k, v in values.items() if k in LEGACY_NAMES}, source)
+
+
+#: ``section.field`` by the flat ``TrainConfig`` name a route run of ``hrlnav train`` saved it under.
+LEGACY_NAMES = {**{"high_demo_" + f.name: "route." + f.name for f in dataclasses.fields(Demo)},
+                "init_actors": "run.start", "scene": "world.scene", "size": "world.size",
+                "robot_visible": "world.robot_visible",
+                **{f.name: "guard." + f.name for f in dataclasses.fields(Guard)},
+                "subgoal_pace": "high.subgoal_pace", "goal_snap_distance": "high.goal_snap_distance",
+                "seed": "run.seed", "torch_threads": "run.torch_threads", "val_episodes": "run.val_episodes"}
+
+# What a clone-route run folder holds.
+RUN_FILES = ("config.toml", "demo.csv", "best.pt")
+
+
+# -- the routes ----------------------------------------------------------------------------
+
+
+def sideways(pos: np.ndarray, goal: np.ndarray) -> np.ndarray:
+    """The unit vector to the robot's right of its line to the goal: the goal frame's +x."""
+    ahead = (goal - pos) / np.linalg.norm(goal - pos)
+    return np.array([ahead[1], -ahead[0]])
+
+
+def offset_toward(point: np.ndarray, pos: np.ndarray, goal: np.ndarray, radius: float) -> np.ndarray:
+    """The sub-goal offset (goal frame) ``radius`` or less from ``pos`` toward ``point``."""
+    right = sideways(pos, goal)
+    ahead = np.array([-right[1], right[0]])
+    toward = point - pos
+    toward = toward * min(1.0, radius / np.linalg.norm(toward))
+    return np.array([toward @ right, toward @ ahead])
 
 
 HORIZON = 22.0  # s of walking that PredictedSide compares (the route takes about 20)
@@ -57,10 +206,8 @@ class PredictedSide:
     view at the episode's start, each predicted to walk straight through the scene's
     centre (the world origin) to its antipode, as the circle scenes place them; left
     unless right keeps farther. Humans beyond the laser's reach are ignored, so the
-    choice depends only on what the high actor's first observation shows.
-
-    On concentric's 1,000 val episodes the left route succeeds 0.990, the right 0.981,
-    and this choice 0.997; on test 0.986 / 0.988 / 0.994 (README)."""
+    choice depends only on what the high actor's first observation shows (how it compares
+    with always left: docs/experiments.md)."""
 
     reach: float  # m from the robot within which a human's centre is in view
     contact: float  # robot radius plus human radius
@@ -91,9 +238,9 @@ class PredictedSide:
 
 def via_point(pos: np.ndarray, goal: np.ndarray, via: np.ndarray | float) -> np.ndarray:
     """The point ``via`` metres left (negative: right) of the start-goal midpoint, per
-    world (B, 2). Batched, unlike ``hrlnav.explore.sideways``, whose norm of one vector
-    rounds differently from a batched norm: changing it would change the bits of every
-    route label and via point, and so the shipped route file's reproduction."""
+    world (B, 2). Batched, unlike ``sideways``, whose norm of one vector rounds
+    differently from a batched norm: changing either would change the bits of every
+    route label, and so the shipped route file's reproduction."""
     return (pos + goal) / 2 + np.asarray(via)[..., None] * left_of(pos, goal)
 
 
@@ -338,3 +485,63 @@ def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vecto
             total += squared.item() * len(batch)
     high.eval()
     return total / n
+
+
+# -- the command ---------------------------------------------------------------------------
+
+
+def clone(config: RouteConfig, out: Path) -> list[Round]:
+    """``hrlnav clone-route``: copies the route into the high actor of ``config.run.start``
+    (its low actor kept), validates the copy and writes the run folder ``out``:
+    ``config.toml``, ``demo.csv`` (each round, the validation on the last) and ``best.pt``
+    (the actors, a ``TrainConfig`` for evaluation, ``RouteConfig.train_config``, and these
+    settings under ``route``), ready for ``hrlnav export`` and ``hrlnav eval --checkpoint``.
+    Torch is seeded and the trainer's networks made (``hrlnav.train.make_networks``)
+    before the start is loaded, as ``hrlnav train`` did, so its generator draws the
+    minibatches that run drew."""
+    from hrlnav.train import claim_run_folder, make_networks, validate
+
+    config.validate()
+    out = Path(out)
+    claim_run_folder(out, "new", RUN_FILES)
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "config.toml", lambda tmp: Path(tmp).write_text(config.to_toml()))
+    c, w = config, config.world
+    torch.set_num_threads(c.run.torch_threads)
+    torch.use_deterministic_algorithms(True)
+    torch.manual_seed(c.run.seed)
+    sim = BatchSim(w.scene, 1, size=w.size, robot_visible=w.robot_visible, **c.guard.sim_settings())
+    v_pref, laser_range, subgoal_radius = (float(sim.config["robot_v_pref"]), float(sim.config["laser_range"]),
+                                           sim.subgoal_radius)
+    nets = make_networks(laser_range, v_pref, subgoal_radius)
+    low, high = nets["actor"], nets["high_actor"]
+    start = LearnedPolicy.load(Path(c.run.start))
+    low.load_state_dict(start.low.state_dict())
+    if start.high is not None:  # a mono start: the high actor starts fresh
+        high.load_state_dict(start.high.state_dict())
+    rule = SubgoalRule(c.high.subgoal_pace, c.high.goal_snap_distance)
+    r = c.route
+    rounds = clone_route(high, low, c.guard, rule, scene=w.scene,
+                         sim_kwargs=dict(size=w.size, robot_visible=w.robot_visible), via=r.via,
+                         rounds=r.rounds, episodes=r.episodes, seed=c.run.seed, side=r.side, starts=r.starts,
+                         switch=r.switch, epochs=r.epochs, bearing=r.bearing, loss=r.loss)
+    val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes).summary()["success"]["rate"]
+    actors = {"laser_range": laser_range, "low_scale": v_pref, "high_scale": subgoal_radius,
+              "low": low.state_dict(), "high": high.state_dict()}
+    checkpoint.save({"config": c.train_config().as_dict(), "route": c.as_dict(), "actors": actors,
+                     "val_success": val, "env_steps": 0}, out / "best.pt")
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", newline="") as f:
+            log = csv.DictWriter(f, fieldnames=[f.name for f in dataclasses.fields(Round)] + ["val_success"])
+            log.writeheader()
+            for one in rounds:
+                log.writerow({**dataclasses.asdict(one), "val_success": val if one is rounds[-1] else None})
+
+    write_atomic(out / "demo.csv", write)
+    for one in rounds:
+        print(f"route demo round {one.number} ({one.driver} drove {one.episodes} episodes): success "
+              f"{one.success:.3f}  collision {one.collision:.3f}  timeout {one.timeout:.3f}  fit "
+              f"{one.fit_loss:.4f} m^2 over {one.labels} sub-goals", file=sys.stderr)
+    print(f"route copied: val success {val:.3f}", file=sys.stderr)
+    return rounds
