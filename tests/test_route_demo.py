@@ -1,19 +1,23 @@
-"""``high_demo_via``: the high actor starts as a copy of a scripted route round the
-scene's centre (``hrlnav.demo``), then DDPG goes on from it."""
+"""Scripted routes round the scene's centre (``hrlnav.route``) and ``hrlnav clone-route``,
+which copies one into a hierarchy's high actor."""
 
 import csv
+import pathlib
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 import torch
 
 from hrlnav import checkpoint
-from hrlnav.demo import BearingRoute, PredictedSide, Route, _fit, clone_route
 from hrlnav.nets import Actor, subgoal_actor
-from hrlnav.policy import Guard, SubgoalRule
-from hrlnav.train import Trainer, branch, train
+from hrlnav.policy import SHIPPED, Guard, LearnedPolicy, SubgoalRule
+from hrlnav.route import BearingRoute, PredictedSide, Route, RouteConfig, _fit, clone_route
 
 from test_training import tiny
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def test_the_route_heads_for_a_point_left_of_the_midpoint_then_for_the_goal():
@@ -189,41 +193,46 @@ def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable(bearing)
         assert torch.equal(a, b)
 
 
-def test_a_run_with_a_route_demo_starts_from_the_copy_and_validates_it(tmp_path):
-    run = tmp_path / "run"
-    trainer = train(tiny(steps=80, scene="concentric", high_demo_via=6.0, high_demo_rounds=1,
-                         high_demo_episodes=4, high_learning_starts=10**6, high_noise=0.0), run)
+def test_clone_route_writes_a_run_folder_whose_policy_evaluates_as_route(tmp_path):
+    """End to end on a tiny budget: the recipe, with one round of 4 episodes, 8 labelled
+    starts and a 4-episode validation, from the shipped concentric hierarchy."""
+    run = tmp_path / "route"
+    cli = lambda *argv: subprocess.run([sys.executable, "-m", "hrlnav.cli", *argv], capture_output=True,  # noqa: E731
+                                       text=True, cwd=ROOT)
+    out = cli("clone-route", "--config", "configs/concentric-route.toml", "--out", str(run), "--rounds", "1",
+              "--episodes", "4", "--starts", "8", "--val-episodes", "4")
+    assert out.returncode == 0, out.stderr
+    assert sorted(p.name for p in run.iterdir()) == ["best.pt", "config.toml", "demo.csv"]
     rows = list(csv.DictReader((run / "demo.csv").open()))
     assert [row["driver"] for row in rows] == ["route"] and rows[0]["val_success"] != ""
-    assert checkpoint.load(run / "best.pt")["val_success"] >= float(rows[0]["val_success"]), \
-        "the copy's validation is one of the run's"
-    plain = Trainer(tiny(steps=80, scene="concentric", high_noise=0.0), tmp_path / "plain")
-    assert abs(trainer.pending_high[0][2][0]) > abs(plain.pending_high[0][2][0]) + 0.5, \
-        "the first options come from the copy, which leans off the straight line"
+    config = RouteConfig.from_toml(run / "config.toml")
+    assert (config.route.rounds, config.route.episodes, config.route.via) == (1, 4, 6.0)
+    best = checkpoint.load(run / "best.pt")
+    assert best["val_success"] == float(rows[0]["val_success"]) and best["env_steps"] == 0
+    assert RouteConfig.of_saved(best["route"], "best.pt") == config
+    policy = LearnedPolicy.load(run / "best.pt")
+    start = LearnedPolicy.load(SHIPPED / "concentric-hrl.pt")
+    assert policy.name == "hrl" and policy.rule == SubgoalRule(False, 6.0) and policy.guard == Guard()
+    for a, b in zip(policy.low.parameters(), start.low.parameters()):
+        assert torch.equal(a, b), "the low actor is the start's"
+    assert not all(torch.equal(a, b) for a, b in zip(policy.high.parameters(), start.high.parameters()))
+    evaluated = cli("eval", "--policy", "route", "--checkpoint", str(run / "best.pt"), "--scene", "concentric",
+                    "--episodes", "2")
+    assert evaluated.returncode == 0 and "success rate" in evaluated.stdout, evaluated.stderr
+    again = cli("clone-route", "--out", str(run), "--rounds", "1", "--episodes", "4", "--starts", "0")
+    assert again.returncode != 0 and "already holds a run" in again.stderr
 
 
-def test_a_route_demo_needs_a_hierarchy_and_is_not_branched_into(tmp_path):
-    with pytest.raises(ValueError, match="policy hrl"):
-        tiny(policy="mono", high_demo_via=6.0)
-    with pytest.raises(ValueError, match="high_demo_via must be"):
-        tiny(high_demo_via=float("nan"))
-    with pytest.raises(ValueError, match="high_demo_side must be left or predicted, got 'right'"):
-        tiny(high_demo_side="right")
-    with pytest.raises(ValueError, match="high_demo_switch must be >= 0 .inf: never., got nan"):
-        tiny(high_demo_switch=float("nan"))
-    with pytest.raises(ValueError, match=r"high_demo_bearing must be in \[0, 90\) degrees, got 90"):
-        tiny(high_demo_bearing=90.0)
-    with pytest.raises(ValueError, match="high_demo_bearing must be .* got nan"):
-        tiny(high_demo_bearing=float("nan"))
-    with pytest.raises(ValueError, match="high_demo_loss must be squared or absolute, got 'huber'"):
-        tiny(high_demo_loss="huber")
-    with pytest.raises(ValueError, match="high_demo_epochs must be >= 1, got 0"):
-        tiny(high_demo_epochs=0)
-    with pytest.raises(ValueError, match="high_demo_starts must be >= 0"):
-        tiny(high_demo_starts=-1)
-    with pytest.raises(ValueError, match="must be <= 100,000 .* got 100,001"):
-        tiny(high_demo_rounds=1, high_demo_episodes=1, high_demo_starts=100_000)
-    parent = tmp_path / "parent"
-    Trainer(tiny(steps=120, checkpoint_every=60), parent).run(until=60)
-    with pytest.raises(ValueError, match="high_demo_via"):
-        branch(parent, tmp_path / "child", {"high_demo_via": "6"})
+def test_the_route_config_names_its_mistakes_and_the_trainer_knows_no_routes():
+    for changes, message in (({"side": "right"}, "route.side must be left or predicted, got 'right'"),
+                             ({"switch": float("nan")}, r"route.switch must be >= 0 .inf: never., got nan"),
+                             ({"bearing": 90.0}, r"route.bearing must be in \[0, 90\) degrees, got 90"),
+                             ({"loss": "huber"}, "route.loss must be squared or absolute, got 'huber'"),
+                             ({"epochs": 0}, "route.epochs must be >= 1, got 0"),
+                             ({"starts": -1}, "route.starts must be >= 0"),
+                             ({"via": 0.0}, "route.via must be finite and > 0"),
+                             ({"rounds": 1, "episodes": 1, "starts": 100_000}, "must be <= 100,000 .* got 100,001")):
+        with pytest.raises(ValueError, match=message):
+            RouteConfig().updated(changes, "test")
+    with pytest.raises(ValueError, match="unknown setting 'high_demo_via'"):
+        tiny(high_demo_via=6.0)

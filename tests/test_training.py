@@ -31,12 +31,11 @@ def weights(trainer: Trainer) -> list[torch.Tensor]:
 
 def test_config_fills_from_defaults_then_toml_then_flags(tmp_path):
     path = tmp_path / "run.toml"
-    path.write_text('scene = "square"\nsteps = 1000\ngamma = 0.5\nhumans = 3\n')
+    path.write_text('[world]\nscene = "square"\n[run]\nsteps = 1000\n[low]\ngamma = 0.5\n[high]\ngamma = 0.9\n')
     c = TrainConfig.from_toml(path).updated({"steps": "2000"}, "command line")
-    assert (c.scene, c.steps, c.gamma, c.humans, c.batch_size) == ("square", 2000, 0.5, 3, 128)
+    assert (c.world.scene, c.run.steps, c.low.gamma, c.high.gamma, c.low.batch_size) == ("square", 2000, 0.5, 0.9, 128)
     assert TrainConfig.from_toml_text(c.to_toml()) == c
-    odd = c.updated({"init_actors": 'runs/a "b"\\c.pt'}, "test")
-    assert TrainConfig.from_toml_text(odd.to_toml()) == odd, "a path with quotes and backslashes survives"
+    assert c.to_toml().startswith("[world]\nscene = \"square\"\n"), "config.toml is written nested"
 
 
 @pytest.mark.parametrize("values, fragment", [({"gama": 0.5}, "unknown setting 'gama'"),
@@ -120,6 +119,7 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
     full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
     assert small.guard == full.guard == Guard(True, 0.4, True, 0.5), "the policy keeps the guard it trained under"
+    assert checkpoint.load(tmp_path / "small.pt")["config"] == t.config.as_dict(), "new files store the nested config"
     assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
     laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
     with torch.no_grad():
@@ -132,16 +132,16 @@ def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path
     meta = export_policy(tmp_path / "h" / "best.pt", tmp_path / "d.pt",
                          {"orca_safety_margin": "0.3", "orca_margin_scales_with_speed": False,
                           "orca_imminent_horizon": 1, "goal_snap_distance": 1})
-    assert meta["deployment"] == {"orca_safety_margin": 0.3, "orca_margin_scales_with_speed": False,
-                                  "orca_imminent_horizon": 1.0, "goal_snap_distance": 1.0}
+    assert meta["deployment"] == {"guard.orca_safety_margin": 0.3, "guard.orca_margin_scales_with_speed": False,
+                                  "guard.orca_imminent_horizon": 1.0, "high.goal_snap_distance": 1.0}
     deployed = LearnedPolicy.load(tmp_path / "d.pt")
     assert deployed.guard == Guard(True, 0.3, False, 1.0) and deployed.rule.goal_snap_distance == 1.0
-    assert checkpoint.load(tmp_path / "d.pt")["config"]["orca_safety_margin"] == 0.4, "the training record stays"
-    again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"goal_snap_distance": 0.5})
-    assert again["deployment"] == {**meta["deployment"], "goal_snap_distance": 0.5}, "a re-export keeps the rest"
+    assert checkpoint.load(tmp_path / "d.pt")["config"]["guard"]["orca_safety_margin"] == 0.4, "the training record stays"
+    again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"high.goal_snap_distance": 0.5})
+    assert again["deployment"] == {**meta["deployment"], "high.goal_snap_distance": 0.5}, "a re-export keeps the rest"
     with pytest.raises(ValueError, match="cannot deploy with gamma"):
         export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"gamma": 0.9})
-    with pytest.raises(ValueError, match="orca_safety_margin must be finite and >= 0, got -1"):
+    with pytest.raises(ValueError, match="guard.orca_safety_margin must be finite and >= 0, got -1"):
         export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"orca_safety_margin": -1})
     assert not (tmp_path / "x.pt").exists(), "a refused export leaves no file"
 
@@ -165,6 +165,29 @@ def test_shipped_policies_load_and_run(path):
     validated = checkpoint.load(path)["val_success"]
     report = evaluate(policy, scene, episodes=50).summary()
     assert report["success"]["rate"] >= validated - 0.2
+
+
+CONFIGS = pathlib.Path(__file__).resolve().parents[1] / "configs"
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
+def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
+    """configs/SCENE-POLICY.toml holds the settings the shipped file's run trained with:
+    the recipe read as a config equals the file's saved config read as one (for the
+    route copy: ``RouteConfig``, from the saved route run's flat config)."""
+    saved = checkpoint.load(path)["config"]
+    recipe = CONFIGS / f"{path.stem}.toml"
+    assert recipe.exists(), f"no recipe {recipe}"
+    if path.stem.endswith("-route"):
+        from hrlnav.route import RouteConfig
+
+        assert RouteConfig.from_toml(recipe) == RouteConfig.of_saved(saved, str(path))
+        return
+    assert TrainConfig.from_toml(recipe) == TrainConfig.of_saved(saved, str(path), resuming=True)
+
+
+def test_every_recipe_belongs_to_a_shipped_policy():
+    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == [p.stem for p in SHIPPED]
 
 
 def test_a_checkpoint_that_cannot_be_written_in_full_says_so_and_leaves_the_old_one(tmp_path):
@@ -240,16 +263,6 @@ def test_a_collision_penalty_reaches_the_high_levels_memory_only_for_collided_op
     assert 0 < hit.sum() < len(penalised), "some options collided, most did not"
 
 
-def test_a_timeout_penalty_reaches_only_the_option_that_ran_out_of_time(tmp_path):
-    t = Trainer(tiny(steps=100, checkpoint_every=1000, high_timeout_reward=-100.0), tmp_path / "t")
-    start = (np.zeros((9, 360), np.float32), np.zeros(5, np.float32), np.zeros(2, np.float32))
-    for event in ("success", "timeout"):
-        t.pending_high[0] = start
-        t._finish_option(0, event, option_reward=0.5)
-    stored = t.high_replay.reward[: len(t.high_replay)]
-    assert stored.tolist() == [0.5, -99.5]
-
-
 def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_path):
     t = Trainer(tiny(steps=300, checkpoint_every=1000, high_gamma=0.5), tmp_path / "g")
     t.run()
@@ -263,7 +276,7 @@ def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_
     one_step.run()
     assert not one_step.high_replay.bootstrapped and "next_laser" not in one_step.high_replay.state_dict(), \
         "the spec's scheme keeps no next starts"
-    with pytest.raises(ValueError, match="high_gamma must be in"):
+    with pytest.raises(ValueError, match="high.gamma must be in"):
         tiny(high_gamma=1.0)
 
 
@@ -282,22 +295,7 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
     assert not (tmp_path / "p.pt").exists()
     out = run("--deploy", "orca_safety_margin=0.35")
     assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, out.stderr
-    assert LearnedPolicy.load(tmp_path / "p.pt").guard.safety_margin == 0.35
-
-
-def test_a_run_can_start_from_a_policy_file_s_actors(tmp_path):
-    source = Trainer(tiny(steps=200, checkpoint_every=1000, seed=1), tmp_path / "source")
-    source.run()
-    export_policy(tmp_path / "source" / "checkpoint.pt", tmp_path / "p.pt")
-    t = Trainer(tiny(steps=200, init_actors=str(tmp_path / "p.pt")), tmp_path / "t")
-    for mine, theirs in ((t.actor, source.actor), (t.actor_target, source.actor), (t.high_actor, source.high_actor)):
-        for x, y in zip(mine.parameters(), theirs.parameters()):
-            assert torch.allclose(x, y, atol=1e-2), "the file's float16 weights"
-    fresh = Trainer(tiny(steps=200), tmp_path / "f")
-    assert not all(torch.allclose(x, y, atol=1e-2) for x, y in zip(fresh.actor.parameters(), source.actor.parameters()))
-    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
-    with pytest.raises(ValueError, match="junk.pt"):
-        Trainer(tiny(init_actors=str(tmp_path / "junk.pt")), tmp_path / "u")
+    assert LearnedPolicy.load(tmp_path / "p.pt").guard.orca_safety_margin == 0.35
 
 
 def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
