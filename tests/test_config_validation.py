@@ -130,7 +130,8 @@ def test_the_messages_give_the_value_and_the_range():
 
 def test_toml_is_typed_and_flags_are_text():
     for text, message in (("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
-                          ("[run]\nsteps = 1979-05-27", "run.steps must be int, got datetime.date(1979, 5, 27) (a date)"),
+                          ("[run]\nsteps = 1979-05-27",
+                           "run.steps must be int, got datetime.date(1979, 5, 27) (a date)"),
                           ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
                           ("[guard]\nprotect = 1", "guard.protect must be bool, got 1"),
                           ('[world]\nscene = 5', "world.scene must be str, got 5"),

@@ -113,10 +113,10 @@ def test_a_runs_guard_comes_from_its_saved_config():
 
 
 def test_a_guard_that_scales_its_margin_says_so_and_differs_from_a_fixed_one():
-    fixed = evaluate(OrcaPolicy(Guard(orca_safety_margin=0.4, orca_margin_scales_with_speed=False, orca_imminent_horizon=0.0)), "square",
-                     episodes=100, stream="val").summary()
-    scaled = evaluate(OrcaPolicy(Guard(orca_safety_margin=0.4, orca_margin_scales_with_speed=True, orca_imminent_horizon=0.0)), "square",
-                      episodes=100, stream="val").summary()
+    fixed = evaluate(OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=False, orca_imminent_horizon=0.0)),
+                     "square", episodes=100, stream="val").summary()
+    scaled = evaluate(OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=True, orca_imminent_horizon=0.0)),
+                      "square", episodes=100, stream="val").summary()
     assert scaled["protection"] == "ORCA protection with a 0.4 m margin, scaled by each human's speed"
     assert fixed["protection"] == "ORCA protection with a 0.4 m margin"
     assert scaled["timeout"]["rate"] < fixed["timeout"]["rate"], "standing humans no longer wall the robot off"

@@ -136,10 +136,11 @@ def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path
                                   "guard.orca_imminent_horizon": 1.0, "high.goal_snap_distance": 1.0}
     deployed = LearnedPolicy.load(tmp_path / "d.pt")
     assert deployed.guard == Guard(True, 0.3, False, 1.0) and deployed.rule.goal_snap_distance == 1.0
-    assert checkpoint.load(tmp_path / "d.pt")["config"]["guard"]["orca_safety_margin"] == 0.4, "the training record stays"
+    assert checkpoint.load(tmp_path / "d.pt")["config"]["guard"]["orca_safety_margin"] == 0.4, \
+        "the training record stays"
     again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"high.goal_snap_distance": 0.5})
     assert again["deployment"] == {**meta["deployment"], "high.goal_snap_distance": 0.5}, "a re-export keeps the rest"
-    with pytest.raises(ValueError, match="cannot deploy with gamma"):
+    with pytest.raises(ValueError, match="cannot deploy with low.gamma"):
         export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"gamma": 0.9})
     with pytest.raises(ValueError, match="guard.orca_safety_margin must be finite and >= 0, got -1"):
         export_policy(tmp_path / "h" / "best.pt", tmp_path / "x.pt", {"orca_safety_margin": -1})
@@ -288,7 +289,7 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
     run = lambda *flags: subprocess.run([sys.executable, "-m", "hrlnav.cli", "export", "--checkpoint", str(source),  # noqa: E731
                                          "--out", str(tmp_path / "p.pt"), *flags], capture_output=True, text=True)
     for flag, message in (("goal_snap_distance", "--deploy takes NAME=VALUE, got 'goal_snap_distance'"),
-                          ("gamma=0.9", "cannot deploy with gamma"),
+                          ("gamma=0.9", "cannot deploy with low.gamma"),
                           ("orca_margin_scales_with_speed=maybe", "orca_margin_scales_with_speed must be bool")):
         out = run("--deploy", flag)
         assert out.returncode != 0 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
