@@ -104,7 +104,7 @@ def check_world(sim, rng: np.random.Generator) -> None:
 def run_case(case: int) -> tuple[str, str]:
     """One seeded case: (outcome, description)."""
     from hrlnav import BatchSim
-    from hrlnav.orca import Simulator, compute_velocities
+    from hrlnav.sim.orca import Simulator, compute_velocities
     from hrlnav.sim import CONFIG_FIELDS
 
     rng = np.random.default_rng(case)

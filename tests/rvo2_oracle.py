@@ -10,7 +10,7 @@ import dataclasses
 
 import numpy as np
 
-from hrlnav.orca import Simulator
+from hrlnav.sim.orca import Simulator
 
 pyrvo = None
 try:  # The oracle is optional for users, required in CI (see .ci/run).

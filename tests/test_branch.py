@@ -7,9 +7,9 @@ import tomllib
 import pytest
 import torch
 
-from hrlnav import checkpoint
+from hrlnav.hrl import checkpoint
 from hrlnav.cli import main
-from hrlnav.train import WALL_CLOCK_FIELDS, Trainer, branch
+from hrlnav.hrl.trainer import WALL_CLOCK_FIELDS, Trainer, branch
 
 from test_training import tiny, validated_at, weights
 

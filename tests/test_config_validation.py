@@ -8,7 +8,7 @@ import math
 
 import pytest
 
-from hrlnav.config import CHOICES, RANGES, SEEDS, TrainConfig, field_docs, migrate_flat
+from hrlnav.hrl.config import CHOICES, RANGES, SEEDS, TrainConfig, field_docs, migrate_flat
 
 TYPES = TrainConfig.field_types()
 FREE_TEXT: set[str] = set()
@@ -148,7 +148,7 @@ def test_toml_is_typed_and_flags_are_text():
 
 
 def test_a_trainer_checks_a_config_made_directly(tmp_path):
-    from hrlnav.train import Trainer
+    from hrlnav.hrl.trainer import Trainer
 
     with pytest.raises(ValueError, match="tau must be in"):
         Trainer(replaced(TrainConfig(), "low.tau", math.nan), tmp_path / "run")
@@ -156,7 +156,7 @@ def test_a_trainer_checks_a_config_made_directly(tmp_path):
 
 
 def test_a_branch_checks_its_changes(tmp_path):
-    from hrlnav.train import Trainer, branch
+    from hrlnav.hrl.trainer import Trainer, branch
 
     from test_training import tiny
 

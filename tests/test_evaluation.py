@@ -5,9 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from hrlnav.config import TrainConfig
-from hrlnav.evaluate import Episode, Report, evaluate, wilson_interval
-from hrlnav.policy import Guard, OrcaPolicy
+from hrlnav.hrl.config import TrainConfig
+from hrlnav.evaluation.evaluate import Episode, Report, evaluate, wilson_interval
+from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.sim import Guard
 
 
 def episode(seed, outcome, time=10.0, energy=30.0, min_distance=0.1, steps=40, discomfort=4):
@@ -50,7 +51,7 @@ def test_the_report_does_not_depend_on_how_many_envs_run_it():
 def test_a_learned_policy_s_report_is_the_same_bits_for_any_batch_size_and_thread_count():
     import torch
 
-    from hrlnav.policy import shipped_policy
+    from hrlnav.policies import shipped_policy
 
     threads = torch.get_num_threads()
     reports = []

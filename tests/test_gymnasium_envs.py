@@ -6,7 +6,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import hrlnav  # noqa: F401  (registers the ids)
-from hrlnav.envs import NavEnv, NavVectorEnv
+from hrlnav.sim.envs import NavEnv, NavVectorEnv
 
 IDS = ["hrlnav/Squeeze-v0", "hrlnav/Circle-v0", "hrlnav/Square-v0", "hrlnav/Concentric-v0"]
 

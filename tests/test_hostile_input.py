@@ -2,7 +2,7 @@
 scrambled array, never a NaN from a value the API accepted.
 
 Every ``BatchSim`` keyword is pushed through extreme values, and every array argument
-through orders, strides, dtypes and extreme finite values; ``hrlnav.orca`` likewise.
+through orders, strides, dtypes and extreme finite values; ``hrlnav.sim.orca`` likewise.
 A panic would surface as ``pyo3_runtime.PanicException``, which derives from
 ``BaseException``, so the ``pytest.raises((TypeError, ValueError, IndexError))`` below
 does not swallow it.
@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hrlnav import BatchSim
-from hrlnav.orca import Simulator, compute_velocities
+from hrlnav.sim.orca import Simulator, compute_velocities
 from hrlnav.sim import CONFIG_FIELDS
 
 NAMED_ERRORS = (TypeError, ValueError, IndexError)
@@ -194,7 +194,7 @@ def test_extreme_finite_points_get_a_named_error_or_a_finite_answer(method, valu
     points = np.full((2, 2), value)
     try:
         if method == "set_subgoal_offsets":
-            obs = sim.set_subgoal_offsets(points.astype(np.float32))
+            obs = sim.set_subgoal_offsets(np.clip(points, -3e38, 3e38).astype(np.float32))
         else:
             obs = getattr(sim, method)(points)
     except ValueError as e:
@@ -273,7 +273,7 @@ def test_orca_arrays_are_read_by_logical_index():
 
 
 def test_the_vector_env_reads_fortran_ordered_actions_by_row():
-    from hrlnav.envs import NavVectorEnv
+    from hrlnav.sim.envs import NavVectorEnv
 
     envs = [NavVectorEnv("circle", 3, protect=False) for _ in range(2)]
     for env in envs:

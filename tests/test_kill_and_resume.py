@@ -12,16 +12,16 @@ from pathlib import Path
 import pytest
 import torch
 
-import hrlnav.train
-from hrlnav import checkpoint
-from hrlnav.train import WALL_CLOCK_FIELDS, Trainer, resume
+import hrlnav.hrl.trainer
+from hrlnav.hrl import checkpoint
+from hrlnav.hrl.trainer import WALL_CLOCK_FIELDS, Trainer, resume
 
 from test_training import TINY, tiny
 
 # Rows every ~16 env steps (4 worlds), so rows fall between checkpoints and validations.
 LOG_EVERY = 16
 RUN = dict(scene="squeeze", steps=160, checkpoint_every=60, val_every=100, seed=5)
-# The columns that measure the wall clock, not the run (``hrlnav.train.WALL_CLOCK_FIELDS``).
+# The columns that measure the wall clock, not the run (``hrlnav.hrl.trainer.WALL_CLOCK_FIELDS``).
 WALL_CLOCK = ("steps_per_s", "seconds")
 
 
@@ -63,7 +63,7 @@ def straight(tmp_path_factory):
     """The uninterrupted run."""
     run = tmp_path_factory.mktemp("straight") / "a"
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(hrlnav.train, "LOG_EVERY", LOG_EVERY)
+        mp.setattr(hrlnav.hrl.trainer, "LOG_EVERY", LOG_EVERY)
         t = Trainer(tiny(**RUN), run)
         t.run()
     assert t.updates > 0
@@ -76,7 +76,7 @@ def test_wall_clock_columns_are_named_once():
 
 
 def test_a_run_cut_after_a_checkpoint_resumes_to_the_same_log_and_weights(tmp_path, straight, monkeypatch):
-    monkeypatch.setattr(hrlnav.train, "LOG_EVERY", LOG_EVERY)
+    monkeypatch.setattr(hrlnav.hrl.trainer, "LOG_EVERY", LOG_EVERY)
     run = tmp_path / "b"
     cut = Trainer(tiny(**RUN), run)
     cut.run(until=100)  # as if killed at step 100: rows and a validation past the checkpoint at 60
@@ -102,7 +102,7 @@ def test_a_checkpoint_without_the_logging_schedule_still_resumes(tmp_path, monke
 
 
 def _python(code: str) -> list[str]:
-    return [sys.executable, "-c", f"import hrlnav.train as t; t.LOG_EVERY = {LOG_EVERY}\n{code}"]
+    return [sys.executable, "-c", f"import hrlnav.hrl.trainer as t; t.LOG_EVERY = {LOG_EVERY}\n{code}"]
 
 
 def test_a_sigkilled_command_line_run_resumes_to_the_same_log_and_weights(tmp_path, straight):
@@ -118,7 +118,7 @@ def test_a_sigkilled_command_line_run_resumes_to_the_same_log_and_weights(tmp_pa
     assert proc.returncode == -signal.SIGKILL, f"killed before its end: {err.decode()[-2000:]}"
     steps = checkpoint.load(run / "checkpoint.pt")["counters"]["env_steps"]
     assert steps < RUN["steps"]
-    assert rows(run) == [] or list(rows(run)[0]) == list(hrlnav.train.LOG_FIELDS), "a header in any case"
+    assert rows(run) == [] or list(rows(run)[0]) == list(hrlnav.hrl.trainer.LOG_FIELDS), "a header in any case"
     out = subprocess.run(_python(f"from hrlnav.cli import main; main(['train', '--resume', {str(run)!r}])"),
                          capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
@@ -132,5 +132,5 @@ def test_an_empty_log_gets_its_header_on_resume(tmp_path):
     (run / "progress.csv").write_text("")
     resume(run)
     with (run / "progress.csv").open() as f:
-        assert f.readline().strip().split(",") == list(hrlnav.train.LOG_FIELDS)
+        assert f.readline().strip().split(",") == list(hrlnav.hrl.trainer.LOG_FIELDS)
     assert [int(r["env_steps"]) for r in rows(run)] == [80], "the final validation's row"

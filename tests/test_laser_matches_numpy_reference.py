@@ -1,11 +1,11 @@
-"""The Rust observation against an independent numpy one (``hrlnav.reference``), beam
+"""The Rust observation against an independent numpy one (``reference``), beam
 by beam, on states reached by simulating every scene."""
 
 import numpy as np
 import pytest
 
 from hrlnav import BatchSim
-from hrlnav.reference import laser_scan, observation
+from reference import laser_scan, observation
 
 TOLERANCE = 1e-5  # float32 output of float64 geometry
 

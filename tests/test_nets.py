@@ -3,7 +3,7 @@ at their target, and critics split into features and value without changing the 
 
 import torch
 
-from hrlnav.nets import Actor, Critic, PatchConv1d, subgoal_actor
+from hrlnav.hrl.nets import Actor, Critic, PatchConv1d, subgoal_actor
 
 
 def test_a_patch_convolution_is_a_conv1d_whose_kernel_equals_its_stride():

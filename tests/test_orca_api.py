@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hrlnav.orca import Simulator, compute_velocities
+from hrlnav.sim.orca import Simulator, compute_velocities
 
 
 def two_agents() -> Simulator:

@@ -4,10 +4,11 @@ so a nearer sub-goal means a slower robot; the straight-at-the-goal start is ful
 import numpy as np
 import torch
 
-from hrlnav.evaluate import evaluate
-from hrlnav.nets import Actor
-from hrlnav.policy import Guard, LearnedPolicy, SubgoalRule, option_pace
-from hrlnav.train import Trainer
+from hrlnav.evaluation.evaluate import evaluate
+from hrlnav.hrl.nets import Actor
+from hrlnav.policies import LearnedPolicy, SubgoalRule, option_pace
+from hrlnav.sim import Guard
+from hrlnav.hrl.trainer import Trainer
 
 from test_training import tiny
 

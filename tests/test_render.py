@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from hrlnav.policy import OrcaPolicy
-from hrlnav.render import draw_gif, draw_png, record_episode
+from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
 
 class FixedSubgoals(OrcaPolicy):
@@ -17,7 +17,7 @@ class FixedSubgoals(OrcaPolicy):
 
 
 def test_a_recorded_episode_matches_the_evaluation_harness():
-    from hrlnav.evaluate import evaluate
+    from hrlnav.evaluation.evaluate import evaluate
 
     traj = record_episode(OrcaPolicy(), "circle", seed=4)
     report = evaluate(OrcaPolicy(), "circle", episodes=5, num_envs=1)

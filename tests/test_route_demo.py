@@ -1,4 +1,4 @@
-"""Scripted routes round the scene's centre (``hrlnav.route``) and ``hrlnav clone-route``,
+"""Scripted routes round the scene's centre (``hrlnav.baselines.route``) and ``hrlnav clone-route``,
 which copies one into a hierarchy's high actor."""
 
 import csv
@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 import torch
 
-from hrlnav import checkpoint
-from hrlnav.nets import Actor, subgoal_actor
-from hrlnav.policy import SHIPPED, Guard, LearnedPolicy, SubgoalRule
-from hrlnav.route import BearingRoute, PredictedSide, Route, RouteConfig, _fit, clone_route
+from hrlnav.hrl import checkpoint
+from hrlnav.hrl.nets import Actor, subgoal_actor
+from hrlnav.policies import SHIPPED, LearnedPolicy, SubgoalRule
+from hrlnav.sim import Guard
+from hrlnav.baselines.route import BearingRoute, PredictedSide, Route, RouteConfig, _fit, clone_route
 
 from test_training import tiny
 

@@ -1,5 +1,5 @@
 """What a run folder holds, and what train, branch and resume make of one (the rule is
-``hrlnav.train.claim_run_folder``): a new run takes a folder without run files, a resume
+``hrlnav.hrl.trainer.claim_run_folder``): a new run takes a folder without run files, a resume
 one whose run reached a checkpoint; temporaries a kill left are cleaned up; refusals
 change nothing and fit on one line."""
 
@@ -12,10 +12,10 @@ from pathlib import Path
 
 import pytest
 
-import hrlnav.train
-from hrlnav import checkpoint
+import hrlnav.hrl.trainer
+from hrlnav.hrl import checkpoint
 from hrlnav.cli import main
-from hrlnav.train import RUN_FILES, Trainer
+from hrlnav.hrl.trainer import RUN_FILES, Trainer
 
 from test_training import TINY, tiny
 
@@ -58,7 +58,7 @@ def test_a_run_killed_before_its_first_checkpoint_is_refused_both_ways(tmp_path)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert proc.returncode == -signal.SIGKILL
-    assert (run / "progress.csv").read_text().strip() == ",".join(hrlnav.train.LOG_FIELDS), "the header at once"
+    assert (run / "progress.csv").read_text().strip() == ",".join(hrlnav.hrl.trainer.LOG_FIELDS), "the header at once"
     before = snapshot(run)
     with pytest.raises(SystemExit, match="never reached its first checkpoint.*delete the folder"):
         main(["train", "--out", str(run), "--steps", "100"])
@@ -76,7 +76,7 @@ def test_a_new_run_refuses_a_folder_holding_any_run_file(tmp_path, name):
     with pytest.raises(SystemExit, match=message):
         main(["train", "--out", str(run), "--steps", "10"])
     with pytest.raises(ValueError, match=message):
-        hrlnav.train.branch(tmp_path / "nowhere", run, {})
+        hrlnav.hrl.trainer.branch(tmp_path / "nowhere", run, {})
     assert snapshot(run) == {name: b"x"}
 
 
@@ -106,15 +106,15 @@ write_atomic({str(cut / "checkpoint.pt")!r}, write)
     keep = [".notes.tmp", ".mine.pt.abc123.tmp", "checkpoint.pt.tmp"]  # not temporaries of the run's files
     for name in keep:
         (cut / name).write_text("mine")
-    hrlnav.train.resume(cut)
+    hrlnav.hrl.trainer.resume(cut)
     names = {p.name for p in cut.iterdir()}
     assert not names & {*orphans, ".best.pt.abc123_x.tmp"} and set(keep) <= names
     # A new run, and a branch, clean their folder too.
     for new in ("fresh", "child"):
         (tmp_path / new).mkdir()
         (tmp_path / new / ".checkpoint.pt.abcd1234.tmp").write_text("orphan")
-    hrlnav.train.claim_run_folder(tmp_path / "fresh", "new")
-    hrlnav.train.branch(cut, tmp_path / "child", {"steps": "100"})  # past the resumed 80
+    hrlnav.hrl.trainer.claim_run_folder(tmp_path / "fresh", "new")
+    hrlnav.hrl.trainer.branch(cut, tmp_path / "child", {"steps": "100"})  # past the resumed 80
     assert not (tmp_path / "fresh" / ".checkpoint.pt.abcd1234.tmp").exists()
     assert not (tmp_path / "child" / ".checkpoint.pt.abcd1234.tmp").exists()
 

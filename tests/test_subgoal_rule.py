@@ -4,8 +4,8 @@ the goal itself at full pace; elsewhere the offsets stand, paced or not."""
 
 import numpy as np
 
-from hrlnav.config import TrainConfig
-from hrlnav.policy import SubgoalRule
+from hrlnav.hrl.config import TrainConfig
+from hrlnav.policies import SubgoalRule
 
 
 def test_an_option_that_begins_near_the_goal_aims_at_it_at_full_pace():

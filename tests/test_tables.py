@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from hrlnav.tables import TABLES, format_table, run_table
+from hrlnav.evaluation.tables import TABLES, format_table, run_table
 
 
 def test_every_table_names_its_cells_and_the_papers_figures():

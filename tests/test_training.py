@@ -10,10 +10,11 @@ import pytest
 import torch
 
 import hrlnav
-from hrlnav import checkpoint
-from hrlnav.config import TrainConfig
-from hrlnav.policy import HIERARCHICAL_KINDS, Guard, LearnedPolicy, export_policy
-from hrlnav.train import Trainer, resume
+from hrlnav.hrl import checkpoint
+from hrlnav.hrl.config import TrainConfig
+from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, export_policy
+from hrlnav.sim import Guard
+from hrlnav.hrl.trainer import Trainer, resume
 
 TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
             replay_size=2_000, high_replay_size=200, high_target_every=4, val_every=10_000, val_episodes=4,
@@ -152,7 +153,7 @@ SHIPPED = sorted((pathlib.Path(hrlnav.__file__).parent / "policies").glob("*.pt"
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
 def test_shipped_policies_load_and_run(path):
-    from hrlnav.evaluate import evaluate
+    from hrlnav.evaluation.evaluate import evaluate
 
     scene, kind = path.stem.rsplit("-", 1)
     policy = LearnedPolicy.load(path)
@@ -180,7 +181,7 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
     recipe = CONFIGS / f"{path.stem}.toml"
     assert recipe.exists(), f"no recipe {recipe}"
     if path.stem.endswith("-route"):
-        from hrlnav.route import RouteConfig
+        from hrlnav.baselines.route import RouteConfig
 
         assert RouteConfig.from_toml(recipe) == RouteConfig.of_saved(saved, str(path))
         return
@@ -196,7 +197,7 @@ def test_a_checkpoint_that_cannot_be_written_in_full_says_so_and_leaves_the_old_
     script = f"""
 import resource, signal, sys
 import numpy as np
-from hrlnav import checkpoint
+from hrlnav.hrl import checkpoint
 path = {str(tmp_path / "run.pt")!r}
 checkpoint.save({{"x": np.arange(3)}}, path)
 signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
@@ -300,7 +301,7 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
 
 
 def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
-    from hrlnav.replay import TransitionBuffer
+    from hrlnav.hrl.replay import TransitionBuffer
 
     buffer = TransitionBuffer(1_000)
     rows = np.full((3, 9, 360), 2.5, np.float16)

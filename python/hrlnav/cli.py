@@ -7,10 +7,9 @@
 ``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
 ``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
-(``hrlnav.route``).
+(``hrlnav.baselines.route``).
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
 checked by eye: every agent should arrive and the smallest gap should stay >= 0.
-``hrlnav bench ...``: the benchmarks of ``hrlnav.bench``.
 """
 
 from __future__ import annotations
@@ -22,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hrlnav.orca import Simulator
+from hrlnav.sim.orca import Simulator
 
 
 def demo(agents: int, radius: float, steps: int) -> int:
@@ -63,7 +62,7 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
     its own guard with ``guard_changes`` (``Guard`` fields) applied."""
     import dataclasses
 
-    from hrlnav.policy import HIERARCHICAL_KINDS, LearnedPolicy, shipped_policy
+    from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, shipped_policy
 
     if kind == "orca" and checkpoint is not None:
         raise SystemExit("error: --checkpoint is for learned policies (hrl, route, mono), not orca")
@@ -85,7 +84,7 @@ def guard_flags(args: argparse.Namespace) -> dict:
 def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
     """One ``--flag`` per field of ``kind`` (``TrainConfig``, ``RouteConfig``): the
     field's flat name (``kind.flat_name``), its ``section.field`` and docstring as the help."""
-    from hrlnav.config import field_docs
+    from hrlnav.hrl.config import field_docs
 
     docs = {f"{section}.{name}": doc for section, cls in kind.sections().items()
             for name, doc in field_docs(cls).items()}
@@ -100,8 +99,8 @@ def given_flags(args: argparse.Namespace, kind) -> dict:
 
 
 def cmd_train(args: argparse.Namespace) -> None:
-    from hrlnav.config import TrainConfig
-    from hrlnav.train import branch, resume, train
+    from hrlnav.hrl.config import TrainConfig
+    from hrlnav.hrl.trainer import branch, resume, train
 
     flags = given_flags(args, TrainConfig)
     if args.resume and args.branch:
@@ -126,7 +125,7 @@ def cmd_train(args: argparse.Namespace) -> None:
 
 
 def cmd_clone_route(args: argparse.Namespace) -> None:
-    from hrlnav.route import RouteConfig, clone
+    from hrlnav.baselines.route import RouteConfig, clone
 
     config = RouteConfig.from_toml(Path(args.config)) if args.config else RouteConfig()
     clone(config.updated(given_flags(args, RouteConfig), "command line"), Path(args.out))
@@ -140,7 +139,7 @@ def write_text(path: str, text: str) -> None:
 
 
 def cmd_eval(args: argparse.Namespace) -> None:
-    from hrlnav.evaluate import evaluate
+    from hrlnav.evaluation.evaluate import evaluate
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
     report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
@@ -151,7 +150,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
 
 
 def cmd_table(args: argparse.Namespace) -> None:
-    from hrlnav.tables import format_table, run_table, to_json
+    from hrlnav.evaluation.tables import format_table, run_table, to_json
 
     results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible)
     print(format_table(args.number, results, args.robot_visible))
@@ -160,7 +159,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 
 
 def cmd_render(args: argparse.Namespace) -> None:
-    from hrlnav.render import draw_gif, draw_png, record_episode
+    from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
     traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
@@ -172,9 +171,9 @@ def cmd_render(args: argparse.Namespace) -> None:
 
 
 def cmd_export(args: argparse.Namespace) -> None:
-    from hrlnav.checkpoint import load_run
-    from hrlnav.config import TrainConfig
-    from hrlnav.policy import export_policy
+    from hrlnav.hrl.checkpoint import load_run
+    from hrlnav.hrl.config import TrainConfig
+    from hrlnav.policies import export_policy
 
     load_run(Path(args.checkpoint))  # a file without a training config: one line, before export reads it
     deployment = dict(_setting(text) for text in args.deploy)
@@ -201,8 +200,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> None:
-    from hrlnav.config import Guard, TrainConfig
-    from hrlnav.route import RouteConfig
+    from hrlnav.hrl.config import Guard, TrainConfig
+    from hrlnav.baselines.route import RouteConfig
 
     parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -245,8 +244,6 @@ def main(argv: list[str] | None = None) -> None:
     d.add_argument("--agents", type=int, default=20)
     d.add_argument("--radius", type=float, default=8.0)
     d.add_argument("--steps", type=int, default=1200)
-    b = sub.add_parser("bench", help="benchmarks (see python -m hrlnav.bench --help)")
-    b.add_argument("rest", nargs=argparse.REMAINDER)
     r = sub.add_parser("clone-route", help="copy a scripted route into a hierarchy's high actor (concentric)")
     r.add_argument("--out", required=True, help="run folder (config.toml, demo.csv, best.pt)")
     r.add_argument("--config", help="TOML file with RouteConfig's sections ([world], [guard], [high], [route], "
@@ -269,10 +266,6 @@ def main(argv: list[str] | None = None) -> None:
             raise SystemExit(f"error: {' '.join(str(e).split())}") from None
     elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
-    elif args.command == "bench":
-        from hrlnav import bench
-
-        bench.main(args.rest)
 
 
 if __name__ == "__main__":

@@ -43,14 +43,14 @@ from typing import Any
 import numpy as np
 import torch
 
-from hrlnav import checkpoint
+from hrlnav.hrl import checkpoint
 from hrlnav.atomic import write_atomic
-from hrlnav.config import (RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World,
+from hrlnav.hrl.config import (RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World,
                            is_nested)
-from hrlnav.evaluate import run_episodes
-from hrlnav.nets import Actor, vector_of
-from hrlnav.policy import LearnedPolicy, SubgoalRule
-from hrlnav.sim import BatchSim
+from hrlnav.policies.harness import run_episodes
+from hrlnav.hrl.nets import Actor, vector_of
+from hrlnav.policies import LearnedPolicy, SubgoalRule
+from hrlnav.sim.batch import BatchSim
 
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for the route's episodes, after its own 900,000
 DEMO_SIDES = ("left", "predicted")  # the values of route.side
@@ -496,10 +496,10 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     ``config.toml``, ``demo.csv`` (each round, the validation on the last) and ``best.pt``
     (the actors, a ``TrainConfig`` for evaluation, ``RouteConfig.train_config``, and these
     settings under ``route``), ready for ``hrlnav export`` and ``hrlnav eval --checkpoint``.
-    Torch is seeded and the trainer's networks made (``hrlnav.train.make_networks``)
+    Torch is seeded and the trainer's networks made (``hrlnav.hrl.trainer.make_networks``)
     before the start is loaded, as ``hrlnav train`` did, so its generator draws the
     minibatches that run drew."""
-    from hrlnav.train import claim_run_folder, make_networks, validate
+    from hrlnav.hrl.trainer import claim_run_folder, make_networks, validate
 
     config.validate()
     out = Path(out)
@@ -525,7 +525,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
                          sim_kwargs=dict(size=w.size, robot_visible=w.robot_visible), via=r.via,
                          rounds=r.rounds, episodes=r.episodes, seed=c.run.seed, side=r.side, starts=r.starts,
                          switch=r.switch, epochs=r.epochs, bearing=r.bearing, loss=r.loss)
-    val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes).summary()["success"]["rate"]
+    val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes)
     actors = {"laser_range": laser_range, "low_scale": v_pref, "high_scale": subgoal_radius,
               "low": low.state_dict(), "high": high.state_dict()}
     checkpoint.save({"config": c.train_config().as_dict(), "route": c.as_dict(), "actors": actors,

@@ -49,7 +49,7 @@ Documented differences from the Rust step (so this is a peer, not a bit-exact tw
 
 Example:
     >>> import numpy as np
-    >>> from hrlnav.reference import laser_scan
+    >>> from reference import laser_scan
     >>> scan = laser_scan((0.0, 0.0), (0.0, 1.0), [(0.0, 3.0)], 0.3, 6.0)
     >>> round(float(scan[0]), 6), float(scan[180])
     (2.7, 6.0)
@@ -381,7 +381,7 @@ def _import_pyrvo() -> Any:
         import pyrvo
     except ImportError as e:
         raise ImportError(
-            f"hrlnav.reference.ReferenceWorld needs RVO2's Python wheel: {_PYRVO_HINT} "
+            f"reference.ReferenceWorld needs RVO2's Python wheel: {_PYRVO_HINT} "
             "(its declared dependency ir-sim is not needed)"
         ) from e
     return pyrvo

@@ -1,4 +1,4 @@
-"""Throughput benchmarks that print their numbers: ``python -m hrlnav.bench orca``.
+"""Throughput benchmarks that print their numbers: ``python benchmarks/bench.py orca``.
 
 Speed claims are checked here, never in timed unit tests: the machines are shared, so
 each benchmark times its peers in the same run and reports the ratio.
@@ -6,7 +6,7 @@ each benchmark times its peers in the same run and reports the ratio.
 ``sim``: env-steps/s of ``BatchSim.step`` (full 9 x 360 observation) at batch 1, 16,
 64 and 256 for circle with 5 and with 20 humans; in the same run, the same steps timed
 inside Rust alone (the Python API's overhead as a ratio) and the pure-Python simulator
-of ``hrlnav.reference`` (built like CrowdNav's: Python loops, RVO2 through pyrvo, a
+of ``tests/reference.py`` (built like CrowdNav's: Python loops, RVO2 through pyrvo, a
 numpy laser).
 
 ``train``: where a training env-step's time goes, on the real ``Trainer`` with the
@@ -23,13 +23,14 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from hrlnav import _sim
-from hrlnav.orca import Simulator
+from hrlnav.sim.orca import Simulator
 from hrlnav.sim import BatchSim
 
 ORCA_PARAMS = dict(neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, time_horizon_obst=5.0, radius=0.3, max_speed=1.0)
@@ -155,7 +156,8 @@ def rust_rate(scene: str, humans: int, num_envs: int, steps: int) -> float:
 
 def reference_rate(humans: int, min_seconds: float) -> float:
     """steps/s of the pure-Python reference world (one env) with the action cycle."""
-    from hrlnav.reference import ReferenceWorld
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))  # the reference lives with the tests
+    from reference import ReferenceWorld
 
     actions = action_cycle(1)[:, 0]
     world = ReferenceWorld("circle", humans=humans, seed=0)
@@ -205,8 +207,8 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
 
     import torch
 
-    from hrlnav.config import TrainConfig
-    from hrlnav.train import Trainer
+    from hrlnav.hrl.config import TrainConfig
+    from hrlnav.hrl.trainer import Trainer
 
     config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads}, "bench")
     with tempfile.TemporaryDirectory() as out:
@@ -242,7 +244,7 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(prog="python -m hrlnav.bench", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python benchmarks/bench.py", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="which", required=True)
     orca = sub.add_parser("orca", help="hrlnav ORCA vs RVO2 (pyrvo), agent-steps/s")
     orca.add_argument("--sizes", type=int, nargs="+", default=[5, 50, 500, 2000])

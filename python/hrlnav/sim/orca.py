@@ -10,7 +10,7 @@ Unlike RVO2, each agent has a ``responsibility`` share (RVO2 fixes 0.5) and a
 and nothing is random: equidistant neighbours are ordered by index.
 
 Example:
-    >>> from hrlnav.orca import Simulator
+    >>> from hrlnav.sim.orca import Simulator
     >>> sim = Simulator(0.25)
     >>> sim.add_agent((0.0, 0.0))
     0

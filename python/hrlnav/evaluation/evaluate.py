@@ -17,22 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.policy import Policy, replan_mask
-from hrlnav.sim import BatchSim
-
-
-@dataclasses.dataclass(frozen=True)
-class Episode:
-    """One finished episode's metrics (the simulator's, see ``BatchSim.step``)."""
-
-    seed: int
-    outcome: str
-    time: float
-    energy: float
-    path_length: float
-    min_distance: float
-    steps: int
-    discomfort_steps: int
+from hrlnav.policies import Policy
+from hrlnav.policies.harness import Episode, play, run_episodes
+from hrlnav.sim.batch import BatchSim
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -113,38 +100,6 @@ class Report:
                           indent=2)
 
 
-def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
-    """Plays seeds ``sim.seed .. sim.seed + episodes - 1`` once each; returns them by seed."""
-    obs = sim.reset()
-    done: dict[int, Episode] = {}
-    policy.begin_options(sim, np.ones(sim.num_envs, bool))
-    last = sim.seed + episodes
-    while len(done) < episodes:
-        actions = policy.act(sim, obs)
-        obs, _, terminated, truncated, info = sim.step(actions, local=True)
-        finished = terminated | truncated
-        if finished.any():
-            seeds = sim.state()["seed"]
-            ep = info["episode"]
-            for i in np.flatnonzero(finished):
-                seed = int(seeds[i])
-                if seed < last:
-                    done[seed] = Episode(
-                        seed=seed,
-                        outcome=str(ep["outcome"][i]),
-                        time=float(ep["time"][i]),
-                        energy=float(ep["energy"][i]),
-                        path_length=float(ep["path_length"][i]),
-                        min_distance=float(ep["min_distance"][i]),
-                        steps=int(ep["steps"][i]),
-                        discomfort_steps=int(ep["discomfort_steps"][i]),
-                    )
-        replan = replan_mask(terminated, truncated, info)
-        if replan.any():
-            policy.begin_options(sim, replan)  # re-renders ``obs`` in place
-    return [done[s] for s in sorted(done)]
-
-
 def evaluate(
     policy: Policy,
     scene: str,
@@ -158,9 +113,6 @@ def evaluate(
 ) -> Report:
     """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` under its guard and
     reports."""
-    if episodes < 1:
-        raise ValueError(f"episodes must be >= 1, got {episodes}")
-    sim = BatchSim(scene, min(num_envs, episodes), size=size, stream=stream, seed=0,
-                   robot_visible=robot_visible, **policy.guard.sim_settings(), **sim_kwargs)
-    return Report(policy.name, scene, size, stream, robot_visible, run_episodes(policy, sim, episodes),
-                  policy.guard.describe())
+    played = play(policy, scene, episodes=episodes, stream=stream, size=size, robot_visible=robot_visible,
+                  num_envs=num_envs, **sim_kwargs)
+    return Report(policy.name, scene, size, stream, robot_visible, played, policy.guard.describe())

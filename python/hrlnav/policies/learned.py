@@ -1,104 +1,20 @@
-"""Policies that drive a ``BatchSim``: the interface, and the ORCA baseline.
-
-A policy acts on all B envs at once. The harness (evaluation, rendering) calls
-``begin_options`` for the envs whose option must be (re)planned: at an episode's start
-and after an option ends. Hierarchical policies set sub-goals there; flat ones do
-nothing, so their sub-goal stays the final goal. Then ``act`` returns each env's
-preferred velocity in its observation frame (+y toward its sub-goal).
-
-The ORCA protection between a policy and the world is part of the robot, so each policy
-carries its ``Guard`` and every harness runs it under that guard: a policy trained with
-a 0.2 m safety margin is evaluated with it, and one trained without protection (the
-ablation) is evaluated without.
-"""
+"""Trained actors as policies, and policy files: loading, the shipped weights beside
+this module, and export."""
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import numpy as np
 import torch
 
-from hrlnav.config import Guard, TrainConfig
-from hrlnav.nets import Actor, subgoal_actor, vector_of
-from hrlnav.sim import BatchSim
-
-
-@dataclasses.dataclass(frozen=True)
-class SubgoalRule:
-    """How a hierarchical policy turns its high actor's offsets into options, the same
-    in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``) and
-    ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``)."""
-
-    paced: bool = True
-    goal_snap_distance: float = 2.0
-
-    @classmethod
-    def of_config(cls, config: TrainConfig) -> "SubgoalRule":
-        return cls(config.high.subgoal_pace, config.high.goal_snap_distance)
-
-    def options(self, offsets: np.ndarray, goal_distance: np.ndarray,
-                subgoal_radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """(sub-goal offsets in the goal frame, speed caps as shares of ``v_pref``) for
-        new options from the high actor's ``offsets``: the goal itself, at full pace,
-        where it is within ``goal_snap_distance``."""
-        offsets = offsets.copy()
-        near = goal_distance <= self.goal_snap_distance
-        offsets[near, 0] = 0.0
-        offsets[near, 1] = np.minimum(goal_distance[near], subgoal_radius)
-        if not self.paced:
-            return offsets, np.ones(len(offsets), np.float32)
-        return offsets, option_pace(offsets, goal_distance, subgoal_radius)
-
-
-def option_pace(offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float) -> np.ndarray:
-    """Each new option's speed cap as a share of ``v_pref`` (``TrainConfig.high.subgoal_pace``):
-    the sub-goal's distance over the distance the option could usefully cover, the
-    sub-goal disc's radius or the goal's distance when that is nearer. The high actor's
-    straight-at-the-goal start gives 1, full speed."""
-    reachable = np.maximum(np.minimum(subgoal_radius, goal_distance), 1e-6)
-    return np.minimum(np.linalg.norm(offsets, axis=1) / reachable, 1.0).astype(np.float32)
-
-
-class Policy(Protocol):
-    """What the evaluation harness drives."""
-
-    name: str
-    guard: Guard
-
-    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
-        """Plans new options for the envs in ``mask`` (bool (B,))."""
-
-    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        """Preferred velocities, float32 (B, 2), in each env's observation frame."""
-
-
-def replan_mask(terminated: np.ndarray, truncated: np.ndarray, info: dict) -> np.ndarray:
-    """The envs whose next option must be planned after a step: those that began a new
-    episode (NEXT_STEP autoreset) and those whose option ended mid-episode. An option
-    that ended with its episode is not replanned: the autoreset comes first."""
-    return (info["event"] == "reset") | (info["option"]["done"] & ~(terminated | truncated))
-
-
-class OrcaPolicy:
-    """The paper's ORCA baseline: full speed straight at the goal; the simulator's ORCA
-    protection does the avoiding. Nothing is learned. Its default guard is the learned
-    policies' default, so the comparison is between policies, not guards."""
-
-    name = "orca"
-
-    def __init__(self, guard: Guard = Guard()):
-        self.guard = guard
-
-    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
-        pass
-
-    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        forward = np.zeros((sim.num_envs, 2), np.float32)
-        forward[:, 1] = sim.config["robot_v_pref"]
-        return forward
+from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.hrl.config import TrainConfig
+from hrlnav.hrl.nets import Actor, subgoal_actor, vector_of
+from hrlnav.policies.base import Policy, SubgoalRule
+from hrlnav.sim.batch import BatchSim
+from hrlnav.sim.guard import Guard
 
 
 #: Rows per inference pass. A matrix product's rounding depends on its shape and on how
@@ -166,7 +82,7 @@ class LearnedPolicy:
     @classmethod
     def load(cls, path: Path) -> "LearnedPolicy":
         """From a training checkpoint or an exported policy file."""
-        from hrlnav import checkpoint
+        from hrlnav.hrl import checkpoint
 
         payload = checkpoint.load(path)
         try:
@@ -183,10 +99,10 @@ class LearnedPolicy:
         return cls(low, high, saved.run.policy, saved.guard, SubgoalRule.of_config(saved))
 
 
-SHIPPED = Path(__file__).resolve().parent / "policies"
+SHIPPED = Path(__file__).resolve().parent
 
 #: Shipped hierarchies: ``hrl``, the paper's method, and ``route``, whose high actor is a
-#: copy of a scripted route (``hrlnav clone-route``, ``hrlnav.route``; concentric only).
+#: copy of a scripted route (``hrlnav clone-route``, ``hrlnav.baselines.route``; concentric only).
 HIERARCHICAL_KINDS = ("hrl", "route")
 
 
@@ -232,7 +148,7 @@ def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | 
     ``deployment`` overrides ``DEPLOYMENT_SETTINGS`` (by ``section.field`` or flat name)
     for every use of the file, on top of any the source already had; the file keeps it
     apart from the config the run trained with. Returns what was written, less the weights."""
-    from hrlnav import checkpoint
+    from hrlnav.hrl import checkpoint
 
     payload = checkpoint.load(source)
     if "actors" not in payload:

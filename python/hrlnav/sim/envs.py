@@ -16,7 +16,7 @@ from gymnasium import spaces
 from gymnasium.vector.utils import batch_space
 
 from hrlnav import _sim
-from hrlnav.sim import BatchSim
+from hrlnav.sim.batch import BatchSim
 
 SCENES = {"Squeeze": "squeeze", "Circle": "circle", "Square": "square", "Concentric": "concentric"}
 
@@ -169,8 +169,8 @@ def register_envs() -> None:
             continue
         gym.register(
             id=env_id,
-            entry_point="hrlnav.envs:NavEnv",
-            vector_entry_point="hrlnav.envs:NavVectorEnv",
+            entry_point="hrlnav.sim.envs:NavEnv",
+            vector_entry_point="hrlnav.sim.envs:NavVectorEnv",
             kwargs={"scene": scene},
         )
 

@@ -1,6 +1,6 @@
 """Hierarchical DDPG (and its mono-layer ablation), the paper's method on ``BatchSim``.
 
-Reads top to bottom: the config lives in ``hrlnav.config.TrainConfig``; ``Trainer``
+Reads top to bottom: the config lives in ``hrlnav.hrl.config.TrainConfig``; ``Trainer``
 sets up seeding, the worlds, the networks and the memories, then ``run`` alternates
 collecting steps with updates, validating and checkpointing on the way.
 
@@ -9,7 +9,7 @@ The method (SPEC 4):
   offset in its goal frame (clamped to the 5 m disc); the low actor then drives toward
   it, acting in the sub-goal frame; the simulator's ORCA guards the executed velocity,
   keeping ``guard.orca_safety_margin`` of clearance. With ``high.subgoal_pace`` the sub-goal's
-  distance also caps the low level's speed for the option (``hrlnav.policy.option_pace``):
+  distance also caps the low level's speed for the option (``hrlnav.policies.option_pace``):
   transitions keep their cap, and the low actor is trained on its proposal times the cap.
 - Low level: DDPG with discount 0.6 on the low-level reward; an option that ends in a
   collision goes to the "fail" memory, any other to "success", and batches draw 0.6 :
@@ -21,14 +21,14 @@ The method (SPEC 4):
   straight-at-the-goal, which keeps it where the critic has data. With ``high.gamma``
   the critic bootstraps from the next option's start instead (not the spec's scheme).
   Near the goal, ``high.goal_snap_distance`` makes the option aim at the goal itself.
-- Both actors start out straight at their target (``hrlnav.nets.Actor``), so an
+- Both actors start out straight at their target (``hrlnav.hrl.nets.Actor``), so an
   untrained hierarchy behaves as the ORCA baseline and learning improves on it.
 - Mono: no high level; the sub-goal is the final goal, all else as the low level.
 
 The experiments that once lived here (whole-route exploration, mirrored options, a
 searching actor, self-imitation, episode returns, a prior toward the start) left with
 docs/experiments.md (git tag ``archive/concentric-experiments``); copying a scripted
-route into the high actor is ``hrlnav clone-route`` (``hrlnav.route``).
+route into the high actor is ``hrlnav clone-route`` (``hrlnav.baselines.route``).
 
 Checkpoints are synchronisation points of the algorithm: right after one is written
 every world starts a new episode, so a resumed run continues exactly as the
@@ -48,14 +48,14 @@ import numpy as np
 import torch
 from torch import nn
 
-from hrlnav import checkpoint
+from hrlnav.hrl import checkpoint
 from hrlnav.atomic import remove_orphans, write_atomic
-from hrlnav.config import TrainConfig, read_toml, toml_line
-from hrlnav.evaluate import evaluate
-from hrlnav.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.policy import LearnedPolicy, SubgoalRule, replan_mask
-from hrlnav.replay import OptionReplay, SubgoalReplay
-from hrlnav.sim import BatchSim
+from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
+from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
+from hrlnav.policies import LearnedPolicy, SubgoalRule, replan_mask
+from hrlnav.policies.harness import play, success_rate
+from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
+from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
 LOG_FIELDS = ("env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
@@ -346,9 +346,8 @@ class Trainer:
 
     def validate(self) -> float:
         c = self.config
-        report = validate(self.policy(), c.world, c.run.val_episodes)
+        rate = validate(self.policy(), c.world, c.run.val_episodes)
         self.actor.train(), self.high_actor.train()
-        rate = report.summary()["success"]["rate"]
         if rate > self.best_val:
             self.best_val = rate
             checkpoint.save({"config": c.as_dict(), "actors": self._actors(), "val_success": rate,
@@ -470,10 +469,10 @@ class Trainer:
         print(file=sys.stderr)
 
 
-def validate(policy: LearnedPolicy, world, episodes: int):
-    """A validation: ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
-    return evaluate(policy, world.scene, size=world.size, episodes=episodes, stream="val",
-                    robot_visible=world.robot_visible, num_envs=min(50, episodes))
+def validate(policy: LearnedPolicy, world, episodes: int) -> float:
+    """Success rate on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
+    return success_rate(play(policy, world.scene, size=world.size, episodes=episodes, stream="val",
+                             robot_visible=world.robot_visible, num_envs=min(50, episodes)))
 
 
 def _progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:

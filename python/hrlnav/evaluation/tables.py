@@ -17,8 +17,10 @@ import dataclasses
 import json
 from typing import Any
 
-from hrlnav.evaluate import evaluate
-from hrlnav.policy import Guard, OrcaPolicy, Policy, shipped_policy
+from hrlnav.evaluation.evaluate import evaluate
+from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.policies import Policy, shipped_policy
+from hrlnav.sim.guard import Guard
 
 #: The rows of every column: the shipped hierarchical and mono policies, then ORCA.
 METHODS = ("hrl", "mono", "orca", "orca, bare")

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.nets import BEAMS, LASER_CHANNELS, VECTOR
+from hrlnav.hrl.nets import BEAMS, LASER_CHANNELS, VECTOR
 
 
 class TransitionBuffer:

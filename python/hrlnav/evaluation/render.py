@@ -7,7 +7,7 @@ start and goal markers, the sub-goals as red stars, time marks along every path 
 agents' discs at their final positions. ``draw_gif`` animates it.
 
 Matplotlib (Agg, without pyplot) and Pillow are imported only when drawing, so
-``import hrlnav.render`` costs nothing more than numpy.
+``import hrlnav.evaluation.render`` costs nothing more than numpy.
 
 Files are written atomically: to a temporary file beside the target, then moved over it
 with ``os.replace``, so a reader never sees a half-written picture. The target's folder
@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 
 from hrlnav.atomic import write_atomic
-from hrlnav.policy import Policy, replan_mask
-from hrlnav.sim import BatchSim
+from hrlnav.policies import Policy, replan_mask
+from hrlnav.sim.batch import BatchSim
 
 __all__ = ["Trajectory", "record_episode", "draw_png", "draw_gif"]
 
@@ -116,7 +116,7 @@ def record_episode(
 ) -> Trajectory:
     """Plays one episode of ``policy`` and records it.
 
-    The loop is the evaluation harness's (``hrlnav.evaluate.run_episodes``) for one env:
+    The loop is the evaluation harness's (``hrlnav.evaluation.evaluate.run_episodes``) for one env:
     ``begin_options`` at the start and whenever an option ends, ``act`` every step,
     actions in the local frame. It stops at the step whose ``terminated`` or
     ``truncated`` is true and never steps past it, so the autoreset never runs and no

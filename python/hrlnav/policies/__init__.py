@@ -1,0 +1,39 @@
+"""Policies: the interface every harness drives (``base``), trained actors and policy
+files (``learned``; the shipped weights ``*.pt`` sit beside it) and the episode
+harness (``harness``)."""
+
+from hrlnav.policies.base import Policy, SubgoalRule, option_pace, replan_mask
+from hrlnav.policies.harness import Episode, play, run_episodes, success_rate
+from hrlnav.policies.learned import (
+    DEPLOYMENT_SETTINGS,
+    HIERARCHICAL_KINDS,
+    INFERENCE_ROWS,
+    SHIPPED,
+    LearnedPolicy,
+    deployed_config,
+    deployment_settings,
+    export_policy,
+    infer,
+    shipped_policy,
+)
+
+__all__ = [
+    "DEPLOYMENT_SETTINGS",
+    "HIERARCHICAL_KINDS",
+    "INFERENCE_ROWS",
+    "SHIPPED",
+    "Episode",
+    "LearnedPolicy",
+    "Policy",
+    "SubgoalRule",
+    "deployed_config",
+    "deployment_settings",
+    "export_policy",
+    "infer",
+    "option_pace",
+    "play",
+    "replan_mask",
+    "run_episodes",
+    "shipped_policy",
+    "success_rate",
+]
