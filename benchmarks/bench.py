@@ -30,10 +30,12 @@ from pathlib import Path
 import numpy as np
 
 from hrlnav import _sim
-from hrlnav.sim.orca import Simulator
 from hrlnav.sim import BatchSim
+from hrlnav.sim.orca import Simulator
 
-ORCA_PARAMS = dict(neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, time_horizon_obst=5.0, radius=0.3, max_speed=1.0)
+ORCA_PARAMS = dict(
+    neighbor_dist=10.0, max_neighbors=10, time_horizon=5.0, time_horizon_obst=5.0, radius=0.3, max_speed=1.0
+)
 TIME_STEP = 0.25
 
 
@@ -74,8 +76,15 @@ class _Rvo2:
         import pyrvo
 
         p = ORCA_PARAMS
-        self.sim = pyrvo.RVOSimulator(TIME_STEP, p["neighbor_dist"], p["max_neighbors"], p["time_horizon"],
-                                      p["time_horizon_obst"], p["radius"], p["max_speed"])
+        self.sim = pyrvo.RVOSimulator(
+            TIME_STEP,
+            p["neighbor_dist"],
+            p["max_neighbors"],
+            p["time_horizon"],
+            p["time_horizon_obst"],
+            p["radius"],
+            p["max_speed"],
+        )
         for s in starts:
             self.sim.add_agent(tuple(s))
 
@@ -176,8 +185,10 @@ def reference_rate(humans: int, min_seconds: float) -> float:
 def bench_sim(batches: list[int], humans_list: list[int], min_seconds: float) -> list[dict]:
     """Returns one row per (humans, B) and prints the table."""
     print(f"BatchSim.step, circle, full 9x360 observation, one thread, >= {min_seconds:.1f} s per cell")
-    print(f"{'humans':>6} {'B':>4} {'Python API env-steps/s':>23} {'Rust alone':>12} {'API/Rust':>9} "
-          f"{'pure Python':>12} {'API/pure Python':>16}")
+    print(
+        f"{'humans':>6} {'B':>4} {'Python API env-steps/s':>23} {'Rust alone':>12} {'API/Rust':>9} "
+        f"{'pure Python':>12} {'API/pure Python':>16}"
+    )
     rows = []
     for humans in humans_list:
         reference = reference_rate(humans, min_seconds)
@@ -185,8 +196,11 @@ def bench_sim(batches: list[int], humans_list: list[int], min_seconds: float) ->
             api, steps = python_api_rate("circle", humans, b, min_seconds)
             rust = rust_rate("circle", humans, b, steps)
             rows.append(dict(humans=humans, batch=b, api=api, rust=rust, reference=reference))
-            print(f"{humans:>6} {b:>4} {api:>23,.0f} {rust:>12,.0f} {api / rust:>8.0%} {reference:>12,.0f} "
-                  f"{api / reference:>15,.0f}x", flush=True)
+            print(
+                f"{humans:>6} {b:>4} {api:>23,.0f} {rust:>12,.0f} {api / rust:>8.0%} {reference:>12,.0f} "
+                f"{api / reference:>15,.0f}x",
+                flush=True,
+            )
     return rows
 
 
@@ -230,12 +244,18 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
         "high-level updates": high * config.high.updates_per_option * options_per_step,
     }
     total = sum(per_step.values())
-    print(f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
-          f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part")
-    print(f"  one low-level update (batch {config.low.batch_size}): {low * 1e3:.1f} ms, "
-          f"{config.low.updates_per_step} per env-step")
-    print(f"  one high-level update (batch {config.high.batch_size}): {high * 1e3:.1f} ms, "
-          f"{config.high.updates_per_option * options_per_step:.3f} per env-step")
+    print(
+        f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
+        f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part"
+    )
+    print(
+        f"  one low-level update (batch {config.low.batch_size}): {low * 1e3:.1f} ms, "
+        f"{config.low.updates_per_step} per env-step"
+    )
+    print(
+        f"  one high-level update (batch {config.high.batch_size}): {high * 1e3:.1f} ms, "
+        f"{config.high.updates_per_option * options_per_step:.3f} per env-step"
+    )
     print(f"{'part':>28} {'ms per env-step':>16} {'share':>7}")
     for name, seconds in per_step.items():
         print(f"{name:>28} {seconds * 1e3:>16.3f} {seconds / total:>6.1%}")

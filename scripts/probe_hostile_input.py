@@ -24,8 +24,17 @@ from collections import Counter
 import numpy as np
 
 OUTCOMES = ("ok", "named error", "unnamed error", "panic", "abort", "hang", "non-finite", "scrambled")
-KINDS = ("config", "step", "set_subgoals", "set_subgoal_offsets", "observe", "reset", "orca_simulator",
-         "orca_compute", "coincident")
+KINDS = (
+    "config",
+    "step",
+    "set_subgoals",
+    "set_subgoal_offsets",
+    "observe",
+    "reset",
+    "orca_simulator",
+    "orca_compute",
+    "coincident",
+)
 
 
 def hostile_scalar(rng: np.random.Generator):
@@ -104,8 +113,8 @@ def check_world(sim, rng: np.random.Generator) -> None:
 def run_case(case: int) -> tuple[str, str]:
     """One seeded case: (outcome, description)."""
     from hrlnav import BatchSim
-    from hrlnav.sim.orca import Simulator, compute_velocities
     from hrlnav.sim import CONFIG_FIELDS
+    from hrlnav.sim.orca import Simulator, compute_velocities
 
     rng = np.random.default_rng(case)
     kind = KINDS[case % len(KINDS)]
@@ -132,23 +141,31 @@ def run_case(case: int) -> tuple[str, str]:
             for s in sims:
                 s.reset()
             dtype = [np.float16, np.float32, np.float64][rng.integers(3)]
-            values = hostile_floats(rng, (b, 2)).astype(dtype) if dtype != np.float16 else \
-                np.clip(hostile_floats(rng, (b, 2)), -6e4, 6e4).astype(dtype)
+            values = (
+                hostile_floats(rng, (b, 2)).astype(dtype)
+                if dtype != np.float16
+                else np.clip(hostile_floats(rng, (b, 2)), -6e4, 6e4).astype(dtype)
+            )
             array = in_layout(rng, values)
-            names = {"step": ["actions", "action"], "set_subgoals": ["points", "subgoal"],
-                     "set_subgoal_offsets": ["offsets", "subgoal"], "observe": ["targets", "target"]}[kind]
+            names = {
+                "step": ["actions", "action"],
+                "set_subgoals": ["points", "subgoal"],
+                "set_subgoal_offsets": ["offsets", "subgoal"],
+                "observe": ["targets", "target"],
+            }[kind]
             what = f"{kind}({dtype.__name__}, flags C={array.flags.c_contiguous} F={array.flags.f_contiguous})"
-            logical = np.ascontiguousarray(array, dtype=np.float32 if kind in ("step", "set_subgoal_offsets")
-                                           else np.float64)
+            logical = np.ascontiguousarray(
+                array, dtype=np.float32 if kind in ("step", "set_subgoal_offsets") else np.float64
+            )
             try:
                 got = getattr(sims[1], kind)(array)
             except (TypeError, ValueError, IndexError):
-                # The same values in C order must be refused too, with the same words.
+                # The same values in C order must be refused too.
                 try:
                     getattr(sims[0], kind)(logical)
                 except (TypeError, ValueError, IndexError):
                     raise
-                raise Scrambled(f"{kind}: refused in one layout, accepted in C order")
+                raise Scrambled(f"{kind}: refused in one layout, accepted in C order") from None
             want = getattr(sims[0], kind)(logical)
             if kind == "observe":
                 pairs = [(want[k], got[k]) for k in want]
@@ -180,8 +197,18 @@ def run_case(case: int) -> tuple[str, str]:
             sim.reset(seeds)
             check_world(sim, rng)
         elif kind == "orca_simulator":
-            keywords = ["neighbor_dist", "max_neighbors", "time_horizon", "time_horizon_obst", "radius", "max_speed",
-                        "responsibility", "safety_margin", "margin_scales_with_speed", "imminent_horizon"]
+            keywords = [
+                "neighbor_dist",
+                "max_neighbors",
+                "time_horizon",
+                "time_horizon_obst",
+                "radius",
+                "max_speed",
+                "responsibility",
+                "safety_margin",
+                "margin_scales_with_speed",
+                "imminent_horizon",
+            ]
             chosen = [str(k) for k in rng.choice(keywords, size=int(rng.integers(0, 3)), replace=False)]
             args = {k: hostile_scalar(rng) for k in chosen}
             time_step = hostile_scalar(rng) if rng.random() < 0.2 else 0.25
@@ -202,8 +229,18 @@ def run_case(case: int) -> tuple[str, str]:
             arrays = [in_layout(rng, hostile_floats(rng, (n, 2))) for _ in range(3)]
             radii = np.abs(hostile_floats(rng, (n,)))
             speeds = np.abs(hostile_floats(rng, (n,)))
-            names = ["positions", "velocities", "pref_velocities", "radii", "max_speeds", "radius", "max_speed",
-                     "velocity", "position", "pref_velocity"]
+            names = [
+                "positions",
+                "velocities",
+                "pref_velocities",
+                "radii",
+                "max_speeds",
+                "radius",
+                "max_speed",
+                "velocity",
+                "position",
+                "pref_velocity",
+            ]
             what = f"compute_velocities with {n} agents"
             out = compute_velocities(*arrays, radii, speeds, time_step=0.25)
             want = compute_velocities(*[np.ascontiguousarray(a) for a in arrays], radii, speeds, time_step=0.25)
@@ -216,8 +253,9 @@ def run_case(case: int) -> tuple[str, str]:
             names = ["position"]
             what = f"compute_velocities with {n} coincident agents"
             zeros = np.zeros((n, 2))
-            out = compute_velocities(zeros, zeros, zeros + [1.0, 0.0], np.full(n, 0.3), np.ones(n), time_step=0.25,
-                                     max_neighbors=2)
+            out = compute_velocities(
+                zeros, zeros, zeros + [1.0, 0.0], np.full(n, 0.3), np.ones(n), time_step=0.25, max_neighbors=2
+            )
             if not finite_everywhere(out):
                 raise NonFinite("coincident")
     except NonFinite as e:
@@ -264,8 +302,14 @@ def main(argv: list[str] | None = None) -> None:
     start = time.perf_counter()
     for case in range(args.first, args.first + args.cases):
         if child is None:
-            child = subprocess.Popen([sys.executable, __file__, "--worker"], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, bufsize=1)
+            child = subprocess.Popen(
+                [sys.executable, __file__, "--worker"],
+                stdin=subprocess.PIPE,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+                text=True,
+                bufsize=1,
+            )
         assert child.stdin is not None and child.stdout is not None
         child.stdin.write(f"{case}\n")
         child.stdin.flush()

@@ -325,7 +325,9 @@ class Layout:
     """Shape (N, 2), same order."""
 
 
-def circle_layout(rng: np.random.Generator, humans: int, size: float, params: ReferenceParams = ReferenceParams()) -> Layout:
+def circle_layout(
+    rng: np.random.Generator, humans: int, size: float, params: ReferenceParams = ReferenceParams()
+) -> Layout:
     """SPEC section 2's circle scene, drawn from ``rng``.
 
     The robot sits on the circle of diameter ``size`` at a uniform angle with its goal at
@@ -476,15 +478,27 @@ class ReferenceWorld:
         """An empty RVO2 simulator with the humans' ORCA defaults."""
         p = self.params
         return self._pyrvo.RVOSimulator(
-            p.dt, p.neighbor_dist, p.max_neighbors, p.time_horizon, p.time_horizon_obst, p.human_radius, p.human_max_speed
+            p.dt,
+            p.neighbor_dist,
+            p.max_neighbors,
+            p.time_horizon,
+            p.time_horizon_obst,
+            p.human_radius,
+            p.human_max_speed,
         )
 
     def _add_robot(self, sim: Any, position: FloatArray, velocity: FloatArray) -> int:
         """Adds the robot to ``sim`` with its own radius and speed; returns its index."""
         p = self.params
         return sim.add_agent(
-            (float(position[0]), float(position[1])), p.neighbor_dist, p.max_neighbors, p.time_horizon,
-            p.time_horizon_obst, p.robot_radius, p.robot_v_pref, (float(velocity[0]), float(velocity[1])),
+            (float(position[0]), float(position[1])),
+            p.neighbor_dist,
+            p.max_neighbors,
+            p.time_horizon,
+            p.time_horizon_obst,
+            p.robot_radius,
+            p.robot_v_pref,
+            (float(velocity[0]), float(velocity[1])),
         )
 
     def reset(self, seed: int) -> tuple[NDArray[np.float32], NDArray[np.float32]]:
@@ -566,9 +580,14 @@ class ReferenceWorld:
             self._add_robot(self._shield, self.robot_position, self.robot_velocity)
             for p, v in zip(self.human_positions, self.human_velocities):
                 self._shield.add_agent(
-                    (float(p[0]), float(p[1])), self.params.neighbor_dist, self.params.max_neighbors,
-                    self.params.time_horizon, self.params.time_horizon_obst, self.params.human_radius,
-                    self.params.human_max_speed, (float(v[0]), float(v[1])),
+                    (float(p[0]), float(p[1])),
+                    self.params.neighbor_dist,
+                    self.params.max_neighbors,
+                    self.params.time_horizon,
+                    self.params.time_horizon_obst,
+                    self.params.human_radius,
+                    self.params.human_max_speed,
+                    (float(v[0]), float(v[1])),
                 )
         else:
             self._shield.set_agent_position(0, (float(self.robot_position[0]), float(self.robot_position[1])))
@@ -650,7 +669,9 @@ class ReferenceWorld:
         elif self.d_min < p.discomfort_dist:
             reward = p.discomfort_offset + p.discomfort_scale * self.d_min
         else:
-            reward = p.goal_weight * (math.dist(prev, self.robot_goal) - math.dist(self.robot_position, self.robot_goal))
+            reward = p.goal_weight * (
+                math.dist(prev, self.robot_goal) - math.dist(self.robot_position, self.robot_goal)
+            )
         self.done = event != "running"
         laser, vector = self.observe()
         return laser, vector, float(reward), self.done, event

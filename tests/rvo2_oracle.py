@@ -69,8 +69,12 @@ def rvo2_simulator(scene: Scene):
     sim = pyrvo.RVOSimulator()
     sim.set_time_step(DT)
     sim.set_agent_defaults(
-        PARAMS["neighbor_dist"], PARAMS["max_neighbors"], PARAMS["time_horizon"],
-        PARAMS["time_horizon_obst"], PARAMS["radius"], PARAMS["max_speed"],
+        PARAMS["neighbor_dist"],
+        PARAMS["max_neighbors"],
+        PARAMS["time_horizon"],
+        PARAMS["time_horizon_obst"],
+        PARAMS["radius"],
+        PARAMS["max_speed"],
     )
     for p, v in zip(scene.positions, scene.velocities):
         i = sim.add_agent(tuple(p))
@@ -238,8 +242,9 @@ def rvo2_lines(sim, agent: int) -> tuple[list, int]:
     return lines, count - sim.get_agent_num_agent_neighbors(agent)
 
 
-def explained_by_float32_programs(sim, scene: Scene, agent: int, ours: np.ndarray, theirs: np.ndarray,
-                                  tolerance: float = 1e-4) -> bool:
+def explained_by_float32_programs(
+    sim, scene: Scene, agent: int, ours: np.ndarray, theirs: np.ndarray, tolerance: float = 1e-4
+) -> bool:
     """Whether the gap is RVO2's float32 rounding inside the linear programs: on RVO2's
     own lines, the programs solved in float64 give our answer and solved in float32 give
     RVO2's. (Linear program 3 can amplify rounding by orders of magnitude when the lines

@@ -22,8 +22,17 @@ def run(sim: BatchSim, steps: int) -> list[tuple]:
         a = toward_goal(sim)
         a[:, 0] += np.float32(0.3 * np.sin(k))
         obs, r, te, tr, info = sim.step(a)
-        out.append((obs["laser"].copy(), obs["target"].copy(), r.copy(), te.copy(), tr.copy(), info["event"].copy(),
-                    sim.state()["human_pos"]))
+        out.append(
+            (
+                obs["laser"].copy(),
+                obs["target"].copy(),
+                r.copy(),
+                te.copy(),
+                tr.copy(),
+                info["event"].copy(),
+                sim.state()["human_pos"],
+            )
+        )
     return out
 
 
@@ -146,8 +155,10 @@ def test_two_processes_with_the_same_seeds_agree():
         "    st = s.state(); s.step((st['robot_goal'] - st['robot_pos']).astype(np.float32))\n"
         "print(s.state()['human_pos'].tobytes().hex())\n"
     )
-    outs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
-            for _ in range(2)]
+    outs = [
+        subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+        for _ in range(2)
+    ]
     assert outs[0] == outs[1] and len(outs[0]) > 100
 
 

@@ -33,23 +33,45 @@ def test_the_config_is_nested_in_five_sections_of_at_most_40_fields_with_one_lin
     for line in source.splitlines():
         if line.strip().startswith('"""') and not line.strip().endswith('"""') and line.startswith("    " * 1):
             assert line.startswith("    ") and not line.startswith("     "), "class docstrings only span lines"
-    assert not any(ch.isdigit() and "README" in doc for kind in TrainConfig.sections().values()
-                   for doc in field_docs(kind).values() for ch in doc), "evidence lives in docs/, not docstrings"
+    assert not any(
+        ch.isdigit() and "README" in doc
+        for kind in TrainConfig.sections().values()
+        for doc in field_docs(kind).values()
+        for ch in doc
+    ), "evidence lives in docs/, not docstrings"
 
 
 def test_a_flat_config_from_before_nesting_is_migrated_and_dropped_experiments_are_checked():
-    old = {"scene": "square", "gamma": 0.5, "high_gamma": 0.9, "high_actor_lr": 3e-5, "goal_snap_distance": 1.0,
-           "high_via_spread": 0.0, "high_via_share": 0.5, "high_mirror": False, "humans": None, "init_actors": "",
-           "high_demo_rounds": 5}  # only meant anything with high_demo_via on
+    old = {
+        "scene": "square",
+        "gamma": 0.5,
+        "high_gamma": 0.9,
+        "high_actor_lr": 3e-5,
+        "goal_snap_distance": 1.0,
+        "high_via_spread": 0.0,
+        "high_via_share": 0.5,
+        "high_mirror": False,
+        "humans": None,
+        "init_actors": "",
+        "high_demo_rounds": 5,
+    }  # only meant anything with high_demo_via on
     c = TrainConfig.of_saved(old, "old.pt", resuming=True)
-    assert (c.world.scene, c.low.gamma, c.high.gamma, c.high.actor_lr, c.high.goal_snap_distance) == \
-        ("square", 0.5, 0.9, 3e-5, 1.0)
+    assert (c.world.scene, c.low.gamma, c.high.gamma, c.high.actor_lr, c.high.goal_snap_distance) == (
+        "square",
+        0.5,
+        0.9,
+        3e-5,
+        1.0,
+    )
     assert c.high.subgoal_pace is False, "a flat file that lacks a setting trained before it existed"
     assert migrate_flat({"high_mirror": True, "init_actors": "x.pt"})[1] == {"high_mirror": True, "init_actors": "x.pt"}
     used = {**old, "high_demo_via": 6.0, "high_self_imitation": 2.0}
     assert TrainConfig.of_saved(used, "old.pt").world.scene == "square", "it still loads for evaluation"
-    with pytest.raises(ValueError, match="old.pt trained with high_demo_rounds = 5, high_demo_via = 6.0, "
-                                         "high_self_imitation = 2.0: settings this version no longer has"):
+    with pytest.raises(
+        ValueError,
+        match="old.pt trained with high_demo_rounds = 5, high_demo_via = 6.0, "
+        "high_self_imitation = 2.0: settings this version no longer has",
+    ):
         TrainConfig.of_saved(used, "old.pt", resuming=True)
     with pytest.raises(ValueError, match="unknown setting 'no_such_thing'"):
         TrainConfig.of_saved({"no_such_thing": 1}, "old.pt")
@@ -111,15 +133,16 @@ def test_the_ends_of_each_range_are_accepted(name):
 
 
 def test_the_messages_give_the_value_and_the_range():
-    cases = {"tau": (math.nan, "low.tau must be in (0, 1], got nan"),
-             "val_episodes": (0, "run.val_episodes must be >= 1, got 0 (allowed: >= 1 and <= 1,000,000)"),
-             "num_envs": (10**9, "run.num_envs must be <= 4,096, got 1000000000 (allowed: >= 1 and <= 4,096)"),
-             "seed": (SEEDS, "run.seed must be <= 4,294,967,295, got 4294967296 (allowed: >= 0 and <= "
-                             "4,294,967,295)"),
-             "actor_lr": (0.0, "low.actor_lr must be finite and > 0, got 0.0"),
-             "high_actor_lr": (0.0, "high.actor_lr must be finite and > 0, got 0.0"),
-             "high_collision_reward": (math.inf, "high.collision_reward must be finite, got inf"),
-             "success_share": (1.0, "low.success_share must be in (0, 1)")}
+    cases = {
+        "tau": (math.nan, "low.tau must be in (0, 1], got nan"),
+        "val_episodes": (0, "run.val_episodes must be >= 1, got 0 (allowed: >= 1 and <= 1,000,000)"),
+        "num_envs": (10**9, "run.num_envs must be <= 4,096, got 1000000000 (allowed: >= 1 and <= 4,096)"),
+        "seed": (SEEDS, "run.seed must be <= 4,294,967,295, got 4294967296 (allowed: >= 0 and <= 4,294,967,295)"),
+        "actor_lr": (0.0, "low.actor_lr must be finite and > 0, got 0.0"),
+        "high_actor_lr": (0.0, "high.actor_lr must be finite and > 0, got 0.0"),
+        "high_collision_reward": (math.inf, "high.collision_reward must be finite, got inf"),
+        "success_share": (1.0, "low.success_share must be in (0, 1)"),
+    }
     for name, (value, message) in cases.items():
         with pytest.raises(ValueError) as e:
             TrainConfig().updated({name: value}, "flags")
@@ -129,17 +152,26 @@ def test_the_messages_give_the_value_and_the_range():
 
 
 def test_toml_is_typed_and_flags_are_text():
-    for text, message in (("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
-                          ("[run]\nsteps = 1979-05-27",
-                           "run.steps must be int, got datetime.date(1979, 5, 27) (a date)"),
-                          ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
-                          ("[guard]\nprotect = 1", "guard.protect must be bool, got 1"),
-                          ('[world]\nscene = 5', "world.scene must be str, got 5"),
-                          ("[run]\npolicy = 07:32:00", "run.policy must be str"),
-                          ("run = 5", "run is a section ([run]), got 5"),
-                          ("[run.steps]\nx = 1", "run.steps must be int, got {'x': 1} (a table)")):
-        with pytest.raises(ValueError, match="^run.toml: " + message.replace("(", r"\(").replace(")", r"\)")
-                           .replace("[", r"\[").replace("]", r"\]").replace("{", r"\{").replace("}", r"\}")):
+    for text, message in (
+        ("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
+        ("[run]\nsteps = 1979-05-27", "run.steps must be int, got datetime.date(1979, 5, 27) (a date)"),
+        ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
+        ("[guard]\nprotect = 1", "guard.protect must be bool, got 1"),
+        ("[world]\nscene = 5", "world.scene must be str, got 5"),
+        ("[run]\npolicy = 07:32:00", "run.policy must be str"),
+        ("run = 5", "run is a section ([run]), got 5"),
+        ("[run.steps]\nx = 1", "run.steps must be int, got {'x': 1} (a table)"),
+    ):
+        with pytest.raises(
+            ValueError,
+            match="^run.toml: "
+            + message.replace("(", r"\(")
+            .replace(")", r"\)")
+            .replace("[", r"\[")
+            .replace("]", r"\]")
+            .replace("{", r"\{")
+            .replace("}", r"\}"),
+        ):
             TrainConfig.from_toml_text(text, "run.toml")
     c = TrainConfig().updated({"tau": "0.1", "steps": "3e5", "protect": "false"}, "command line")
     assert (c.low.tau, c.run.steps, c.guard.protect) == (0.1, 300_000, False)
@@ -157,13 +189,14 @@ def test_a_trainer_checks_a_config_made_directly(tmp_path):
 
 def test_a_branch_checks_its_changes(tmp_path):
     from hrlnav.hrl.trainer import Trainer, branch
-
     from test_training import tiny
 
     parent = tmp_path / "parent"
     Trainer(tiny(scene="squeeze", steps=80, checkpoint_every=40, val_every=1000), parent).run(until=40)
-    for changes, message in (({"tau": "nan"}, "command line: low.tau must be in"),
-                             ({"val_episodes": "0"}, "command line: run.val_episodes must be >= 1")):
+    for changes, message in (
+        ({"tau": "nan"}, "command line: low.tau must be in"),
+        ({"val_episodes": "0"}, "command line: run.val_episodes must be >= 1"),
+    ):
         with pytest.raises(ValueError, match=message):
             branch(parent, tmp_path / "child", changes)
     (tmp_path / "b.toml").write_text('[low]\ncritic_lr = "fast"\n')

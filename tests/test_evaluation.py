@@ -2,23 +2,34 @@
 
 import json
 
-import numpy as np
 import pytest
 
-from hrlnav.hrl.config import TrainConfig
-from hrlnav.evaluation.evaluate import Episode, Report, evaluate, wilson_interval
 from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.evaluation.evaluate import Episode, Report, evaluate, wilson_interval
+from hrlnav.hrl.config import TrainConfig
 from hrlnav.sim import Guard
 
 
 def episode(seed, outcome, time=10.0, energy=30.0, min_distance=0.1, steps=40, discomfort=4):
-    return Episode(seed=seed, outcome=outcome, time=time, energy=energy, path_length=8.0,
-                   min_distance=min_distance, steps=steps, discomfort_steps=discomfort)
+    return Episode(
+        seed=seed,
+        outcome=outcome,
+        time=time,
+        energy=energy,
+        path_length=8.0,
+        min_distance=min_distance,
+        steps=steps,
+        discomfort_steps=discomfort,
+    )
 
 
 def test_rates_times_and_energy_follow_spec_section_5():
-    eps = [episode(0, "success", time=8.0, energy=20.0), episode(1, "success", time=10.0, energy=40.0),
-           episode(2, "collision", time=3.0, energy=99.0, min_distance=-0.1), episode(3, "timeout", time=25.0)]
+    eps = [
+        episode(0, "success", time=8.0, energy=20.0),
+        episode(1, "success", time=10.0, energy=40.0),
+        episode(2, "collision", time=3.0, energy=99.0, min_distance=-0.1),
+        episode(3, "timeout", time=25.0),
+    ]
     s = Report("orca", "circle", 8.0, "test", False, eps).summary()
     assert s["success"]["rate"] == 0.5 and s["collision"]["rate"] == 0.25 and s["timeout"]["rate"] == 0.25
     assert s["nav_time"] == 9.0, "navigation time counts successful episodes only"
@@ -73,9 +84,12 @@ def test_the_command_line_report_does_not_depend_on_omp_threads(tmp_path):
     outputs = []
     for threads in ("1", "2"):
         path = tmp_path / f"threads{threads}.json"
-        subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--scene", "square", "--episodes", "7",
-                        "--json", str(path)], check=True, capture_output=True,
-                       env={**os.environ, "OMP_NUM_THREADS": threads})
+        subprocess.run(
+            [sys.executable, "-m", "hrlnav.cli", "eval", "--scene", "square", "--episodes", "7", "--json", str(path)],
+            check=True,
+            capture_output=True,
+            env={**os.environ, "OMP_NUM_THREADS": threads},
+        )
         outputs.append(path.read_bytes())
     assert outputs[0] == outputs[1]
 
@@ -99,8 +113,9 @@ def test_a_policy_runs_under_its_own_guard():
     unguarded = evaluate(OrcaPolicy(Guard(protect=False)), "circle", episodes=40)
     rate = lambda r: r.summary()["collision"]["rate"]  # noqa: E731
     assert rate(padded) < rate(bare) < rate(unguarded)
-    assert padded.summary()["protection"] == ("ORCA protection with a 0.3 m margin, scaled by each human's speed, "
-                                              "contact within 0.5 s ruled out")
+    assert padded.summary()["protection"] == (
+        "ORCA protection with a 0.3 m margin, scaled by each human's speed, contact within 0.5 s ruled out"
+    )
     assert "no ORCA protection" in unguarded.table()
 
 
@@ -114,10 +129,18 @@ def test_a_runs_guard_comes_from_its_saved_config():
 
 
 def test_a_guard_that_scales_its_margin_says_so_and_differs_from_a_fixed_one():
-    fixed = evaluate(OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=False, orca_imminent_horizon=0.0)),
-                     "square", episodes=100, stream="val").summary()
-    scaled = evaluate(OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=True, orca_imminent_horizon=0.0)),
-                      "square", episodes=100, stream="val").summary()
+    fixed = evaluate(
+        OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=False, orca_imminent_horizon=0.0)),
+        "square",
+        episodes=100,
+        stream="val",
+    ).summary()
+    scaled = evaluate(
+        OrcaPolicy(Guard(True, 0.4, orca_margin_scales_with_speed=True, orca_imminent_horizon=0.0)),
+        "square",
+        episodes=100,
+        stream="val",
+    ).summary()
     assert scaled["protection"] == "ORCA protection with a 0.4 m margin, scaled by each human's speed"
     assert fixed["protection"] == "ORCA protection with a 0.4 m margin"
     assert scaled["timeout"]["rate"] < fixed["timeout"]["rate"], "standing humans no longer wall the robot off"
@@ -128,10 +151,16 @@ def test_a_bad_guard_value_on_the_command_line_is_named_not_a_traceback():
     import sys
 
     for command in ("eval", "render"):
-        for flag, value in (("--orca-safety-margin", "-1"), ("--orca-imminent-horizon", "-1"),
-                            ("--orca-safety-margin", "1e200")):
-            out = subprocess.run([sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene",
-                                  "squeeze", flag, value], capture_output=True, text=True)
+        for flag, value in (
+            ("--orca-safety-margin", "-1"),
+            ("--orca-imminent-horizon", "-1"),
+            ("--orca-safety-margin", "1e200"),
+        ):
+            out = subprocess.run(
+                [sys.executable, "-m", "hrlnav.cli", command, "--policy", "orca", "--scene", "squeeze", flag, value],
+                capture_output=True,
+                text=True,
+            )
             name = flag[2:].replace("-", "_")
             assert out.returncode != 0 and f"{name} must be" in out.stderr and f"got {value}" in out.stderr, out.stderr
             assert "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
@@ -142,7 +171,23 @@ def test_a_report_that_cannot_be_written_is_named_not_a_traceback(tmp_path):
     import sys
 
     target = tmp_path / "missing" / "report.json"
-    out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--policy", "orca", "--scene", "squeeze",
-                          "--episodes", "1", "--json", str(target)], capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hrlnav.cli",
+            "eval",
+            "--policy",
+            "orca",
+            "--scene",
+            "squeeze",
+            "--episodes",
+            "1",
+            "--json",
+            str(target),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode != 0 and f"cannot write {target}: No such file or directory" in out.stderr, out.stderr
     assert "Traceback" not in out.stderr

@@ -18,8 +18,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hrlnav import BatchSim
-from hrlnav.sim.orca import Simulator, compute_velocities
 from hrlnav.sim import CONFIG_FIELDS
+from hrlnav.sim.orca import Simulator, compute_velocities
 
 NAMED_ERRORS = (TypeError, ValueError, IndexError)
 
@@ -82,8 +82,9 @@ def test_every_world_field_takes_extremes_with_a_named_error_or_a_finite_world(f
         assert_finite_world(sim)
 
 
-@pytest.mark.parametrize("keyword", ["num_envs", "seed", "stream", "scene", "size", "humans", "robot_visible",
-                                     "protect"])
+@pytest.mark.parametrize(
+    "keyword", ["num_envs", "seed", "stream", "scene", "size", "humans", "robot_visible", "protect"]
+)
 def test_every_constructor_argument_takes_extremes_with_a_named_error(keyword):
     for value in [*EXTREMES, None, 10**9, 2**63]:
         args = {"scene": "circle", "num_envs": 2, keyword: value}
@@ -206,8 +207,10 @@ def test_extreme_finite_points_get_a_named_error_or_a_finite_answer(method, valu
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=32), min_size=4, max_size=4),
-       st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=4, max_size=4))
+@given(
+    st.lists(st.floats(allow_nan=False, allow_infinity=False, width=32), min_size=4, max_size=4),
+    st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=4, max_size=4),
+)
 def test_any_finite_actions_and_subgoals_give_finite_steps(actions, subgoals):
     sim = BatchSim("circle", 2)
     sim.reset()
@@ -219,8 +222,18 @@ def test_any_finite_actions_and_subgoals_give_finite_steps(actions, subgoals):
     assert np.isfinite(obs["laser"]).all() and np.isfinite(obs["target"]).all() and np.isfinite(reward).all()
 
 
-ORCA_KEYWORDS = ["neighbor_dist", "max_neighbors", "time_horizon", "time_horizon_obst", "radius", "max_speed",
-                 "responsibility", "safety_margin", "margin_scales_with_speed", "imminent_horizon"]
+ORCA_KEYWORDS = [
+    "neighbor_dist",
+    "max_neighbors",
+    "time_horizon",
+    "time_horizon_obst",
+    "radius",
+    "max_speed",
+    "responsibility",
+    "safety_margin",
+    "margin_scales_with_speed",
+    "imminent_horizon",
+]
 
 
 @pytest.mark.parametrize("keyword", ["time_step", *ORCA_KEYWORDS])
@@ -266,8 +279,9 @@ def test_orca_arrays_are_read_by_logical_index():
     positions = np.asfortranarray([[0.0, 0.0], [3.0, 0.0], [0.0, 3.0]])
     velocities = np.zeros((3, 2))
     prefs = np.asfortranarray([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]])
-    want = compute_velocities(np.ascontiguousarray(positions), velocities, np.ascontiguousarray(prefs),
-                              [0.3] * 3, [1.0] * 3, time_step=0.25)
+    want = compute_velocities(
+        np.ascontiguousarray(positions), velocities, np.ascontiguousarray(prefs), [0.3] * 3, [1.0] * 3, time_step=0.25
+    )
     got = compute_velocities(positions, velocities, prefs, np.array([0.3] * 6)[::2], [1.0] * 3, time_step=0.25)
     assert np.array_equal(want, got)
 

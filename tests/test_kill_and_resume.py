@@ -15,7 +15,6 @@ import torch
 import hrlnav.hrl.trainer
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import WALL_CLOCK_FIELDS, Trainer, resume
-
 from test_training import TINY, tiny
 
 # Rows every ~16 env steps (4 worlds), so rows fall between checkpoints and validations.
@@ -119,8 +118,11 @@ def test_a_sigkilled_command_line_run_resumes_to_the_same_log_and_weights(tmp_pa
     steps = checkpoint.load(run / "checkpoint.pt")["counters"]["env_steps"]
     assert steps < RUN["steps"]
     assert rows(run) == [] or list(rows(run)[0]) == list(hrlnav.hrl.trainer.LOG_FIELDS), "a header in any case"
-    out = subprocess.run(_python(f"from hrlnav.cli import main; main(['train', '--resume', {str(run)!r}])"),
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        _python(f"from hrlnav.cli import main; main(['train', '--resume', {str(run)!r}])"),
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     assert_same_run(straight, run)
 

@@ -33,22 +33,32 @@ def test_rust_observation_equals_the_numpy_reference(scene):
         for env in range(4):
             s = {k: v[env] for k, v in state.items()}
             laser, vector = observation(
-                s["robot_pos"], s["robot_vel"], s["subgoal"], s["robot_goal"],
-                [h[env] for h in history], s["human_vel"],
+                s["robot_pos"],
+                s["robot_vel"],
+                s["subgoal"],
+                s["robot_goal"],
+                [h[env] for h in history],
+                s["human_vel"],
                 heading=(np.cos(s["theta"]), np.sin(s["theta"])),
             )
             np.testing.assert_allclose(
                 np.concatenate([obs["target"][env], obs["velocity"][env], obs["goal_distance"][env]]),
-                vector, atol=TOLERANCE, err_msg=f"vector, env {env} step {step}",
+                vector,
+                atol=TOLERANCE,
+                err_msg=f"vector, env {env} step {step}",
             )
             bad = np.argwhere(np.abs(obs["laser"][env] - laser) > TOLERANCE)
             for channel, beam in bad:
-                frame = history[max(len(history) - 6 + channel, 0)][env] if channel < 6 else \
-                    s["human_pos"] + (channel - 5) * 0.25 * s["human_vel"]
+                frame = (
+                    history[max(len(history) - 6 + channel, 0)][env]
+                    if channel < 6
+                    else s["human_pos"] + (channel - 5) * 0.25 * s["human_vel"]
+                )
                 forward = s["subgoal"] - s["robot_pos"]
-                assert grazing(s["robot_pos"], forward, frame, 0.3, int(beam)), \
-                    f"{scene} env {env} step {step} channel {channel} beam {beam}: " \
+                assert grazing(s["robot_pos"], forward, frame, 0.3, int(beam)), (
+                    f"{scene} env {env} step {step} channel {channel} beam {beam}: "
                     f"{obs['laser'][env, channel, beam]} vs {laser[channel, beam]}"
+                )
                 grazes += 1
             checked += laser.size
         actions = (rng.uniform(-1, 1, size=(4, 2))).astype(np.float32)

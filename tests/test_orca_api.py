@@ -168,8 +168,14 @@ def test_an_imminent_horizon_keeps_a_chased_agent_off_a_standing_one():
     # the dodge, and an agent stands 0.1 m ahead: plain ORCA trades them off alike.
     def clearance_after_one_step(imminent_horizon):
         sim = Simulator(0.25)
-        sim.add_agent((0.0, 0.0), (1.0, 0.0), responsibility=1.0, safety_margin=0.4, margin_scales_with_speed=True,
-                      imminent_horizon=imminent_horizon)
+        sim.add_agent(
+            (0.0, 0.0),
+            (1.0, 0.0),
+            responsibility=1.0,
+            safety_margin=0.4,
+            margin_scales_with_speed=True,
+            imminent_horizon=imminent_horizon,
+        )
         sim.add_agent((0.7, 0.0))
         sim.add_agent((-2.0, -0.2), (1.0, 0.0))
         sim.add_agent((0.1, 0.9), (1.0, 0.0))

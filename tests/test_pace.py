@@ -6,10 +6,9 @@ import torch
 
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.hrl.nets import Actor
+from hrlnav.hrl.trainer import Trainer
 from hrlnav.policies import LearnedPolicy, SubgoalRule, option_pace
 from hrlnav.sim import Guard
-from hrlnav.hrl.trainer import Trainer
-
 from test_training import tiny
 
 
@@ -36,7 +35,9 @@ class ShortSubgoals(torch.nn.Module):
 
 def paced_policy(share: float, paced: bool) -> LearnedPolicy:
     torch.manual_seed(0)
-    return LearnedPolicy(Actor(6.0, 1.0), ShortSubgoals(share), "hrl", Guard(), SubgoalRule(paced, goal_snap_distance=0.0))
+    return LearnedPolicy(
+        Actor(6.0, 1.0), ShortSubgoals(share), "hrl", Guard(), SubgoalRule(paced, goal_snap_distance=0.0)
+    )
 
 
 def test_a_paced_policy_drives_no_faster_than_its_subgoal_allows():

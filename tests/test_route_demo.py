@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 import torch
 
+from hrlnav.baselines.route import BearingRoute, PredictedSide, Route, RouteConfig, _fit, clone_route
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.nets import Actor, subgoal_actor
 from hrlnav.policies import SHIPPED, LearnedPolicy, SubgoalRule
 from hrlnav.sim import Guard
-from hrlnav.baselines.route import BearingRoute, PredictedSide, Route, RouteConfig, _fit, clone_route
-
 from test_training import tiny
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -68,12 +67,14 @@ def test_a_bearing_route_leans_off_the_goal_by_its_bearing_less_as_the_goal_near
     np.testing.assert_array_equal(first[3], [0.0, 0.0], err_msg="a world not asked gets nothing")
 
     # Three robots at 11 m, 11 m and 4 m from the goal, the first two far apart.
-    later = {**start, "robot_pos": np.array([[-3.0, 5.4], [-1.0, 5.05], [0.0, 12.0], [0.0, 0.0]]),
-             "steps": np.full(4, 40)}
+    later = {
+        **start,
+        "robot_pos": np.array([[-3.0, 5.4], [-1.0, 5.05], [0.0, 12.0], [0.0, 0.0]]),
+        "steps": np.full(4, 40),
+    }
     distance = np.array([11.0, 11.0, 4.0, 16.0])
     turned = route.offsets(later, distance, np.ones(4, bool))
-    np.testing.assert_allclose(turned[0], 5 * np.array([-np.sin(np.radians(25)), np.cos(np.radians(25))]),
-                               rtol=1e-6)
+    np.testing.assert_allclose(turned[0], 5 * np.array([-np.sin(np.radians(25)), np.cos(np.radians(25))]), rtol=1e-6)
     np.testing.assert_array_equal(turned[1], turned[0], err_msg="only the goal distance and the side matter")
     np.testing.assert_allclose(turned[2], [0.0, 4.0], err_msg="near the goal, straight at it")
 
@@ -107,8 +108,12 @@ def test_the_predicted_side_avoids_a_human_whose_walk_through_the_centre_crosses
 
 def test_a_route_with_a_chooser_heads_for_the_side_it_picks():
     route = Route(2, via=6.0, subgoal_radius=5.0, chooser=SIGHT)
-    start = {"robot_pos": np.tile([0.0, -8.0], (2, 1)), "robot_goal": np.tile([0.0, 8.0], (2, 1)),
-             "steps": np.zeros(2), "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]])}
+    start = {
+        "robot_pos": np.tile([0.0, -8.0], (2, 1)),
+        "robot_goal": np.tile([0.0, 8.0], (2, 1)),
+        "steps": np.zeros(2),
+        "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]]),
+    }
     first = route.offsets(start, np.full(2, 16.0), np.ones(2, bool))
     np.testing.assert_allclose(route.points, [[6.0, 0.0], [-6.0, 0.0]])
     assert first[0, 0] > 2 and first[1, 0] < -2, "goal frame: +x is the robot's right"
@@ -116,8 +121,12 @@ def test_a_route_with_a_chooser_heads_for_the_side_it_picks():
 
 def test_a_bearing_route_with_a_chooser_leans_to_the_side_it_picks():
     route = BearingRoute(2, bearing=np.radians(50.0), via=6.0, subgoal_radius=5.0, chooser=SIGHT)
-    start = {"robot_pos": np.tile([0.0, -8.0], (2, 1)), "robot_goal": np.tile([0.0, 8.0], (2, 1)),
-             "steps": np.zeros(2), "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]])}
+    start = {
+        "robot_pos": np.tile([0.0, -8.0], (2, 1)),
+        "robot_goal": np.tile([0.0, 8.0], (2, 1)),
+        "steps": np.zeros(2),
+        "human_pos": np.array([[[-2.0, -8.0]], [[2.0, -8.0]]]),
+    }
     first = route.offsets(start, np.full(2, 16.0), np.ones(2, bool))
     assert first[0, 0] > 3 and first[1, 0] < -3, "the first round the right, the second round the left"
 
@@ -125,24 +134,69 @@ def test_a_bearing_route_with_a_chooser_leans_to_the_side_it_picks():
 def test_labelled_starts_join_the_imitation_data():
     def labels(starts):
         torch.manual_seed(0)
-        rounds = clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
-                             sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="predicted", starts=starts)
+        rounds = clone_route(
+            subgoal_actor(6.0, 5.0),
+            Actor(6.0, 1.0),
+            Guard(),
+            SubgoalRule(),
+            scene="concentric",
+            sim_kwargs={},
+            via=6.0,
+            rounds=1,
+            episodes=3,
+            seed=0,
+            side="predicted",
+            starts=starts,
+        )
         return rounds[0].labels
 
     assert labels(7) == labels(0) + 7
     with pytest.raises(ValueError, match="side must be one of"):
-        clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
-                    sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, side="right")
+        clone_route(
+            subgoal_actor(6.0, 5.0),
+            Actor(6.0, 1.0),
+            Guard(),
+            SubgoalRule(),
+            scene="concentric",
+            sim_kwargs={},
+            via=6.0,
+            rounds=1,
+            episodes=3,
+            seed=0,
+            side="right",
+        )
     with pytest.raises(ValueError, match="loss must be one of"):
-        clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
-                    sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, loss="huber")
+        clone_route(
+            subgoal_actor(6.0, 5.0),
+            Actor(6.0, 1.0),
+            Guard(),
+            SubgoalRule(),
+            scene="concentric",
+            sim_kwargs={},
+            via=6.0,
+            rounds=1,
+            episodes=3,
+            seed=0,
+            loss="huber",
+        )
 
 
 def test_more_epochs_fit_the_labels_closer():
     def fit(epochs):
         torch.manual_seed(0)
-        rounds = clone_route(subgoal_actor(6.0, 5.0), Actor(6.0, 1.0), Guard(), SubgoalRule(), scene="concentric",
-                             sim_kwargs={}, via=6.0, rounds=1, episodes=3, seed=0, epochs=epochs)
+        rounds = clone_route(
+            subgoal_actor(6.0, 5.0),
+            Actor(6.0, 1.0),
+            Guard(),
+            SubgoalRule(),
+            scene="concentric",
+            sim_kwargs={},
+            via=6.0,
+            rounds=1,
+            episodes=3,
+            seed=0,
+            epochs=epochs,
+        )
         return rounds[0].fit_loss
 
     # A few dozen labels make one batch, so 8 epochs are MIN_UPDATES' 200 updates.
@@ -176,8 +230,19 @@ def test_cloning_teaches_a_fresh_high_actor_the_route_and_is_repeatable(bearing)
     def clone():
         torch.manual_seed(0)
         high, low = subgoal_actor(6.0, 5.0), Actor(6.0, 1.0)
-        rounds = clone_route(high, low, Guard(), SubgoalRule(), scene="concentric", sim_kwargs={}, via=6.0,
-                             rounds=2, episodes=6, seed=0, bearing=bearing)
+        rounds = clone_route(
+            high,
+            low,
+            Guard(),
+            SubgoalRule(),
+            scene="concentric",
+            sim_kwargs={},
+            via=6.0,
+            rounds=2,
+            episodes=6,
+            seed=0,
+            bearing=bearing,
+        )
         return high, rounds
 
     high, rounds = clone()
@@ -198,10 +263,27 @@ def test_clone_route_writes_a_run_folder_whose_policy_evaluates_as_route(tmp_pat
     """End to end on a tiny budget: the recipe, with one round of 4 episodes, 8 labelled
     starts and a 4-episode validation, from the shipped concentric hierarchy."""
     run = tmp_path / "route"
-    cli = lambda *argv: subprocess.run([sys.executable, "-m", "hrlnav.cli", *argv], capture_output=True,  # noqa: E731
-                                       text=True, cwd=ROOT)
-    out = cli("clone-route", "--config", "configs/concentric-route.toml", "--out", str(run), "--rounds", "1",
-              "--episodes", "4", "--starts", "8", "--val-episodes", "4")
+    cli = lambda *argv: subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", *argv],
+        capture_output=True,  # noqa: E731
+        text=True,
+        cwd=ROOT,
+    )
+    out = cli(
+        "clone-route",
+        "--config",
+        "configs/concentric-route.toml",
+        "--out",
+        str(run),
+        "--rounds",
+        "1",
+        "--episodes",
+        "4",
+        "--starts",
+        "8",
+        "--val-episodes",
+        "4",
+    )
     assert out.returncode == 0, out.stderr
     assert sorted(p.name for p in run.iterdir()) == ["best.pt", "config.toml", "demo.csv"]
     rows = list(csv.DictReader((run / "demo.csv").open()))
@@ -217,22 +299,25 @@ def test_clone_route_writes_a_run_folder_whose_policy_evaluates_as_route(tmp_pat
     for a, b in zip(policy.low.parameters(), start.low.parameters()):
         assert torch.equal(a, b), "the low actor is the start's"
     assert not all(torch.equal(a, b) for a, b in zip(policy.high.parameters(), start.high.parameters()))
-    evaluated = cli("eval", "--policy", "route", "--checkpoint", str(run / "best.pt"), "--scene", "concentric",
-                    "--episodes", "2")
+    evaluated = cli(
+        "eval", "--policy", "route", "--checkpoint", str(run / "best.pt"), "--scene", "concentric", "--episodes", "2"
+    )
     assert evaluated.returncode == 0 and "success rate" in evaluated.stdout, evaluated.stderr
     again = cli("clone-route", "--out", str(run), "--rounds", "1", "--episodes", "4", "--starts", "0")
     assert again.returncode != 0 and "already holds a run" in again.stderr
 
 
 def test_the_route_config_names_its_mistakes_and_the_trainer_knows_no_routes():
-    for changes, message in (({"side": "right"}, "route.side must be left or predicted, got 'right'"),
-                             ({"switch": float("nan")}, r"route.switch must be >= 0 .inf: never., got nan"),
-                             ({"bearing": 90.0}, r"route.bearing must be in \[0, 90\) degrees, got 90"),
-                             ({"loss": "huber"}, "route.loss must be squared or absolute, got 'huber'"),
-                             ({"epochs": 0}, "route.epochs must be >= 1, got 0"),
-                             ({"starts": -1}, "route.starts must be >= 0"),
-                             ({"via": 0.0}, "route.via must be finite and > 0"),
-                             ({"rounds": 1, "episodes": 1, "starts": 100_000}, "must be <= 100,000 .* got 100,001")):
+    for changes, message in (
+        ({"side": "right"}, "route.side must be left or predicted, got 'right'"),
+        ({"switch": float("nan")}, r"route.switch must be >= 0 .inf: never., got nan"),
+        ({"bearing": 90.0}, r"route.bearing must be in \[0, 90\) degrees, got 90"),
+        ({"loss": "huber"}, "route.loss must be squared or absolute, got 'huber'"),
+        ({"epochs": 0}, "route.epochs must be >= 1, got 0"),
+        ({"starts": -1}, "route.starts must be >= 0"),
+        ({"via": 0.0}, "route.via must be finite and > 0"),
+        ({"rounds": 1, "episodes": 1, "starts": 100_000}, "must be <= 100,000 .* got 100,001"),
+    ):
         with pytest.raises(ValueError, match=message):
             RouteConfig().updated(changes, "test")
     with pytest.raises(ValueError, match="unknown setting 'high_demo_via'"):

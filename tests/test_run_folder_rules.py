@@ -13,10 +13,9 @@ from pathlib import Path
 import pytest
 
 import hrlnav.hrl.trainer
-from hrlnav.hrl import checkpoint
 from hrlnav.cli import main
+from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import RUN_FILES, Trainer
-
 from test_training import TINY, tiny
 
 FLAGS = [f"--{k.replace('_', '-')}={v}" for k, v in TINY.items()]
@@ -49,8 +48,10 @@ def cut(tmp_path):
 
 def test_a_run_killed_before_its_first_checkpoint_is_refused_both_ways(tmp_path):
     run = tmp_path / "early"
-    code = (f"from hrlnav.cli import main; main(['train', '--out', {str(run)!r}, '--steps', '100000', "
-            f"'--checkpoint-every', '100000', '--val-every', '100000', *{FLAGS!r}])")
+    code = (
+        f"from hrlnav.cli import main; main(['train', '--out', {str(run)!r}, '--steps', '100000', "
+        f"'--checkpoint-every', '100000', '--val-every', '100000', *{FLAGS!r}])"
+    )
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 60
     while not (run / "progress.csv").exists() and proc.poll() is None and time.monotonic() < deadline:
@@ -137,9 +138,11 @@ def test_a_checkpoint_without_a_config_is_a_one_line_error(tmp_path, command):
     run.mkdir()
     (run / "config.toml").write_text("[run]\nsteps = 80\n")
     checkpoint.save({"counters": {"env_steps": 40}}, run / "checkpoint.pt")
-    argv = {"resume": ["train", "--resume", str(run)],
-            "branch": ["train", "--branch", str(run), "--out", str(tmp_path / "b")],
-            "export": ["export", "--checkpoint", str(run / "checkpoint.pt"), "--out", str(tmp_path / "p.pt")]}
+    argv = {
+        "resume": ["train", "--resume", str(run)],
+        "branch": ["train", "--branch", str(run), "--out", str(tmp_path / "b")],
+        "export": ["export", "--checkpoint", str(run / "checkpoint.pt"), "--out", str(tmp_path / "p.pt")],
+    }
     assert_one_line_error(cli(*argv[command]), "holds no training config")
     assert not (tmp_path / "b").exists() and not (tmp_path / "p.pt").exists()
 
@@ -150,14 +153,18 @@ def test_a_corrupt_checkpoint_is_a_one_line_error(cut):
     assert_one_line_error(cli("train", "--resume", str(cut)), "truncated or corrupt")
 
 
-@pytest.mark.parametrize("toml, fragment", [
-    ("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
-    ("[run]\nsteps = 1979-05-27", "run.steps must be int, got datetime.date"),
-    ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
-    ("[low]\ntau = nan", "low.tau must be in (0, 1], got nan"),
-    ("[run]\nval_episodes = 0", "run.val_episodes must be >= 1"),
-    ("steps = 10", "'steps' belongs in section [run] as 'steps'"),
-    ("[low]\nsteps = 10", "unknown setting 'steps' in [low]")])
+@pytest.mark.parametrize(
+    "toml, fragment",
+    [
+        ("[run]\nsteps = [1, 2]", "run.steps must be int, got [1, 2] (an array)"),
+        ("[run]\nsteps = 1979-05-27", "run.steps must be int, got datetime.date"),
+        ('[low]\ntau = "0.1"', "low.tau must be float, got '0.1' (a string)"),
+        ("[low]\ntau = nan", "low.tau must be in (0, 1], got nan"),
+        ("[run]\nval_episodes = 0", "run.val_episodes must be >= 1"),
+        ("steps = 10", "'steps' belongs in section [run] as 'steps'"),
+        ("[low]\nsteps = 10", "unknown setting 'steps' in [low]"),
+    ],
+)
 def test_bad_toml_values_are_one_line_errors(tmp_path, toml, fragment):
     (tmp_path / "bad.toml").write_text(toml + "\n")
     out = cli("train", "--config", str(tmp_path / "bad.toml"), "--out", str(tmp_path / "run"))
@@ -165,13 +172,17 @@ def test_bad_toml_values_are_one_line_errors(tmp_path, toml, fragment):
     assert not (tmp_path / "run").exists()
 
 
-@pytest.mark.parametrize("argv, fragment", [
-    (["--seed", "99999999999999"], "run.seed must be <= 4,294,967,295, got 99999999999999"),
-    (["--num-envs", "1000000000"], "run.num_envs must be <= 4,096, got 1000000000"),
-    (["--replay-size", "1e12"], "low.replay_size must be <= 1,000,000, got 1000000000000"),
-    (["--high-replay-size", "1e12"], "high.replay_size must be <= 1,000,000, got 1000000000000"),
-    (["--no-such-flag", "1"], "unrecognized arguments: --no-such-flag"),
-    (["--steps"], "expected one argument")])
+@pytest.mark.parametrize(
+    "argv, fragment",
+    [
+        (["--seed", "99999999999999"], "run.seed must be <= 4,294,967,295, got 99999999999999"),
+        (["--num-envs", "1000000000"], "run.num_envs must be <= 4,096, got 1000000000"),
+        (["--replay-size", "1e12"], "low.replay_size must be <= 1,000,000, got 1000000000000"),
+        (["--high-replay-size", "1e12"], "high.replay_size must be <= 1,000,000, got 1000000000000"),
+        (["--no-such-flag", "1"], "unrecognized arguments: --no-such-flag"),
+        (["--steps"], "expected one argument"),
+    ],
+)
 def test_bad_flags_are_one_line_errors(tmp_path, argv, fragment):
     out = cli("train", "--out", str(tmp_path / "run"), *argv)
     assert_one_line_error(out, fragment)

@@ -29,7 +29,8 @@ def test_without_pace_every_option_runs_at_full_speed_and_zero_never_snaps():
 
 def test_a_snapped_subgoal_stays_inside_the_disc():
     snapped, _ = SubgoalRule(paced=True, goal_snap_distance=8.0).options(
-        np.zeros((1, 2), np.float32), np.array([7.0], np.float32), 5.0)
+        np.zeros((1, 2), np.float32), np.array([7.0], np.float32), 5.0
+    )
     np.testing.assert_array_equal(snapped[0], [0.0, 5.0])
 
 

@@ -12,13 +12,23 @@ import torch
 import hrlnav
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig
+from hrlnav.hrl.trainer import Trainer, resume
 from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, export_policy
 from hrlnav.sim import Guard
-from hrlnav.hrl.trainer import Trainer, resume
 
-TINY = dict(num_envs=4, learning_starts=64, high_learning_starts=8, batch_size=16, high_batch_size=8,
-            replay_size=2_000, high_replay_size=200, high_target_every=4, val_every=10_000, val_episodes=4,
-            updates_per_step=0.25)
+TINY = dict(
+    num_envs=4,
+    learning_starts=64,
+    high_learning_starts=8,
+    batch_size=16,
+    high_batch_size=8,
+    replay_size=2_000,
+    high_replay_size=200,
+    high_target_every=4,
+    val_every=10_000,
+    val_episodes=4,
+    updates_per_step=0.25,
+)
 
 
 def tiny(**changes) -> TrainConfig:
@@ -26,8 +36,11 @@ def tiny(**changes) -> TrainConfig:
 
 
 def weights(trainer: Trainer) -> list[torch.Tensor]:
-    return [p.detach().clone() for net in (trainer.actor, trainer.critic, trainer.high_actor, trainer.high_critic)
-            for p in net.parameters()]
+    return [
+        p.detach().clone()
+        for net in (trainer.actor, trainer.critic, trainer.high_actor, trainer.high_critic)
+        for p in net.parameters()
+    ]
 
 
 def test_config_fills_from_defaults_then_toml_then_flags(tmp_path):
@@ -36,14 +49,19 @@ def test_config_fills_from_defaults_then_toml_then_flags(tmp_path):
     c = TrainConfig.from_toml(path).updated({"steps": "2000"}, "command line")
     assert (c.world.scene, c.run.steps, c.low.gamma, c.high.gamma, c.low.batch_size) == ("square", 2000, 0.5, 0.9, 128)
     assert TrainConfig.from_toml_text(c.to_toml()) == c
-    assert c.to_toml().startswith("[world]\nscene = \"square\"\n"), "config.toml is written nested"
+    assert c.to_toml().startswith('[world]\nscene = "square"\n'), "config.toml is written nested"
 
 
-@pytest.mark.parametrize("values, fragment", [({"gama": 0.5}, "unknown setting 'gama'"),
-                                              ({"steps": "many"}, "steps must be int"),
-                                              ({"steps": 0}, "steps must be >= 1"),
-                                              ({"policy": "ppo"}, "policy must be hrl or mono"),
-                                              ({"protect": "maybe"}, "protect must be bool")])
+@pytest.mark.parametrize(
+    "values, fragment",
+    [
+        ({"gama": 0.5}, "unknown setting 'gama'"),
+        ({"steps": "many"}, "steps must be int"),
+        ({"steps": 0}, "steps must be >= 1"),
+        ({"policy": "ppo"}, "policy must be hrl or mono"),
+        ({"protect": "maybe"}, "protect must be bool"),
+    ],
+)
 def test_bad_settings_name_themselves(values, fragment):
     with pytest.raises(ValueError, match=fragment):
         TrainConfig().updated(values, "test")
@@ -121,7 +139,9 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     full, small = LearnedPolicy.load(tmp_path / "h" / "best.pt"), LearnedPolicy.load(tmp_path / "small.pt")
     assert small.guard == full.guard == Guard(True, 0.4, True, 0.5), "the policy keeps the guard it trained under"
     assert checkpoint.load(tmp_path / "small.pt")["config"] == t.config.as_dict(), "new files store the nested config"
-    assert small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
+    assert (
+        small.high is not None and (tmp_path / "small.pt").stat().st_size < (tmp_path / "h" / "best.pt").stat().st_size
+    )
     laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
     with torch.no_grad():
         torch.testing.assert_close(small.low(laser, vector), full.low(laser, vector), atol=2e-2, rtol=0)
@@ -130,15 +150,27 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
 def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path):
     t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
     t.run()
-    meta = export_policy(tmp_path / "h" / "best.pt", tmp_path / "d.pt",
-                         {"orca_safety_margin": "0.3", "orca_margin_scales_with_speed": False,
-                          "orca_imminent_horizon": 1, "goal_snap_distance": 1})
-    assert meta["deployment"] == {"guard.orca_safety_margin": 0.3, "guard.orca_margin_scales_with_speed": False,
-                                  "guard.orca_imminent_horizon": 1.0, "high.goal_snap_distance": 1.0}
+    meta = export_policy(
+        tmp_path / "h" / "best.pt",
+        tmp_path / "d.pt",
+        {
+            "orca_safety_margin": "0.3",
+            "orca_margin_scales_with_speed": False,
+            "orca_imminent_horizon": 1,
+            "goal_snap_distance": 1,
+        },
+    )
+    assert meta["deployment"] == {
+        "guard.orca_safety_margin": 0.3,
+        "guard.orca_margin_scales_with_speed": False,
+        "guard.orca_imminent_horizon": 1.0,
+        "high.goal_snap_distance": 1.0,
+    }
     deployed = LearnedPolicy.load(tmp_path / "d.pt")
     assert deployed.guard == Guard(True, 0.3, False, 1.0) and deployed.rule.goal_snap_distance == 1.0
-    assert checkpoint.load(tmp_path / "d.pt")["config"]["guard"]["orca_safety_margin"] == 0.4, \
+    assert checkpoint.load(tmp_path / "d.pt")["config"]["guard"]["orca_safety_margin"] == 0.4, (
         "the training record stays"
+    )
     again = export_policy(tmp_path / "d.pt", tmp_path / "e.pt", {"high.goal_snap_distance": 0.5})
     assert again["deployment"] == {**meta["deployment"], "high.goal_snap_distance": 0.5}, "a re-export keeps the rest"
     with pytest.raises(ValueError, match="cannot deploy with low.gamma"):
@@ -235,21 +267,57 @@ def test_truncated_foreign_and_missing_checkpoints_give_clear_errors(tmp_path):
 def test_train_then_eval_from_the_command_line(tmp_path):
     run = tmp_path / "run"
     flags = [f"--{k.replace('_', '-')}={v}" for k, v in TINY.items()]
-    train = subprocess.run([sys.executable, "-m", "hrlnav.cli", "train", "--scene", "squeeze", "--steps", "100",
-                            "--out", str(run), *flags], capture_output=True, text=True)
+    train = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hrlnav.cli",
+            "train",
+            "--scene",
+            "squeeze",
+            "--steps",
+            "100",
+            "--out",
+            str(run),
+            *flags,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert train.returncode == 0, train.stderr
     assert {"config.toml", "progress.csv", "checkpoint.pt", "best.pt"} <= {p.name for p in run.iterdir()}
-    again = subprocess.run([sys.executable, "-m", "hrlnav.cli", "train", "--steps", "100", "--out", str(run)],
-                           capture_output=True, text=True)
+    again = subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", "train", "--steps", "100", "--out", str(run)],
+        capture_output=True,
+        text=True,
+    )
     assert again.returncode != 0 and "--resume" in again.stderr
-    out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--scene", "squeeze", "--checkpoint",
-                          str(run / "best.pt"), "--episodes", "5", "--json", str(tmp_path / "r.json")],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hrlnav.cli",
+            "eval",
+            "--scene",
+            "squeeze",
+            "--checkpoint",
+            str(run / "best.pt"),
+            "--episodes",
+            "5",
+            "--json",
+            str(tmp_path / "r.json"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert out.returncode == 0, out.stderr
     assert "success rate" in out.stdout and "invisible to humans" in out.stdout
     assert (tmp_path / "r.json").exists()
-    bad = subprocess.run([sys.executable, "-m", "hrlnav.cli", "eval", "--checkpoint", str(tmp_path / "r.json")],
-                         capture_output=True, text=True)
+    bad = subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", "eval", "--checkpoint", str(tmp_path / "r.json")],
+        capture_output=True,
+        text=True,
+    )
     assert bad.returncode != 0 and "truncated or corrupt" in bad.stderr
 
 
@@ -276,8 +344,9 @@ def test_a_bootstrapped_high_level_links_each_option_to_the_next_ones_start(tmp_
     assert np.all(next_laser[~goes_on] == 0), "an episode's last option has none"
     one_step = Trainer(tiny(steps=300, checkpoint_every=1000), tmp_path / "s")
     one_step.run()
-    assert not one_step.high_replay.bootstrapped and "next_laser" not in one_step.high_replay.state_dict(), \
+    assert not one_step.high_replay.bootstrapped and "next_laser" not in one_step.high_replay.state_dict(), (
         "the spec's scheme keeps no next starts"
+    )
     with pytest.raises(ValueError, match="high.gamma must be in"):
         tiny(high_gamma=1.0)
 
@@ -287,16 +356,33 @@ def test_export_deploy_flags_are_checked_by_name(tmp_path):
     import sys
 
     source = SHIPPED[0]
-    run = lambda *flags: subprocess.run([sys.executable, "-m", "hrlnav.cli", "export", "--checkpoint", str(source),  # noqa: E731
-                                         "--out", str(tmp_path / "p.pt"), *flags], capture_output=True, text=True)
-    for flag, message in (("goal_snap_distance", "--deploy takes NAME=VALUE, got 'goal_snap_distance'"),
-                          ("gamma=0.9", "cannot deploy with low.gamma"),
-                          ("orca_margin_scales_with_speed=maybe", "orca_margin_scales_with_speed must be bool")):
+    run = lambda *flags: subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "hrlnav.cli",
+            "export",
+            "--checkpoint",
+            str(source),  # noqa: E731
+            "--out",
+            str(tmp_path / "p.pt"),
+            *flags,
+        ],
+        capture_output=True,
+        text=True,
+    )
+    for flag, message in (
+        ("goal_snap_distance", "--deploy takes NAME=VALUE, got 'goal_snap_distance'"),
+        ("gamma=0.9", "cannot deploy with low.gamma"),
+        ("orca_margin_scales_with_speed=maybe", "orca_margin_scales_with_speed must be bool"),
+    ):
         out = run("--deploy", flag)
         assert out.returncode != 0 and message in out.stderr and "Traceback" not in out.stderr, out.stderr
     assert not (tmp_path / "p.pt").exists()
     out = run("--deploy", "orca_safety_margin=0.35")
-    assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, out.stderr
+    assert out.returncode == 0 and "deployed with" in out.stdout and "orca_safety_margin = 0.35" in out.stdout, (
+        out.stderr
+    )
     assert LearnedPolicy.load(tmp_path / "p.pt").guard.orca_safety_margin == 0.35
 
 
@@ -305,15 +391,19 @@ def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
 
     buffer = TransitionBuffer(1_000)
     rows = np.full((3, 9, 360), 2.5, np.float16)
-    buffer.add(rows, np.ones((3, 5)), np.ones((3, 2)), np.arange(3), rows, np.ones((3, 5)), np.zeros(3), np.full(3, 0.5))
+    buffer.add(
+        rows, np.ones((3, 5)), np.ones((3, 2)), np.arange(3), rows, np.ones((3, 5)), np.zeros(3), np.full(3, 0.5)
+    )
     state = buffer.state_dict()
     assert state["laser"].shape == (3, 9, 360) and state["capacity"] == 1_000
     again = TransitionBuffer(1)
     again.load_state_dict(state)
     assert again.laser.shape == (1_000, 9, 360) and len(again) == 3
     assert again.reward[:3].tolist() == [0, 1, 2] and again.pace[:4].tolist() == [0.5, 0.5, 0.5, 1.0]
-    full = {k: (np.concatenate([v, np.zeros((997, *v.shape[1:]), v.dtype)]) if isinstance(v, np.ndarray) else v)
-            for k, v in state.items()}
+    full = {
+        k: (np.concatenate([v, np.zeros((997, *v.shape[1:]), v.dtype)]) if isinstance(v, np.ndarray) else v)
+        for k, v in state.items()
+    }
     older = TransitionBuffer(1)
     older.load_state_dict(full)  # checkpoints before this kept every row
     np.testing.assert_array_equal(older.laser, again.laser)

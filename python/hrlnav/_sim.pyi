@@ -1,6 +1,5 @@
 """Type stubs for the native module; tests check them against the module itself."""
 
-
 from typing import Final
 
 import numpy as np
@@ -94,7 +93,6 @@ def compute_velocities(
     responsibility: float = 0.5,
 ) -> FloatArray: ...
 
-
 class Batch:
     """B crowdsim worlds of one scene config behind reused numpy buffers."""
 
@@ -146,7 +144,6 @@ class Batch:
     def option_length(self) -> npt.NDArray[np.uint32]: ...
 
 def config_fields() -> list[str]: ...
-
 def time_rust_steps(
     scene: str,
     actions: npt.NDArray[np.float32],

@@ -6,8 +6,8 @@ from __future__ import annotations
 import os
 import re
 import tempfile
+from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import Callable, Iterable
 
 
 def _temporary_prefix(name: str) -> str:
@@ -17,7 +17,7 @@ def _temporary_prefix(name: str) -> str:
 TEMPORARY_SUFFIX = ".tmp"
 
 
-def write_atomic(target: str | os.PathLike[str], write: Callable[[str], None]) -> None:
+def write_atomic(target: str | os.PathLike[str], write: Callable[[str], object]) -> None:
     """Calls ``write(tmp)`` on a temporary file beside ``target``, flushes it to disk,
     gives it the mode a plain ``open()`` would, and moves it over ``target``. On any
     error the temporary file is removed and ``target`` is untouched."""
@@ -51,8 +51,10 @@ def remove_orphans(directory: str | os.PathLike[str], names: Iterable[str]) -> l
     directory = Path(directory)
     if not directory.is_dir():
         return []
-    patterns = [re.compile(re.escape(_temporary_prefix(name)) + r"[A-Za-z0-9_]+" + re.escape(TEMPORARY_SUFFIX))
-                for name in names]
+    patterns = [
+        re.compile(re.escape(_temporary_prefix(name)) + r"[A-Za-z0-9_]+" + re.escape(TEMPORARY_SUFFIX))
+        for name in names
+    ]
     removed = []
     for path in directory.iterdir():
         if any(p.fullmatch(path.name) for p in patterns) and path.is_file():

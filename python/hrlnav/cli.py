@@ -67,7 +67,7 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
     if kind == "orca" and checkpoint is not None:
         raise SystemExit("error: --checkpoint is for learned policies (hrl, route, mono), not orca")
     policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
-    if kind != "orca" and (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
+    if isinstance(policy, LearnedPolicy) and (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
     if guard_changes:  # the world checks the values when the policy runs
@@ -86,11 +86,17 @@ def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
     field's flat name (``kind.flat_name``), its ``section.field`` and docstring as the help."""
     from hrlnav.hrl.config import field_docs
 
-    docs = {f"{section}.{name}": doc for section, cls in kind.sections().items()
-            for name, doc in field_docs(cls).items()}
+    docs = {
+        f"{section}.{name}": doc for section, cls in kind.sections().items() for name, doc in field_docs(cls).items()
+    }
     for flat, name in kind.flat_names().items():
-        parser.add_argument("--" + flat.replace("_", "-"), dest=name, default=None, metavar="VALUE",
-                            help=f"[{name}] " + docs.get(name, "").replace("%", "%%"))
+        parser.add_argument(
+            "--" + flat.replace("_", "-"),
+            dest=name,
+            default=None,
+            metavar="VALUE",
+            help=f"[{name}] " + docs.get(name, "").replace("%", "%%"),
+        )
 
 
 def given_flags(args: argparse.Namespace, kind) -> dict:
@@ -113,8 +119,10 @@ def cmd_train(args: argparse.Namespace) -> None:
     if args.resume:
         unknown = set(flags) - {"run.steps"}
         if unknown or args.config:
-            raise SystemExit("error: --resume continues a run as configured, so only --steps may change; "
-                             "--branch RUN --out NEW starts a new run from it with other settings")
+            raise SystemExit(
+                "error: --resume continues a run as configured, so only --steps may change; "
+                "--branch RUN --out NEW starts a new run from it with other settings"
+            )
         resume(Path(args.resume), flags.get("run.steps"))
         return
     if args.out is None:
@@ -142,8 +150,9 @@ def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.evaluate import evaluate
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
-    report = evaluate(policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream,
-                      robot_visible=args.robot_visible)
+    report = evaluate(
+        policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream, robot_visible=args.robot_visible
+    )
     print(report.table())
     if args.json:
         write_text(args.json, report.to_json())
@@ -162,8 +171,9 @@ def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
-    traj = record_episode(policy, args.scene, seed=args.seed, size=args.size, stream=args.stream,
-                          robot_visible=args.robot_visible)
+    traj = record_episode(
+        policy, args.scene, seed=args.seed, size=args.size, stream=args.stream, robot_visible=args.robot_visible
+    )
     out = Path(args.out)
     draw_png(traj, out.with_suffix(".png"))
     draw_gif(traj, out.with_suffix(".gif"))
@@ -181,8 +191,10 @@ def cmd_export(args: argparse.Namespace) -> None:
     c = TrainConfig.of_saved(meta["config"], args.checkpoint)
     settings = ", ".join(f"{k} = {v}" for k, v in meta["deployment"].items())
     deployed = f", deployed with {settings}" if settings else ""
-    print(f"wrote {args.out}: {c.run.policy} on {c.world.scene}, {meta['env_steps']} env-steps, "
-          f"validation success {meta['val_success']}{deployed}")
+    print(
+        f"wrote {args.out}: {c.run.policy} on {c.world.scene}, {meta['env_steps']} env-steps, "
+        f"validation success {meta['val_success']}{deployed}"
+    )
 
 
 def _setting(text: str) -> tuple[str, str]:
@@ -200,35 +212,52 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> None:
-    from hrlnav.hrl.config import Guard, TrainConfig
     from hrlnav.baselines.route import RouteConfig
+    from hrlnav.hrl.config import Guard, TrainConfig
 
     parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
     t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
     t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
-    t.add_argument("--config", help="TOML file with TrainConfig's sections ([world], [guard], [low], [high], "
-                                    "[run]); flags override it")
+    t.add_argument(
+        "--config",
+        help="TOML file with TrainConfig's sections ([world], [guard], [low], [high], [run]); flags override it",
+    )
     t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
-    t.add_argument("--branch", metavar="RUN",
-                   help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
-                        "its settings changed by --config and flags; --steps counts its steps too")
+    t.add_argument(
+        "--branch",
+        metavar="RUN",
+        help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
+        "its settings changed by --config and flags; --steps counts its steps too",
+    )
     add_config_flags(t, TrainConfig)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
         e = sub.add_parser(name, help=helptext)
-        e.add_argument("--policy", choices=["hrl", "route", "mono", "orca"], default="hrl",
-                       help="route: the concentric hierarchy whose high actor began as a scripted route's copy")
+        e.add_argument(
+            "--policy",
+            choices=["hrl", "route", "mono", "orca"],
+            default="hrl",
+            help="route: the concentric hierarchy whose high actor began as a scripted route's copy",
+        )
         e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
         e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])
         e.add_argument("--size", type=float, default=8.0)
         e.add_argument("--stream", default="test", choices=["train", "val", "test"])
         e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
-        e.add_argument("--orca-safety-margin", type=float, metavar="M",
-                       help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
-                            "they trained with; orca: %g)" % Guard().orca_safety_margin)
-        e.add_argument("--orca-imminent-horizon", type=float, metavar="S",
-                       help="run the policy with contact this many seconds ahead ruled out instead of its own "
-                            "horizon (0: plain ORCA; orca: %g)" % Guard().orca_imminent_horizon)
+        e.add_argument(
+            "--orca-safety-margin",
+            type=float,
+            metavar="M",
+            help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
+            f"they trained with; orca: {Guard().orca_safety_margin:g})",
+        )
+        e.add_argument(
+            "--orca-imminent-horizon",
+            type=float,
+            metavar="S",
+            help="run the policy with contact this many seconds ahead ruled out instead of its own "
+            f"horizon (0: plain ORCA; orca: {Guard().orca_imminent_horizon:g})",
+        )
         if name == "eval":
             e.add_argument("--episodes", type=int, default=500)
             e.add_argument("--json", help="also write the report and every episode here")
@@ -246,19 +275,32 @@ def main(argv: list[str] | None = None) -> None:
     d.add_argument("--steps", type=int, default=1200)
     r = sub.add_parser("clone-route", help="copy a scripted route into a hierarchy's high actor (concentric)")
     r.add_argument("--out", required=True, help="run folder (config.toml, demo.csv, best.pt)")
-    r.add_argument("--config", help="TOML file with RouteConfig's sections ([world], [guard], [high], [route], "
-                                    "[run]); flags override it")
+    r.add_argument(
+        "--config",
+        help="TOML file with RouteConfig's sections ([world], [guard], [high], [route], [run]); flags override it",
+    )
     add_config_flags(r, RouteConfig)
     x = sub.add_parser("export", help="write a run's actors as a small inference file")
     x.add_argument("--checkpoint", required=True, help="best.pt or checkpoint.pt of a run")
     x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
-    x.add_argument("--deploy", action="append", default=[], metavar="NAME=VALUE",
-                   help="run the policy with this setting instead of the one it trained with (repeatable; "
-                        "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
-                        "goal_snap_distance, or their section.field names)")
+    x.add_argument(
+        "--deploy",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="run the policy with this setting instead of the one it trained with (repeatable; "
+        "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
+        "goal_snap_distance, or their section.field names)",
+    )
     args = parser.parse_args(argv)
-    commands = {"export": cmd_export, "train": cmd_train, "eval": cmd_eval, "table": cmd_table, "render": cmd_render,
-                "clone-route": cmd_clone_route}
+    commands = {
+        "export": cmd_export,
+        "train": cmd_train,
+        "eval": cmd_eval,
+        "table": cmd_table,
+        "render": cmd_render,
+        "clone-route": cmd_clone_route,
+    }
     if args.command in commands:
         try:
             commands[args.command](args)

@@ -43,13 +43,12 @@ from typing import Any
 import numpy as np
 import torch
 
-from hrlnav.hrl import checkpoint
 from hrlnav.atomic import write_atomic
-from hrlnav.hrl.config import (RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World,
-                           is_nested)
-from hrlnav.policies.harness import run_episodes
+from hrlnav.hrl import checkpoint
+from hrlnav.hrl.config import RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World, is_nested
 from hrlnav.hrl.nets import Actor, vector_of
 from hrlnav.policies import LearnedPolicy, SubgoalRule
+from hrlnav.policies.harness import run_episodes
 from hrlnav.sim.batch import BatchSim
 
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for the route's episodes, after its own 900,000
@@ -115,12 +114,16 @@ class Start:
 
 
 ROUTE_RANGES: dict[str, Range] = {
-    **{name: RANGES[name] for name in ("world.size", "guard.orca_safety_margin", "guard.orca_imminent_horizon",
-                                       "high.goal_snap_distance")},
-    "route.via": Range(0, low_open=True), "route.starts": Range(0),
+    **{
+        name: RANGES[name]
+        for name in ("world.size", "guard.orca_safety_margin", "guard.orca_imminent_horizon", "high.goal_snap_distance")
+    },
+    "route.via": Range(0, low_open=True),
+    "route.starts": Range(0),
     "route.switch": Range(0, finite=False, note=" (inf: never)"),
     "route.bearing": Range(0, 90, high_open=True, note=" degrees"),
-    "route.rounds": Range(1), "route.episodes": Range(1),  # with starts, bounded by DEMO_SEEDS: check_rules
+    "route.rounds": Range(1),
+    "route.episodes": Range(1),  # with starts, bounded by DEMO_SEEDS: check_rules
     "route.epochs": Range(1, 1000),
     **{"run." + name: RANGES["run." + name] for name in ("seed", "torch_threads", "val_episodes")},
 }
@@ -145,20 +148,28 @@ class RouteConfig(Sectioned):
         r = self.route
         seeds = r.rounds * r.episodes + r.starts
         if seeds > DEMO_SEEDS:
-            raise ValueError(f"route.rounds * route.episodes + route.starts must be <= {DEMO_SEEDS:,} (the "
-                             f"demonstration's share of the run's train seeds), got {seeds:,}")
+            raise ValueError(
+                f"route.rounds * route.episodes + route.starts must be <= {DEMO_SEEDS:,} (the "
+                f"demonstration's share of the run's train seeds), got {seeds:,}"
+            )
 
     def train_config(self) -> TrainConfig:
         """The ``TrainConfig`` the copy's policy file carries: what evaluation reads of it
         (world, guard, sub-goal rule, policy ``hrl``) and the seed; the rest default."""
-        return TrainConfig(world=self.world, guard=self.guard,
-                           high=High(subgoal_pace=self.high.subgoal_pace,
-                                     goal_snap_distance=self.high.goal_snap_distance),
-                           run=Run(policy="hrl", seed=self.run.seed, torch_threads=self.run.torch_threads,
-                                   val_episodes=self.run.val_episodes))
+        return TrainConfig(
+            world=self.world,
+            guard=self.guard,
+            high=High(subgoal_pace=self.high.subgoal_pace, goal_snap_distance=self.high.goal_snap_distance),
+            run=Run(
+                policy="hrl",
+                seed=self.run.seed,
+                torch_threads=self.run.torch_threads,
+                val_episodes=self.run.val_episodes,
+            ),
+        )
 
     @classmethod
-    def of_saved(cls, values: dict[str, Any], source: str) -> "RouteConfig":
+    def of_saved(cls, values: dict[str, Any], source: str) -> RouteConfig:
         """A copy's saved settings: nested, or the flat ``TrainConfig`` of a run of
         ``hrlnav train --high-demo-via`` (``LEGACY_NAMES``; its other settings ignored)."""
         if is_nested(values, cls):
@@ -167,12 +178,19 @@ class RouteConfig(Sectioned):
 
 
 #: ``section.field`` by the flat ``TrainConfig`` name a route run of ``hrlnav train`` saved it under.
-LEGACY_NAMES = {**{"high_demo_" + f.name: "route." + f.name for f in dataclasses.fields(Demo)},
-                "init_actors": "run.start", "scene": "world.scene", "size": "world.size",
-                "robot_visible": "world.robot_visible",
-                **{f.name: "guard." + f.name for f in dataclasses.fields(Guard)},
-                "subgoal_pace": "high.subgoal_pace", "goal_snap_distance": "high.goal_snap_distance",
-                "seed": "run.seed", "torch_threads": "run.torch_threads", "val_episodes": "run.val_episodes"}
+LEGACY_NAMES = {
+    **{"high_demo_" + f.name: "route." + f.name for f in dataclasses.fields(Demo)},
+    "init_actors": "run.start",
+    "scene": "world.scene",
+    "size": "world.size",
+    "robot_visible": "world.robot_visible",
+    **{f.name: "guard." + f.name for f in dataclasses.fields(Guard)},
+    "subgoal_pace": "high.subgoal_pace",
+    "goal_snap_distance": "high.goal_snap_distance",
+    "seed": "run.seed",
+    "torch_threads": "run.torch_threads",
+    "val_episodes": "run.val_episodes",
+}
 
 # What a clone-route run folder holds.
 RUN_FILES = ("config.toml", "demo.csv", "best.pt")
@@ -215,10 +233,13 @@ class PredictedSide:
     human_speed: float
 
     @classmethod
-    def of_world(cls, config: dict) -> "PredictedSide":
-        return cls(float(config["laser_range"]) + float(config["human_radius"]),
-                   float(config["robot_radius"]) + float(config["human_radius"]),
-                   float(config["robot_v_pref"]), float(config["human_v_pref"]))
+    def of_world(cls, config: dict) -> PredictedSide:
+        return cls(
+            float(config["laser_range"]) + float(config["human_radius"]),
+            float(config["robot_radius"]) + float(config["human_radius"]),
+            float(config["robot_v_pref"]),
+            float(config["human_v_pref"]),
+        )
 
     def signs(self, pos: np.ndarray, goal: np.ndarray, humans: np.ndarray, via: float) -> np.ndarray:
         """+1 (left) or -1 (right) per world, from robot positions and goals (B, 2) and
@@ -303,8 +324,14 @@ class Route:
     crowded centre, the opposite of the labels of the same states where the route itself
     chose that side."""
 
-    def __init__(self, num_envs: int, via: float, subgoal_radius: float, chooser: PredictedSide | None = None,
-                 switch: float = math.inf):
+    def __init__(
+        self,
+        num_envs: int,
+        via: float,
+        subgoal_radius: float,
+        chooser: PredictedSide | None = None,
+        switch: float = math.inf,
+    ):
         self.via, self.subgoal_radius = via, subgoal_radius
         self.sides = _Sides(num_envs, via, chooser, switch)
         self.points = np.full((num_envs, 2), np.nan)
@@ -323,8 +350,9 @@ class Route:
         for i in np.flatnonzero(mask):
             pos, goal = state["robot_pos"][i], state["robot_goal"][i]
             point = self.points[i]  # a view: clearing it clears the world's via point
-            if np.isfinite(point[0]) and (np.linalg.norm(point - pos) < ARRIVE
-                                          or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)):
+            if np.isfinite(point[0]) and (
+                np.linalg.norm(point - pos) < ARRIVE or np.linalg.norm(goal - pos) <= np.linalg.norm(goal - point)
+            ):
                 point[:] = np.nan
             if np.isfinite(point[0]):
                 out[i] = offset_toward(point, pos, goal, self.subgoal_radius)
@@ -349,8 +377,15 @@ class BearingRoute:
     robot more than ``switch`` metres across its start-goal line on the other side goes
     round that side from then on."""
 
-    def __init__(self, num_envs: int, bearing: float, via: float, subgoal_radius: float,
-                 chooser: PredictedSide | None = None, switch: float = math.inf):
+    def __init__(
+        self,
+        num_envs: int,
+        bearing: float,
+        via: float,
+        subgoal_radius: float,
+        chooser: PredictedSide | None = None,
+        switch: float = math.inf,
+    ):
         self.bearing, self.subgoal_radius = bearing, subgoal_radius
         self.sides = _Sides(num_envs, via, chooser, switch)
 
@@ -374,8 +409,9 @@ class Demonstration(LearnedPolicy):
     """A hierarchy whose options follow the route (``follow_route``) or its own high actor,
     recording each option start's observation and the route's sub-goal from there."""
 
-    def __init__(self, low: Actor, high: Actor, guard: Guard, rule: SubgoalRule, route: Route | BearingRoute,
-                 follow_route: bool):
+    def __init__(
+        self, low: Actor, high: Actor, guard: Guard, rule: SubgoalRule, route: Route | BearingRoute, follow_route: bool
+    ):
         super().__init__(low, high, "demo", guard, rule)
         self.route, self.follow_route = route, follow_route
         self.laser: list[np.ndarray] = []
@@ -404,10 +440,25 @@ class Round:
     fit_loss: float  # mean squared sub-goal error (m^2) over them, last epoch
 
 
-def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, scene: str, sim_kwargs: dict,
-                via: float, rounds: int, episodes: int, seed: int, side: str = "left", starts: int = 0,
-                switch: float = math.inf, epochs: int = 8, bearing: float = 0.0,
-                loss: str = "squared") -> list[Round]:
+def clone_route(
+    high: Actor,
+    low: Actor,
+    guard: Guard,
+    rule: SubgoalRule,
+    *,
+    scene: str,
+    sim_kwargs: dict,
+    via: float,
+    rounds: int,
+    episodes: int,
+    seed: int,
+    side: str = "left",
+    starts: int = 0,
+    switch: float = math.inf,
+    epochs: int = 8,
+    bearing: float = 0.0,
+    loss: str = "squared",
+) -> list[Round]:
     """Trains ``high`` in place to follow the route round ``side`` (``DEMO_SIDES``); returns
     each round's record. ``starts`` more episode starts, labelled alone, join the data
     before the first fit; ``switch`` is ``Route``'s; each round's fit passes ``epochs``
@@ -427,30 +478,46 @@ def clone_route(high: Actor, low: Actor, guard: Guard, rule: SubgoalRule, *, sce
             return BearingRoute(sim.num_envs, math.radians(bearing), via, sim.subgoal_radius, chooser, switch)
         return Route(sim.num_envs, via, sim.subgoal_radius, chooser, switch)
 
-    laser, vector, labels = labelled_starts(scene, {**sim_kwargs, **guard.sim_settings()}, route,
-                                            first_seed + rounds * episodes, starts)
+    laser, vector, labels = labelled_starts(
+        scene, {**sim_kwargs, **guard.sim_settings()}, route, first_seed + rounds * episodes, starts
+    )
     optimizer = torch.optim.Adam(high.parameters(), lr=LEARNING_RATE)
     history = []
     for r in range(rounds):
-        sim = BatchSim(scene, min(50, episodes), stream="train", seed=first_seed + r * episodes,
-                       **sim_kwargs, **guard.sim_settings())
+        sim = BatchSim(
+            scene,
+            min(50, episodes),
+            stream="train",
+            seed=first_seed + r * episodes,
+            **sim_kwargs,
+            **guard.sim_settings(),
+        )
         demo = Demonstration(low, high, guard, rule, route(sim), follow_route=r == 0)
         outcomes = [e.outcome for e in run_episodes(demo, sim, episodes)]
         laser += demo.laser
         vector += demo.vector
         labels += demo.labels
-        fit = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels), epochs,
-                   loss)
-        history.append(Round(r, "route" if r == 0 else "clone", episodes,
-                             *(outcomes.count(o) / episodes for o in ("success", "collision", "timeout")),
-                             sum(len(x) for x in labels), fit))
+        fit = _fit(high, optimizer, np.concatenate(laser), np.concatenate(vector), np.concatenate(labels), epochs, loss)
+        history.append(
+            Round(
+                r,
+                "route" if r == 0 else "clone",
+                episodes,
+                outcomes.count("success") / episodes,
+                outcomes.count("collision") / episodes,
+                outcomes.count("timeout") / episodes,
+                sum(len(x) for x in labels),
+                fit,
+            )
+        )
     low.train()
     high.train()
     return history
 
 
-def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Route | BearingRoute],
-                    first_seed: int, count: int) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
+def labelled_starts(
+    scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Route | BearingRoute], first_seed: int, count: int
+) -> tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]:
     """The high level's first observations of ``count`` train-stream episodes from
     ``first_seed`` on, each labelled with ``route``'s first sub-goal there: (laser,
     vector, labels) lists of chunks."""
@@ -466,8 +533,15 @@ def labelled_starts(scene: str, sim_kwargs: dict, route: Callable[[BatchSim], Ro
     return laser, vector, labels
 
 
-def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vector: np.ndarray,
-         labels: np.ndarray, epochs: int, loss: str) -> float:
+def _fit(
+    high: Actor,
+    optimizer: torch.optim.Optimizer,
+    laser: np.ndarray,
+    vector: np.ndarray,
+    labels: np.ndarray,
+    epochs: int,
+    loss: str,
+) -> float:
     """Fits ``high`` to the labels, minimising ``loss``; returns the last epoch's mean
     squared sub-goal error (m^2), whichever the loss, so that fits compare."""
     high.train()
@@ -477,7 +551,7 @@ def _fit(high: Actor, optimizer: torch.optim.Optimizer, laser: np.ndarray, vecto
         total = 0.0
         for batch in torch.randperm(n).split(BATCH):
             error = high(laser_t[batch], vector_t[batch]) - labels_t[batch]
-            squared = (error ** 2).sum(1).mean()
+            squared = (error**2).sum(1).mean()
             objective = squared if loss == "squared" else error.abs().sum(1).mean()
             optimizer.zero_grad()
             objective.backward()
@@ -511,25 +585,56 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     torch.use_deterministic_algorithms(True)
     torch.manual_seed(c.run.seed)
     sim = BatchSim(w.scene, 1, size=w.size, robot_visible=w.robot_visible, **c.guard.sim_settings())
-    v_pref, laser_range, subgoal_radius = (float(sim.config["robot_v_pref"]), float(sim.config["laser_range"]),
-                                           sim.subgoal_radius)
+    v_pref, laser_range, subgoal_radius = (
+        float(sim.config["robot_v_pref"]),
+        float(sim.config["laser_range"]),
+        sim.subgoal_radius,
+    )
     nets = make_networks(laser_range, v_pref, subgoal_radius)
     low, high = nets["actor"], nets["high_actor"]
+    assert isinstance(low, Actor) and isinstance(high, Actor)
     start = LearnedPolicy.load(Path(c.run.start))
     low.load_state_dict(start.low.state_dict())
     if start.high is not None:  # a mono start: the high actor starts fresh
         high.load_state_dict(start.high.state_dict())
     rule = SubgoalRule(c.high.subgoal_pace, c.high.goal_snap_distance)
     r = c.route
-    rounds = clone_route(high, low, c.guard, rule, scene=w.scene,
-                         sim_kwargs=dict(size=w.size, robot_visible=w.robot_visible), via=r.via,
-                         rounds=r.rounds, episodes=r.episodes, seed=c.run.seed, side=r.side, starts=r.starts,
-                         switch=r.switch, epochs=r.epochs, bearing=r.bearing, loss=r.loss)
+    rounds = clone_route(
+        high,
+        low,
+        c.guard,
+        rule,
+        scene=w.scene,
+        sim_kwargs=dict(size=w.size, robot_visible=w.robot_visible),
+        via=r.via,
+        rounds=r.rounds,
+        episodes=r.episodes,
+        seed=c.run.seed,
+        side=r.side,
+        starts=r.starts,
+        switch=r.switch,
+        epochs=r.epochs,
+        bearing=r.bearing,
+        loss=r.loss,
+    )
     val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes)
-    actors = {"laser_range": laser_range, "low_scale": v_pref, "high_scale": subgoal_radius,
-              "low": low.state_dict(), "high": high.state_dict()}
-    checkpoint.save({"config": c.train_config().as_dict(), "route": c.as_dict(), "actors": actors,
-                     "val_success": val, "env_steps": 0}, out / "best.pt")
+    actors = {
+        "laser_range": laser_range,
+        "low_scale": v_pref,
+        "high_scale": subgoal_radius,
+        "low": low.state_dict(),
+        "high": high.state_dict(),
+    }
+    checkpoint.save(
+        {
+            "config": c.train_config().as_dict(),
+            "route": c.as_dict(),
+            "actors": actors,
+            "val_success": val,
+            "env_steps": 0,
+        },
+        out / "best.pt",
+    )
 
     def write(tmp: str) -> None:
         with open(tmp, "w", newline="") as f:
@@ -540,8 +645,11 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
 
     write_atomic(out / "demo.csv", write)
     for one in rounds:
-        print(f"route demo round {one.number} ({one.driver} drove {one.episodes} episodes): success "
-              f"{one.success:.3f}  collision {one.collision:.3f}  timeout {one.timeout:.3f}  fit "
-              f"{one.fit_loss:.4f} m^2 over {one.labels} sub-goals", file=sys.stderr)
+        print(
+            f"route demo round {one.number} ({one.driver} drove {one.episodes} episodes): success "
+            f"{one.success:.3f}  collision {one.collision:.3f}  timeout {one.timeout:.3f}  fit "
+            f"{one.fit_loss:.4f} m^2 over {one.labels} sub-goals",
+            file=sys.stderr,
+        )
     print(f"route copied: val success {val:.3f}", file=sys.stderr)
     return rounds

@@ -18,8 +18,7 @@ from typing import Any
 import numpy as np
 
 from hrlnav.policies import Policy
-from hrlnav.policies.harness import Episode, play, run_episodes
-from hrlnav.sim.batch import BatchSim
+from hrlnav.policies.harness import Episode, play
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -47,7 +46,7 @@ class Report:
     protection: str | None = None
     """The guard between policy and world, in words (``Guard.describe``)."""
 
-    def _rate(self, outcome: str) -> dict[str, float]:
+    def _rate(self, outcome: str) -> dict[str, Any]:
         k = sum(e.outcome == outcome for e in self.episodes)
         lo, hi = wilson_interval(k, len(self.episodes))
         return {"rate": k / max(len(self.episodes), 1), "ci95": [lo, hi], "count": k}
@@ -96,8 +95,9 @@ class Report:
         return "\n".join(lines)
 
     def to_json(self) -> str:
-        return json.dumps({"summary": self.summary(), "episodes": [dataclasses.asdict(e) for e in self.episodes]},
-                          indent=2)
+        return json.dumps(
+            {"summary": self.summary(), "episodes": [dataclasses.asdict(e) for e in self.episodes]}, indent=2
+        )
 
 
 def evaluate(
@@ -113,6 +113,14 @@ def evaluate(
 ) -> Report:
     """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` under its guard and
     reports."""
-    played = play(policy, scene, episodes=episodes, stream=stream, size=size, robot_visible=robot_visible,
-                  num_envs=num_envs, **sim_kwargs)
+    played = play(
+        policy,
+        scene,
+        episodes=episodes,
+        stream=stream,
+        size=size,
+        robot_visible=robot_visible,
+        num_envs=num_envs,
+        **sim_kwargs,
+    )
     return Report(policy.name, scene, size, stream, robot_visible, played, policy.guard.describe())

@@ -135,8 +135,16 @@ def record_episode(
     Returns:
         The episode as a ``Trajectory``.
     """
-    sim = BatchSim(scene, 1, size=size, stream=stream, seed=seed, robot_visible=robot_visible,
-                   **policy.guard.sim_settings(), **sim_kwargs)
+    sim = BatchSim(
+        scene,
+        1,
+        size=size,
+        stream=stream,
+        seed=seed,
+        robot_visible=robot_visible,
+        **policy.guard.sim_settings(),
+        **sim_kwargs,
+    )
     config = sim.config
     everyone = np.ones(1, bool)
     # The observation dict is the same buffer object for the whole run: set_subgoal*
@@ -180,8 +188,9 @@ def record_episode(
 
     episode = info["episode"]
     counts = ("steps", "discomfort_steps")
-    metrics = {name: (int if name in counts else float)(values[0]) for name, values in episode.items()
-               if name != "outcome"}
+    metrics = {
+        name: (int if name in counts else float)(values[0]) for name, values in episode.items() if name != "outcome"
+    }
     num_humans = human_goal.shape[0]
     return Trajectory(
         policy=str(getattr(policy, "name", type(policy).__name__)),
@@ -247,8 +256,10 @@ def _bounds(traj: Trajectory) -> tuple[float, float, float, float]:
 
 def _title(traj: Trajectory) -> str:
     seen = "visible to" if traj.robot_visible else "invisible to"
-    return (f"{traj.policy} on {traj.scene} (seed {traj.seed}, {traj.outcome}, {traj.duration:.2f} s)\n"
-            f"size {traj.size:g} m, {traj.stream} stream, robot {seen} humans")
+    return (
+        f"{traj.policy} on {traj.scene} (seed {traj.seed}, {traj.outcome}, {traj.duration:.2f} s)\n"
+        f"size {traj.size:g} m, {traj.stream} stream, robot {seen} humans"
+    )
 
 
 def _mark_indices(traj: Trajectory, every: float) -> np.ndarray:
@@ -301,8 +312,13 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     colours = _human_colours(traj.num_humans)
     marks = _mark_indices(traj, time_marks)
     # Labels sit above everything with a white halo, readable over paths and discs.
-    label_style = {"fontsize": 6, "ha": "left", "va": "bottom", "zorder": 10,
-                   "path_effects": [withStroke(linewidth=1.8, foreground="white")]}
+    label_style: dict[str, Any] = {
+        "fontsize": 6,
+        "ha": "left",
+        "va": "bottom",
+        "zorder": 10,
+        "path_effects": [withStroke(linewidth=1.8, foreground="white")],
+    }
 
     for j, colour in enumerate(colours):
         p = traj.human_pos[:, j]
@@ -313,8 +329,14 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
         ax.add_patch(Circle(tuple(p[-1]), traj.human_radius, fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4))
         ax.plot(p[at, 0], p[at, 1], ".", color=colour, ms=3, zorder=3)
         for i in at:
-            ax.annotate(f"{traj.times[i]:g}s", tuple(p[i]), xytext=(2, 2), textcoords="offset points",
-                        color=colour, **label_style)
+            ax.annotate(
+                f"{traj.times[i]:g}s",
+                tuple(p[i]),
+                xytext=(2, 2),
+                textcoords="offset points",
+                color=colour,
+                **label_style,
+            )
 
     r = traj.robot_pos
     ax.plot(r[:, 0], r[:, 1], "-", color=ROBOT_COLOUR, lw=2.0, zorder=5)
@@ -324,8 +346,15 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     at = _spread(r, marks, 0.4)
     ax.plot(r[at, 0], r[at, 1], ".", color=ROBOT_COLOUR, ms=4, zorder=6)
     for i in at:
-        ax.annotate(f"{traj.times[i]:g}s", tuple(r[i]), xytext=(3, -3), textcoords="offset points",
-                    color=ROBOT_COLOUR, fontweight="bold", **{**label_style, "va": "top", "fontsize": 6.5})
+        ax.annotate(
+            f"{traj.times[i]:g}s",
+            tuple(r[i]),
+            xytext=(3, -3),
+            textcoords="offset points",
+            color=ROBOT_COLOUR,
+            fontweight="bold",
+            **{**label_style, "va": "top", "fontsize": 6.5},
+        )
 
     # Sub-goals: a star where each one was, tied by a faint line to where the robot
     # stood when it was set, numbered in the order set.
@@ -334,8 +363,14 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
         ax.plot([at[0], g[0]], [at[1], g[1]], ":", color=ROBOT_COLOUR, lw=0.8, alpha=0.6, zorder=4)
         ax.plot(*g, "*", color=ROBOT_COLOUR, ms=11, mec="darkred", mew=0.5, zorder=7)
         ax.plot(*g, ".", color="white", ms=2.5, zorder=8)
-        ax.annotate(str(k), tuple(g), xytext=(4, 3), textcoords="offset points", color="darkred",
-                    **{**label_style, "fontsize": 6.5})
+        ax.annotate(
+            str(k),
+            tuple(g),
+            xytext=(4, 3),
+            textcoords="offset points",
+            color="darkred",
+            **{**label_style, "fontsize": 6.5},
+        )
 
     if traj.outcome == "collision" and traj.num_humans:
         gaps = np.linalg.norm(traj.human_pos[-1] - r[-1], axis=1)
@@ -361,14 +396,16 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
         Line2D([], [], ls="", marker="o", color="gray", ms=8, alpha=0.8, label="final position"),
     ]
     if len(traj.subgoals):
-        handles.insert(3, Line2D([], [], ls="", marker="*", color=ROBOT_COLOUR, mec="darkred", mew=0.5, ms=10,
-                                 label="sub-goals"))
+        handles.insert(
+            3, Line2D([], [], ls="", marker="*", color=ROBOT_COLOUR, mec="darkred", mew=0.5, ms=10, label="sub-goals")
+        )
     if marks.size:
         handles.append(Line2D([], [], ls="", marker=".", color="gray", label=f"every {time_marks:g} s"))
     if traj.outcome == "collision":
         handles.append(Line2D([], [], ls="", marker="x", color="black", mew=2.0, label="collision"))
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7.5, frameon=False,
-              borderaxespad=0.0)
+    ax.legend(
+        handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7.5, frameon=False, borderaxespad=0.0
+    )
     fig.tight_layout()
 
     def write(tmp: str) -> None:
@@ -430,18 +467,19 @@ def draw_gif(
     ax.set_yticks([])
     colours = _human_colours(traj.num_humans)
 
-    trails, discs = [], []
+    trails, discs = [], []  # discs: the Circle patches, moved frame by frame
     for j, colour in enumerate(colours):
         ax.plot(*traj.human_goal[j], "*", color=colour, ms=8, mec="black", mew=0.3)
         ax.plot(*traj.human_pos[0, j], "o", mfc="none", mec=colour, ms=4, mew=1.0)
         trails.append(ax.plot([], [], "-", color=colour, lw=1.0)[0])
-        discs.append(ax.add_patch(Circle(tuple(traj.human_pos[0, j]), traj.human_radius, fc=colour, ec="black",
-                                         lw=0.5)))
+        disc = Circle(tuple(traj.human_pos[0, j]), traj.human_radius, fc=colour, ec="black", lw=0.5)
+        ax.add_patch(disc)
+        discs.append(disc)
     ax.plot(*traj.robot_goal, "*", color=ROBOT_COLOUR, ms=13, mec="black", mew=0.5, zorder=5)
     ax.plot(*traj.robot_pos[0], "o", mfc="none", mec=ROBOT_COLOUR, ms=5, mew=1.2, zorder=5)
     robot_trail = ax.plot([], [], "-", color=ROBOT_COLOUR, lw=1.6, zorder=5)[0]
-    robot_disc = ax.add_patch(Circle(tuple(traj.robot_pos[0]), traj.robot_radius, fc=ROBOT_COLOUR, ec="black",
-                                     lw=0.6, zorder=6))
+    robot_disc = Circle(tuple(traj.robot_pos[0]), traj.robot_radius, fc=ROBOT_COLOUR, ec="black", lw=0.6, zorder=6)
+    ax.add_patch(robot_disc)
     subgoal_star = ax.plot([], [], "*", color=ROBOT_COLOUR, ms=10, mec="darkred", mew=0.5, zorder=7)[0]
     seen = "visible" if traj.robot_visible else "invisible"
     fig.suptitle(f"{traj.policy} on {traj.scene}, seed {traj.seed} (robot {seen})", fontsize=9, y=0.985)

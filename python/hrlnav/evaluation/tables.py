@@ -17,8 +17,8 @@ import dataclasses
 import json
 from typing import Any
 
-from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.policies import Policy, shipped_policy
 from hrlnav.sim.guard import Guard
 
@@ -47,11 +47,16 @@ class Cell:
 
 
 def _table1() -> list[Cell]:
-    paper = {"squeeze": PaperFigures(0.96, 0.04, 8.5, (29.5, 32.5, 41.0)),
-             "circle": PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
-             "square": PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0))}
-    return [Cell(scene, method, scene, scene, 8.0, paper[scene] if method == "hrl" else None)
-            for scene in ("squeeze", "circle", "square") for method in METHODS]
+    paper = {
+        "squeeze": PaperFigures(0.96, 0.04, 8.5, (29.5, 32.5, 41.0)),
+        "circle": PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
+        "square": PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0)),
+    }
+    return [
+        Cell(scene, method, scene, scene, 8.0, paper[scene] if method == "hrl" else None)
+        for scene in ("squeeze", "circle", "square")
+        for method in METHODS
+    ]
 
 
 def _table2() -> list[Cell]:
@@ -62,19 +67,26 @@ def _table2() -> list[Cell]:
         ("squeeze -> circle", "squeeze", "circle", 8.0, PaperFigures(0.99, 0.0, 9.54, (25.3, 29.7, 39.3))),
         ("squeeze -> square", "squeeze", "square", 8.0, PaperFigures(0.92, 0.0, 8.92, (1.1, 23.8, 57.1))),
     ]
-    return [Cell(column, method, trained, scene, size, paper if method == "hrl" else None)
-            for column, trained, scene, size, paper in columns for method in METHODS]
+    return [
+        Cell(column, method, trained, scene, size, paper if method == "hrl" else None)
+        for column, trained, scene, size, paper in columns
+        for method in METHODS
+    ]
 
 
 def _table3() -> list[Cell]:
     paper = {"hrl": PaperFigures(0.99, 0.0, 20.21), "mono": PaperFigures(0.18, 0.82, 19.05)}
-    return [Cell("concentric", method, "concentric", "concentric", 8.0, paper.get(method))
-            for method in (METHODS[0], ROUTE, *METHODS[1:])]
+    return [
+        Cell("concentric", method, "concentric", "concentric", 8.0, paper.get(method))
+        for method in (METHODS[0], ROUTE, *METHODS[1:])
+    ]
 
 
-TABLES = {1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
-          2: ("Table 2: train on size 8 m, test on another size or scene", _table2),
-          3: ("Table 3: concentric, mono-layer vs hierarchical", _table3)}
+TABLES = {
+    1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
+    2: ("Table 2: train on size 8 m, test on another size or scene", _table2),
+    3: ("Table 3: concentric, mono-layer vs hierarchical", _table3),
+}
 
 
 def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) -> list[tuple[Cell, dict]]:
@@ -84,8 +96,15 @@ def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) 
         raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
     cells = TABLES[number][1]()
     policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
-    return [(c, evaluate(policies[c.method, c.trained_on], c.scene, size=c.size, episodes=episodes,
-                         robot_visible=robot_visible).summary()) for c in cells]
+    return [
+        (
+            c,
+            evaluate(
+                policies[c.method, c.trained_on], c.scene, size=c.size, episodes=episodes, robot_visible=robot_visible
+            ).summary(),
+        )
+        for c in cells
+    ]
 
 
 def _policy(method: str, trained_on: str) -> Policy:
@@ -102,21 +121,34 @@ def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: b
     """Markdown: our figures with 95 % intervals, the paper's beside them."""
     episodes = results[0][1]["episodes"] if results else 0
     vis = "visible to humans" if robot_visible else "invisible to humans"
-    lines = [f"{TABLES[number][0]}; {episodes} test episodes per cell, robot {vis}", "",
-             "| column | method | success (95% CI) | collision | timeout | nav time s | energy (min, mean, max) "
-             "| paper success | paper collision | paper nav time s | paper energy |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = [
+        f"{TABLES[number][0]}; {episodes} test episodes per cell, robot {vis}",
+        "",
+        "| column | method | success (95% CI) | collision | timeout | nav time s | energy (min, mean, max) "
+        "| paper success | paper collision | paper nav time s | paper energy |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for cell, s in results:
         ci = s["success"]["ci95"]
         nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
         energy = "({:.1f}, {:.1f}, {:.1f})".format(*s["energy"]) if s["energy"] is not None else "-"
         p = cell.paper
-        paper = ["-"] * 4 if p is None else [
-            f"{p.success:.2f}", f"{p.collision:.2f}", f"{p.nav_time:.2f}",
-            "({:.1f}, {:.1f}, {:.1f})".format(*p.energy) if p.energy is not None else "-"]
-        lines.append(f"| {cell.column} | {cell.method} | {s['success']['rate']:.3f} ({ci[0]:.3f}-{ci[1]:.3f}) "
-                     f"| {s['collision']['rate']:.3f} | {s['timeout']['rate']:.3f} | {nav} | {energy} | "
-                     + " | ".join(paper) + " |")
+        paper = (
+            ["-"] * 4
+            if p is None
+            else [
+                f"{p.success:.2f}",
+                f"{p.collision:.2f}",
+                f"{p.nav_time:.2f}",
+                "({:.1f}, {:.1f}, {:.1f})".format(*p.energy) if p.energy is not None else "-",
+            ]
+        )
+        lines.append(
+            f"| {cell.column} | {cell.method} | {s['success']['rate']:.3f} ({ci[0]:.3f}-{ci[1]:.3f}) "
+            f"| {s['collision']['rate']:.3f} | {s['timeout']['rate']:.3f} | {nav} | {energy} | "
+            + " | ".join(paper)
+            + " |"
+        )
     return "\n".join(lines)
 
 

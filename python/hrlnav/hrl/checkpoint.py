@@ -7,7 +7,6 @@ code from the file.
 
 from __future__ import annotations
 
-import pickle
 from pathlib import Path
 from typing import Any
 

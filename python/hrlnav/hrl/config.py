@@ -150,8 +150,10 @@ class Range:
         note_text = self.note if note else ""
         number = (lambda x: f"{x:,}") if integer else (lambda x: f"{x:g}")
         if self.low is not None and self.high is not None and not integer:
-            return (f"in {'(' if self.low_open else '['}{number(self.low)}, {number(self.high)}"
-                    f"{')' if self.high_open else ']'}{note_text}")
+            return (
+                f"in {'(' if self.low_open else '['}{number(self.low)}, {number(self.high)}"
+                f"{')' if self.high_open else ']'}{note_text}"
+            )
         parts = [] if integer or not self.finite else ["finite"]
         if self.low is not None:
             parts.append(f"{'>' if self.low_open else '>='} {number(self.low)}")
@@ -180,10 +182,12 @@ def _check_type(name: str, value: Any, kind: Any) -> None:
     if value is None and type(None) in typing.get_args(kind):
         return
     base = _base(kind)
-    ok = {bool: lambda v: isinstance(v, bool),
-          int: lambda v: isinstance(v, int) and not isinstance(v, bool),
-          float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
-          str: lambda v: isinstance(v, str)}[base](value)
+    ok = {
+        bool: lambda v: isinstance(v, bool),
+        int: lambda v: isinstance(v, int) and not isinstance(v, bool),
+        float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
+        str: lambda v: isinstance(v, str),
+    }[base](value)
     if not ok:
         raise ValueError(f"{name} must be {base.__name__}, got {value!r}")
 
@@ -195,22 +199,38 @@ _MEMORY = " (a transition holds two 9 x 360 float16 lasers, 13 kB: 1,000,000 is 
 # size allocations (worlds, memories, batches, threads) keep a typo from asking for terabytes.
 RANGES: dict[str, Range] = {
     "world.size": Range(0, low_open=True),
-    "guard.orca_safety_margin": _AT_LEAST_0, "guard.orca_imminent_horizon": _AT_LEAST_0,
-    "low.gamma": Range(0, 1, low_open=True, high_open=True), "low.tau": Range(0, 1, low_open=True),
-    "low.actor_lr": _RATE, "low.critic_lr": _RATE,
-    "low.batch_size": Range(1, 8192), "low.replay_size": Range(1, 1_000_000, note=_MEMORY),
+    "guard.orca_safety_margin": _AT_LEAST_0,
+    "guard.orca_imminent_horizon": _AT_LEAST_0,
+    "low.gamma": Range(0, 1, low_open=True, high_open=True),
+    "low.tau": Range(0, 1, low_open=True),
+    "low.actor_lr": _RATE,
+    "low.critic_lr": _RATE,
+    "low.batch_size": Range(1, 8192),
+    "low.replay_size": Range(1, 1_000_000, note=_MEMORY),
     "low.success_share": Range(0, 1, low_open=True, high_open=True, note=" (both memories are drawn from)"),
-    "low.learning_starts": _AT_LEAST_1, "low.updates_per_step": Range(0, 100),
-    "low.noise_start": _AT_LEAST_0, "low.noise_end": _AT_LEAST_0,
-    "high.actor_lr": _RATE, "high.critic_lr": _RATE,
-    "high.batch_size": Range(1, 8192), "high.replay_size": Range(1, 1_000_000, note=_MEMORY),
-    "high.learning_starts": _AT_LEAST_1, "high.updates_per_option": Range(0, 100),
-    "high.target_every": _AT_LEAST_1, "high.noise": _AT_LEAST_0, "high.prior_weight": _AT_LEAST_0,
-    "high.gamma": Range(0, 1, high_open=True), "high.collision_reward": _COST,
+    "low.learning_starts": _AT_LEAST_1,
+    "low.updates_per_step": Range(0, 100),
+    "low.noise_start": _AT_LEAST_0,
+    "low.noise_end": _AT_LEAST_0,
+    "high.actor_lr": _RATE,
+    "high.critic_lr": _RATE,
+    "high.batch_size": Range(1, 8192),
+    "high.replay_size": Range(1, 1_000_000, note=_MEMORY),
+    "high.learning_starts": _AT_LEAST_1,
+    "high.updates_per_option": Range(0, 100),
+    "high.target_every": _AT_LEAST_1,
+    "high.noise": _AT_LEAST_0,
+    "high.prior_weight": _AT_LEAST_0,
+    "high.gamma": Range(0, 1, high_open=True),
+    "high.collision_reward": _COST,
     "high.goal_snap_distance": _AT_LEAST_0,
     "run.seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
-    "run.steps": Range(1, 10**12), "run.num_envs": Range(1, 4096), "run.torch_threads": Range(1, 256),
-    "run.val_every": _AT_LEAST_1, "run.val_episodes": Range(1, 1_000_000), "run.checkpoint_every": _AT_LEAST_1,
+    "run.steps": Range(1, 10**12),
+    "run.num_envs": Range(1, 4096),
+    "run.torch_threads": Range(1, 256),
+    "run.val_every": _AT_LEAST_1,
+    "run.val_episodes": Range(1, 1_000_000),
+    "run.checkpoint_every": _AT_LEAST_1,
 }
 CHOICES: dict[str, tuple[str, ...]] = {"world.scene": SCENES, "run.policy": ("hrl", "mono")}
 
@@ -274,8 +294,10 @@ class Sectioned:
             elif key in flat:
                 out[flat[key]] = value
             else:
-                raise ValueError(f"{source}: unknown setting {key!r}; known: {', '.join(sorted(flat))} "
-                                 f"(or section.field: {', '.join(sections)})")
+                raise ValueError(
+                    f"{source}: unknown setting {key!r}; known: {', '.join(sorted(flat))} "
+                    f"(or section.field: {', '.join(sections)})"
+                )
         return out
 
     def updated(self, values: dict[str, Any], source: str, typed: bool = False):
@@ -288,8 +310,10 @@ class Sectioned:
         for name, value in self.dotted(values, source, sections_only=typed).items():
             section, leaf = name.split(".")
             changes.setdefault(section, {})[leaf] = _coerce(name, value, types[name], source, typed)
-        out = dataclasses.replace(self, **{section: dataclasses.replace(getattr(self, section), **change)
-                                           for section, change in changes.items()})
+        out = dataclasses.replace(
+            self,  # type: ignore[type-var]  # every Sectioned subclass is a dataclass
+            **{section: dataclasses.replace(getattr(self, section), **change) for section, change in changes.items()},
+        )
         try:
             out.validate()
         except ValueError as e:
@@ -323,9 +347,10 @@ class Sectioned:
         return {name: other.get(name) for name in self.field_types() if other.get(name) != self.get(name)}
 
     def to_toml(self) -> str:
-        return "\n".join(f"[{section}]\n" + "".join(toml_line(k, v) for k, v in
-                                                     dataclasses.asdict(getattr(self, section)).items())
-                         for section in self.sections())
+        return "\n".join(
+            f"[{section}]\n" + "".join(toml_line(k, v) for k, v in dataclasses.asdict(getattr(self, section)).items())
+            for section in self.sections()
+        )
 
     @classmethod
     def from_toml(cls, path: Path):
@@ -363,7 +388,7 @@ class TrainConfig(Sectioned):
         return "high_" + leaf if section == "high" and name not in _UNPREFIXED else leaf
 
     @classmethod
-    def of_saved(cls, values: dict[str, Any], source: str, resuming: bool = False) -> "TrainConfig":
+    def of_saved(cls, values: dict[str, Any], source: str, resuming: bool = False) -> TrainConfig:
         """The config a run saved (checkpoint or policy file): nested, or flat from before
         nesting (``migrate_flat``). A flat one that used a setting this version no longer
         has loads for evaluation (none of them is one evaluation needs) but not for
@@ -373,10 +398,12 @@ class TrainConfig(Sectioned):
         kept, retired = migrate_flat(values)
         if retired and resuming:
             used = ", ".join(f"{name} = {value!r}" for name, value in retired.items())
-            raise ValueError(f"{source} trained with {used}: settings this version no longer has (they left with "
-                             f"the experiments, docs/experiments.md; the code is at git tag "
-                             f"archive/concentric-experiments). It loads for evaluation, rendering and export, "
-                             f"but cannot be resumed or branched")
+            raise ValueError(
+                f"{source} trained with {used}: settings this version no longer has (they left with "
+                f"the experiments, docs/experiments.md; the code is at git tag "
+                f"archive/concentric-experiments). It loads for evaluation, rendering and export, "
+                f"but cannot be resumed or branched"
+            )
         return cls().updated(kept, source)
 
 
@@ -403,18 +430,34 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 # experiments of docs/experiments.md, the route copy's settings, now ``hrlnav
 # clone-route``'s, ``init_actors``, and ``humans``: always the scene's count).
 RETIRED: dict[str, Any] = {
-    "humans": None, "init_actors": "", "high_prior_toward": "straight",
-    "high_via_spread": 0.0, "high_via_share": 0.5, "high_mirror": False, "high_actor_starts": 0,
-    "high_actor_search": 0, "high_search_spread": 2.5, "high_self_imitation": 0.0,
-    "high_episode_return": False, "high_timeout_reward": 0.0,
-    "high_demo_via": 0.0, "high_demo_side": "left", "high_demo_starts": 0, "high_demo_switch": math.inf,
-    "high_demo_bearing": 0.0, "high_demo_loss": "squared", "high_demo_rounds": 3, "high_demo_episodes": 2000,
+    "humans": None,
+    "init_actors": "",
+    "high_prior_toward": "straight",
+    "high_via_spread": 0.0,
+    "high_via_share": 0.5,
+    "high_mirror": False,
+    "high_actor_starts": 0,
+    "high_actor_search": 0,
+    "high_search_spread": 2.5,
+    "high_self_imitation": 0.0,
+    "high_episode_return": False,
+    "high_timeout_reward": 0.0,
+    "high_demo_via": 0.0,
+    "high_demo_side": "left",
+    "high_demo_starts": 0,
+    "high_demo_switch": math.inf,
+    "high_demo_bearing": 0.0,
+    "high_demo_loss": "squared",
+    "high_demo_rounds": 3,
+    "high_demo_episodes": 2000,
     "high_demo_epochs": 8,
 }
 # Retired settings that did nothing unless another one was on.
-_RETIRED_UNLESS = {"high_via_share": "high_via_spread", "high_search_spread": "high_actor_search",
-                   **{name: "high_demo_via" for name in RETIRED if name.startswith("high_demo_")
-                      and name != "high_demo_via"}}
+_RETIRED_UNLESS = {
+    "high_via_share": "high_via_spread",
+    "high_search_spread": "high_actor_search",
+    **{name: "high_demo_via" for name in RETIRED if name.startswith("high_demo_") and name != "high_demo_via"},
+}
 
 
 def migrate_flat(values: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -441,9 +484,14 @@ def field_docs(kind: type) -> dict[str, str]:
     import inspect
 
     body = ast.parse(inspect.getsource(kind)).body[0].body  # type: ignore[attr-defined]
-    return {a.target.id: " ".join(str(b.value.value).split())
-            for a, b in zip(body, body[1:])
-            if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant)}
+    return {
+        a.target.id: " ".join(str(b.value.value).split())
+        for a, b in zip(body, body[1:])
+        if isinstance(a, ast.AnnAssign)
+        and isinstance(a.target, ast.Name)
+        and isinstance(b, ast.Expr)
+        and isinstance(b.value, ast.Constant)
+    }
 
 
 def toml_line(name: str, value: Any) -> str:
@@ -507,8 +555,11 @@ def _coerce(name: str, value: Any, kind: Any, source: str, typed: bool = False) 
                 raise ValueError
             return value
         if base is int:
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                    (isinstance(value, float) and not value.is_integer()):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or (isinstance(value, float) and not value.is_integer())
+            ):
                 raise ValueError
             return int(value)
         if base is float:

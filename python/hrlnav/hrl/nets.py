@@ -17,6 +17,9 @@ class Normalizer(nn.Module):
     option disc (5 m), goal distance by 10 m. Fixed, not learned, so a checkpoint means
     the same thing whatever data it saw."""
 
+    laser_scale: torch.Tensor
+    vector_scale: torch.Tensor
+
     def __init__(self, laser_range: float, position_scale: float = 5.0, distance_scale: float = 10.0):
         super().__init__()
         self.register_buffer("laser_scale", torch.tensor(1.0 / laser_range))
@@ -87,14 +90,19 @@ class Actor(nn.Module):
     (``reach_target``) the target's distance capped at ``scale``: corrections then shrink
     as the goal nears, so a sideways bias spirals into the goal instead of orbiting it."""
 
+    scale: torch.Tensor
+    forward_prior: torch.Tensor
+
     def __init__(self, laser_range: float, scale: float, reach_target: bool = False, hidden: int = 128):
         super().__init__()
         self.norm = Normalizer(laser_range)
         self.encoder = LaserEncoder()
         self.head = nn.Sequential(nn.Linear(FEATURES + VECTOR, hidden), nn.ReLU(), nn.Linear(hidden, 2), nn.Tanh())
+        last = self.head[2]
+        assert isinstance(last, nn.Linear)
         with torch.no_grad():
-            self.head[2].weight.mul_(0.01)
-            self.head[2].bias.zero_()
+            last.weight.mul_(0.01)
+            last.bias.zero_()
         self.reach_target = reach_target
         self.register_buffer("scale", torch.tensor(float(scale)))
         self.register_buffer("forward_prior", torch.tensor([0.0, 1.0]))
@@ -117,6 +125,8 @@ class Critic(nn.Module):
     """(observation, action) -> value. ``features`` and ``value`` split the pass so
     that the actor's loss can reuse the laser features of the critic's own loss
     (detached) instead of running the encoder a second time."""
+
+    action_scale: torch.Tensor
 
     def __init__(self, laser_range: float, action_scale: float, hidden: int = 128):
         super().__init__()

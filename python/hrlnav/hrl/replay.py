@@ -65,7 +65,7 @@ class TransitionBuffer:
     def load_state_dict(self, state: dict) -> None:
         # Fresh arrays at the saved capacity: runs from before the pace kept none, and
         # get the fresh buffer's ones.
-        self.__init__(int(state["capacity"]))
+        self.__init__(int(state["capacity"]))  # type: ignore[misc]
         load_filled_state(self, state)
 
 
@@ -118,8 +118,11 @@ class OptionReplay:
         return {key: np.concatenate([a[key], b[key]]) for key in a}
 
     def state_dict(self) -> dict:
-        return {"success": self.success.state_dict(), "fail": self.fail.state_dict(),
-                "success_share": self.success_share}
+        return {
+            "success": self.success.state_dict(),
+            "fail": self.fail.state_dict(),
+            "success_share": self.success_share,
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.success.load_state_dict(state["success"])
@@ -162,19 +165,24 @@ class SubgoalReplay:
 
     def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
         idx = rng.integers(0, self.size, n)
-        batch = {"laser": self.laser[idx].astype(np.float32), "vector": self.vector[idx],
-                 "offset": self.offset[idx], "reward": self.reward[idx]}
+        batch = {
+            "laser": self.laser[idx].astype(np.float32),
+            "vector": self.vector[idx],
+            "offset": self.offset[idx],
+            "reward": self.reward[idx],
+        }
         if self.bootstrapped:
-            batch.update(next_laser=self.next_laser[idx].astype(np.float32), next_vector=self.next_vector[idx],
-                         end=self.end[idx])
+            batch.update(
+                next_laser=self.next_laser[idx].astype(np.float32), next_vector=self.next_vector[idx], end=self.end[idx]
+            )
         return batch
 
     def state_dict(self) -> dict:
-        names = ("laser", "vector", "offset", "reward")
+        names: tuple[str, ...] = ("laser", "vector", "offset", "reward")
         if self.bootstrapped:
             names += ("next_laser", "next_vector", "end")
         return filled_state(self, names)
 
     def load_state_dict(self, state: dict) -> None:
-        self.__init__(int(state["capacity"]), self.bootstrapped)  # fresh arrays at the saved capacity
+        self.__init__(int(state["capacity"]), self.bootstrapped)  # type: ignore[misc]  # fresh arrays, saved capacity
         load_filled_state(self, state)

@@ -48,18 +48,29 @@ import numpy as np
 import torch
 from torch import nn
 
-from hrlnav.hrl import checkpoint
 from hrlnav.atomic import remove_orphans, write_atomic
+from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
+from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
-from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
-LOG_FIELDS = ("env_steps", "episodes", "success", "collision", "low_critic", "low_actor", "high_critic",
-              "high_actor", "val_success", "steps_per_s", "seconds")
+LOG_FIELDS = (
+    "env_steps",
+    "episodes",
+    "success",
+    "collision",
+    "low_critic",
+    "low_actor",
+    "high_critic",
+    "high_actor",
+    "val_success",
+    "steps_per_s",
+    "seconds",
+)
 # The columns of progress.csv that measure the wall clock, not the run: a resumed run's
 # log equals the uninterrupted one's in every other column.
 WALL_CLOCK_FIELDS = ("steps_per_s", "seconds")
@@ -83,11 +94,15 @@ def hard_update(target: nn.Module, source: nn.Module) -> None:
 def make_networks(laser_range: float, v_pref: float, subgoal_radius: float) -> dict[str, nn.Module]:
     """Both levels' actors, critics and targets (``NETWORKS``), targets equal to their
     networks: one architecture, separate weights per level and role."""
-    nets = {"actor": Actor(laser_range, v_pref), "critic": Critic(laser_range, v_pref),
-            "actor_target": Actor(laser_range, v_pref), "critic_target": Critic(laser_range, v_pref),
-            "high_actor": subgoal_actor(laser_range, subgoal_radius),
-            "high_critic": Critic(laser_range, subgoal_radius),
-            "high_critic_target": Critic(laser_range, subgoal_radius)}
+    nets = {
+        "actor": Actor(laser_range, v_pref),
+        "critic": Critic(laser_range, v_pref),
+        "actor_target": Actor(laser_range, v_pref),
+        "critic_target": Critic(laser_range, v_pref),
+        "high_actor": subgoal_actor(laser_range, subgoal_radius),
+        "high_critic": Critic(laser_range, subgoal_radius),
+        "high_critic_target": Critic(laser_range, subgoal_radius),
+    }
     for name in ("actor", "critic", "high_critic"):
         hard_update(nets[name + "_target"], nets[name])
     return nets
@@ -99,6 +114,15 @@ def tensors(batch: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
 
 class Trainer:
     """One training run in ``out`` (config.toml, progress.csv, checkpoint.pt, best.pt)."""
+
+    # Made by ``make_networks`` and set by name (``NETWORKS``).
+    actor: Actor
+    critic: Critic
+    actor_target: Actor
+    critic_target: Critic
+    high_actor: Actor
+    high_critic: Critic
+    high_critic_target: Critic
 
     def __init__(self, config: TrainConfig, out: Path, resume: dict[str, Any] | None = None):
         config.validate()  # a config made without ``updated`` is checked here
@@ -112,8 +136,15 @@ class Trainer:
         self.guard, self.rule = c.guard, SubgoalRule.of_config(c)
 
         # Worlds: the train stream, episode seeds from seed * 1e6 on.
-        self.sim = BatchSim(c.world.scene, c.run.num_envs, size=c.world.size, robot_visible=c.world.robot_visible,
-                            **self.guard.sim_settings(), stream="train", seed=c.run.seed * 1_000_000)
+        self.sim = BatchSim(
+            c.world.scene,
+            c.run.num_envs,
+            size=c.world.size,
+            robot_visible=c.world.robot_visible,
+            **self.guard.sim_settings(),
+            stream="train",
+            seed=c.run.seed * 1_000_000,
+        )
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
@@ -161,7 +192,7 @@ class Trainer:
         obs = self.sim.reset(seeds)
         self.option_steps: list[list[tuple]] = [[] for _ in range(n)]
         self.pending_high: list[tuple | None] = [None] * n
-        self.awaiting_next: list[tuple | None] = [None] * n  # finished, next start unknown
+        self.awaiting_next: list[tuple[Any, ...] | None] = [None] * n  # finished, next start unknown
         self.pace = np.ones(n, np.float32)  # each option's speed cap / v_pref
         self._plan(np.ones(n, bool))  # re-renders ``obs`` in place
         self.obs = self._copy_obs(obs)
@@ -184,8 +215,9 @@ class Trainer:
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
         for i in np.flatnonzero(mask):
-            if self.awaiting_next[i] is not None:
-                self.high_replay.add(*self.awaiting_next[i], obs["laser"][i][None], vector[i][None], 0.0)
+            waiting = self.awaiting_next[i]
+            if waiting is not None:
+                self.high_replay.add(*waiting, obs["laser"][i][None], vector[i][None], 0.0)  # type: ignore[call-arg]
                 self.awaiting_next[i] = None
         offsets, pace = self.rule.options(offsets, vector[:, 4], self.subgoal_radius)
         for i in np.flatnonzero(mask):
@@ -217,8 +249,9 @@ class Trainer:
         for i in range(self.config.run.num_envs):
             if event[i] == "reset":
                 continue  # the autoreset step: the action was ignored
-            self.option_steps[i].append((laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i],
-                                         float(terminal[i]), pace[i]))
+            self.option_steps[i].append(
+                (laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i], float(terminal[i]), pace[i])
+            )
             if option_done[i]:
                 self._finish_option(i, str(event[i]), float(info["option"]["reward"][i]))
                 finished_options += 1
@@ -244,10 +277,16 @@ class Trainer:
         if steps and self.config.low.updates_per_step > 0:
             cols = list(zip(*steps))
             self.replay.add_option(
-                dict(laser=np.stack(cols[0]), vector=np.stack(cols[1]), action=np.stack(cols[2]),
-                     reward=np.array(cols[3], np.float32), next_laser=np.stack(cols[4]),
-                     next_vector=np.stack(cols[5]), terminal=np.array(cols[6], np.float32),
-                     pace=np.array(cols[7], np.float32)),
+                dict(
+                    laser=np.stack(cols[0]),
+                    vector=np.stack(cols[1]),
+                    action=np.stack(cols[2]),
+                    reward=np.array(cols[3], np.float32),
+                    next_laser=np.stack(cols[4]),
+                    next_vector=np.stack(cols[5]),
+                    terminal=np.array(cols[6], np.float32),
+                    pace=np.array(cols[7], np.float32),
+                ),
                 collided,
             )
         self.option_steps[i] = []
@@ -271,7 +310,8 @@ class Trainer:
         with torch.no_grad():
             next_action = self.actor_target(b["next_laser"], b["next_vector"]) * pace
             target = b["reward"] + c.gamma * (1 - b["terminal"]) * self.critic_target(
-                b["next_laser"], b["next_vector"], next_action)
+                b["next_laser"], b["next_vector"], next_action
+            )
         features = self.critic.features(b["laser"])
         critic_loss = nn.functional.mse_loss(self.critic.value(features, b["vector"], b["action"]), target)
         self.critic_opt.zero_grad()
@@ -279,7 +319,9 @@ class Trainer:
         self.critic_opt.step()
         # The actor's gradient flows through the critic's head only: the laser features
         # do not depend on the action, so the encoder pass above is reused.
-        actor_loss = -self.critic.value(features.detach(), b["vector"], self.actor(b["laser"], b["vector"]) * pace).mean()
+        actor_loss = -self.critic.value(
+            features.detach(), b["vector"], self.actor(b["laser"], b["vector"]) * pace
+        ).mean()
         self.actor_opt.zero_grad()
         actor_loss.backward()
         self.actor_opt.step()
@@ -297,7 +339,8 @@ class Trainer:
             with torch.no_grad():
                 next_offset = self.high_actor(b["next_laser"], b["next_vector"])
                 target = target + c.gamma * (1 - b["end"]) * self.high_critic_target(
-                    b["next_laser"], b["next_vector"], next_offset)
+                    b["next_laser"], b["next_vector"], next_offset
+                )
         critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), target)
         self.high_critic_opt.zero_grad()
         critic_loss.backward()
@@ -341,8 +384,9 @@ class Trainer:
     # -- validating, logging, saving -------------------------------------------------------
 
     def policy(self) -> LearnedPolicy:
-        return LearnedPolicy(self.actor, self.high_actor if self.hierarchical else None, self.config.run.policy,
-                             self.guard, self.rule)
+        return LearnedPolicy(
+            self.actor, self.high_actor if self.hierarchical else None, self.config.run.policy, self.guard, self.rule
+        )
 
     def validate(self) -> float:
         c = self.config
@@ -350,8 +394,10 @@ class Trainer:
         self.actor.train(), self.high_actor.train()
         if rate > self.best_val:
             self.best_val = rate
-            checkpoint.save({"config": c.as_dict(), "actors": self._actors(), "val_success": rate,
-                             "env_steps": self.env_steps}, self.out / "best.pt")
+            checkpoint.save(
+                {"config": c.as_dict(), "actors": self._actors(), "val_success": rate, "env_steps": self.env_steps},
+                self.out / "best.pt",
+            )
         return rate
 
     def _actors(self) -> dict[str, Any]:
@@ -366,18 +412,32 @@ class Trainer:
     def state(self) -> dict[str, Any]:
         """Everything a resumed run needs (the worlds restart at checkpoints, see the
         module docstring)."""
-        nets = {name: getattr(self, name).state_dict() for name in (
-            *NETWORKS, "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")}
+        nets = {
+            name: getattr(self, name).state_dict()
+            for name in (*NETWORKS, "actor_opt", "critic_opt", "high_actor_opt", "high_critic_opt")
+        }
         return {
             "config": self.config.as_dict(),
             "actors": self._actors(),
             "nets": nets,
             "replay": self.replay.state_dict(),
             "high_replay": self.high_replay.state_dict(),
-            "counters": {k: getattr(self, k) for k in ("env_steps", "updates", "high_updates", "update_credit",
-                                                         "high_credit", "episodes", "best_val",
-                                                         "next_episode_seed", "last_validation", "last_log",
-                                                         "last_checkpoint")},
+            "counters": {
+                k: getattr(self, k)
+                for k in (
+                    "env_steps",
+                    "updates",
+                    "high_updates",
+                    "update_credit",
+                    "high_credit",
+                    "episodes",
+                    "best_val",
+                    "next_episode_seed",
+                    "last_validation",
+                    "last_log",
+                    "last_checkpoint",
+                )
+            },
             "recent": list(self.recent),
             "losses": dict(self.losses),  # the next progress row shows them until the next update
             "numpy_rng": self.rng.bit_generator.state,
@@ -400,13 +460,18 @@ class Trainer:
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
         except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
-            raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: "
-                             f"{checkpoint.first_line(e)})") from None
+            raise ValueError(
+                f"checkpoint does not match this trainer ({type(e).__name__}: {checkpoint.first_line(e)})"
+            ) from None
         # The optimizers and the low memory come back with the values they were saved
         # with; the config's own apply (they differ only in a branch).
         c = self.config
-        for opt, lr in ((self.actor_opt, c.low.actor_lr), (self.critic_opt, c.low.critic_lr),
-                        (self.high_actor_opt, c.high.actor_lr), (self.high_critic_opt, c.high.critic_lr)):
+        for opt, lr in (
+            (self.actor_opt, c.low.actor_lr),
+            (self.critic_opt, c.low.critic_lr),
+            (self.high_actor_opt, c.high.actor_lr),
+            (self.high_critic_opt, c.high.critic_lr),
+        ):
             for group in opt.param_groups:
                 group["lr"] = lr
         self.replay.success_share = c.low.success_share
@@ -447,18 +512,24 @@ class Trainer:
                 if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
                     success, collision = self._rates()
                     elapsed = time.perf_counter() - start
-                    row = dict(env_steps=self.env_steps, episodes=self.episodes, success=round(success, 4),
-                               collision=round(collision, 4), val_success=val,
-                               steps_per_s=round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1),
-                               seconds=round(elapsed, 1),
-                               **{k: round(v, 5) for k, v in self.losses.items()})
+                    rate = round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1)
+                    row = dict(
+                        env_steps=self.env_steps,
+                        episodes=self.episodes,
+                        success=round(success, 4),
+                        collision=round(collision, 4),
+                        val_success=val,
+                        steps_per_s=rate,
+                        seconds=round(elapsed, 1),
+                        **{k: round(v, 5) for k, v in self.losses.items()},
+                    )
                     log.writerow(row)
                     log_file.flush()
                     if writer is not None:
                         for k, v in row.items():
                             if isinstance(v, (int, float)) and k != "env_steps":
                                 writer.add_scalar(k, v, self.env_steps)
-                    _progress(self.env_steps, c.steps, success, collision, row["steps_per_s"], val)
+                    _progress(self.env_steps, c.steps, success, collision, rate, val)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
@@ -471,8 +542,17 @@ class Trainer:
 
 def validate(policy: LearnedPolicy, world, episodes: int) -> float:
     """Success rate on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
-    return success_rate(play(policy, world.scene, size=world.size, episodes=episodes, stream="val",
-                             robot_visible=world.robot_visible, num_envs=min(50, episodes)))
+    return success_rate(
+        play(
+            policy,
+            world.scene,
+            size=world.size,
+            episodes=episodes,
+            stream="val",
+            robot_visible=world.robot_visible,
+            num_envs=min(50, episodes),
+        )
+    )
 
 
 def _progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
@@ -481,8 +561,13 @@ def _progress(done: int, total: int, success: float, collision: float, rate: flo
     bar = "#" * filled + "." * (width - filled)
     eta = (total - done) / rate if rate > 0 else math.inf
     extra = f" val success {val:.2f}" if val is not None else ""
-    print(f"\r[{bar}] {done}/{total} steps  success {success:.2f}  collision {collision:.2f}  "
-          f"{rate:.0f} steps/s  eta {eta / 60:.1f} min{extra}   ", end="", file=sys.stderr, flush=True)
+    print(
+        f"\r[{bar}] {done}/{total} steps  success {success:.2f}  collision {collision:.2f}  "
+        f"{rate:.0f} steps/s  eta {eta / 60:.1f} min{extra}   ",
+        end="",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def _log_up_to(path: Path, env_steps: int) -> None:
@@ -537,17 +622,23 @@ def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_F
     held = [name for name in run_files if (out / name).exists()]
     if purpose == "new":
         if "checkpoint.pt" in held:
-            raise ValueError(f"{out} already holds a run: use --resume {out} to continue it, or another --out "
-                             f"(or delete the folder to start again)")
+            raise ValueError(
+                f"{out} already holds a run: use --resume {out} to continue it, or another --out "
+                f"(or delete the folder to start again)"
+            )
         if held:
-            raise ValueError(f"{out} already holds a run that never reached its first checkpoint "
-                             f"({', '.join(held)}): delete the folder to start it again, or use another --out")
+            raise ValueError(
+                f"{out} already holds a run that never reached its first checkpoint "
+                f"({', '.join(held)}): delete the folder to start it again, or use another --out"
+            )
     elif purpose == "resume":
         if not held:
             raise ValueError(f"{out} holds no run to resume (no {' or '.join(run_files[:3])})")
         if "checkpoint.pt" not in held:
-            raise ValueError(f"{out} holds a run that never reached its first checkpoint, so it cannot resume: "
-                             f"delete the folder and train it again")
+            raise ValueError(
+                f"{out} holds a run that never reached its first checkpoint, so it cannot resume: "
+                f"delete the folder and train it again"
+            )
     else:
         raise ValueError(f"purpose must be new or resume, got {purpose!r}")
     remove_orphans(out, run_files)
@@ -564,8 +655,14 @@ def train(config: TrainConfig, out: Path) -> Trainer:
 
 # What a branch keeps from its parent: its identity (policy, seed, whose random streams
 # it continues), the memories' capacities and what the high memory's values mean.
-KEPT_BY_A_BRANCH = ("run.policy", "run.seed", "low.replay_size", "high.replay_size", "high.gamma",
-                    "high.collision_reward")
+KEPT_BY_A_BRANCH = (
+    "run.policy",
+    "run.seed",
+    "low.replay_size",
+    "high.replay_size",
+    "high.gamma",
+    "high.collision_reward",
+)
 
 
 def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None = None) -> Trainer:
@@ -582,19 +679,25 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     parent = TrainConfig.of_saved(saved, str(path), resuming=True)
     config = parent.updated(read_toml(toml), str(toml), typed=True) if toml is not None else parent
     config = config.updated(changes, "command line")
-    kept = [f"{name} ({parent.get(name)!r} -> {config.get(name)!r})"
-            for name in KEPT_BY_A_BRANCH if config.get(name) != parent.get(name)]
+    kept = [
+        f"{name} ({parent.get(name)!r} -> {config.get(name)!r})"
+        for name in KEPT_BY_A_BRANCH
+        if config.get(name) != parent.get(name)
+    ]
     if kept:
         raise ValueError(f"a branch keeps its parent's {', '.join(kept)}; train a new run instead")
     parent_steps = _steps_of(payload, path)
     if config.run.steps <= parent_steps:
-        raise ValueError(f"run.steps counts the parent's steps too: {config.run.steps} is not past its "
-                         f"{parent_steps}")
+        raise ValueError(f"run.steps counts the parent's steps too: {config.run.steps} is not past its {parent_steps}")
     changed = parent.changes(config)
     trainer = Trainer(config, out, resume=payload)
     trainer.best_val = -1.0  # the parent's best is in the parent's best.pt
-    record = (toml_line("checkpoint", str(path.resolve())) + toml_line("env_steps", trainer.env_steps) + "\n[changed]\n"
-              + "".join(toml_line(name, value) for name, value in changed.items()))
+    record = (
+        toml_line("checkpoint", str(path.resolve()))
+        + toml_line("env_steps", trainer.env_steps)
+        + "\n[changed]\n"
+        + "".join(toml_line(name, value) for name, value in changed.items())
+    )
     write_atomic(Path(out) / "branched_from.toml", lambda tmp: Path(tmp).write_text(record))
     trainer.run()
     return trainer
@@ -611,8 +714,10 @@ def resume(out: Path, steps: int | None = None) -> Trainer:
         config = config.updated({"run.steps": steps}, "--steps")
         done = _steps_of(payload, path)
         if config.run.steps <= done:
-            raise ValueError(f"--steps {config.run.steps} is not past the checkpoint's {done} steps: a resume "
-                             f"continues from there (steps counts them too)")
+            raise ValueError(
+                f"--steps {config.run.steps} is not past the checkpoint's {done} steps: a resume "
+                f"continues from there (steps counts them too)"
+            )
     trainer = Trainer(config, out, resume=payload)
     trainer.run()
     return trainer

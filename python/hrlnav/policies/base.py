@@ -37,11 +37,12 @@ class SubgoalRule:
     goal_snap_distance: float = 2.0
 
     @classmethod
-    def of_config(cls, config: TrainConfig) -> "SubgoalRule":
+    def of_config(cls, config: TrainConfig) -> SubgoalRule:
         return cls(config.high.subgoal_pace, config.high.goal_snap_distance)
 
-    def options(self, offsets: np.ndarray, goal_distance: np.ndarray,
-                subgoal_radius: float) -> tuple[np.ndarray, np.ndarray]:
+    def options(
+        self, offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(sub-goal offsets in the goal frame, speed caps as shares of ``v_pref``) for
         new options from the high actor's ``offsets``: the goal itself, at full pace,
         where it is within ``goal_snap_distance``."""

@@ -58,14 +58,31 @@ def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
     return [done[s] for s in sorted(done)]
 
 
-def play(policy: Policy, scene: str, *, episodes: int, stream: str, size: float = 8.0, robot_visible: bool = False,
-         num_envs: int = 50, **sim_kwargs: Any) -> list[Episode]:
+def play(
+    policy: Policy,
+    scene: str,
+    *,
+    episodes: int,
+    stream: str,
+    size: float = 8.0,
+    robot_visible: bool = False,
+    num_envs: int = 50,
+    **sim_kwargs: Any,
+) -> list[Episode]:
     """Seeds ``0 .. episodes - 1`` of ``stream`` played once each by ``policy`` under its
     guard, in ``min(num_envs, episodes)`` worlds."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    sim = BatchSim(scene, min(num_envs, episodes), size=size, stream=stream, seed=0,
-                   robot_visible=robot_visible, **policy.guard.sim_settings(), **sim_kwargs)
+    sim = BatchSim(
+        scene,
+        min(num_envs, episodes),
+        size=size,
+        stream=stream,
+        seed=0,
+        robot_visible=robot_visible,
+        **policy.guard.sim_settings(),
+        **sim_kwargs,
+    )
     return run_episodes(policy, sim, episodes)
 
 

@@ -16,7 +16,6 @@ from hrlnav.policies.base import Policy, SubgoalRule
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
-
 #: Rows per inference pass. A matrix product's rounding depends on its shape and on how
 #: many threads share it, so actors run in passes of exactly this many rows (the last
 #: one padded with zeros) on one thread: an env's actions are then the same bits
@@ -37,8 +36,10 @@ def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        out = [actor(laser[k:k + INFERENCE_ROWS], vector[k:k + INFERENCE_ROWS])
-               for k in range(0, padded, INFERENCE_ROWS)]
+        out = [
+            actor(laser[k : k + INFERENCE_ROWS], vector[k : k + INFERENCE_ROWS])
+            for k in range(0, padded, INFERENCE_ROWS)
+        ]
     finally:
         torch.set_num_threads(threads)
     return torch.cat(out)[:rows].numpy()
@@ -50,8 +51,14 @@ class LearnedPolicy:
     sub-goal stays the final goal. ``guard`` is the protection it was trained under and
     ``rule`` how its offsets became options (``SubgoalRule``)."""
 
-    def __init__(self, low: Actor, high: Actor | None, name: str, guard: Guard,
-                 rule: SubgoalRule = SubgoalRule(paced=False, goal_snap_distance=0.0)):
+    def __init__(
+        self,
+        low: Actor,
+        high: Actor | None,
+        name: str,
+        guard: Guard,
+        rule: SubgoalRule = SubgoalRule(paced=False, goal_snap_distance=0.0),
+    ):
         self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
         self.guard, self.rule = guard, rule
         self.pace: np.ndarray | None = None  # per env, set as options begin
@@ -61,8 +68,7 @@ class LearnedPolicy:
         if self.high is None:
             return
         obs = sim.observe()
-        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), obs["goal_distance"][:, 0],
-                                          sim.subgoal_radius)
+        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), obs["goal_distance"][:, 0], sim.subgoal_radius)
         sim.set_subgoal_offsets(offsets, mask)
         if self.pace is None or len(self.pace) != sim.num_envs:
             self.pace = np.ones(sim.num_envs, np.float32)
@@ -80,7 +86,7 @@ class LearnedPolicy:
         return velocity * self.pace[:, None] if self.pace is not None else velocity
 
     @classmethod
-    def load(cls, path: Path) -> "LearnedPolicy":
+    def load(cls, path: Path) -> LearnedPolicy:
         """From a training checkpoint or an exported policy file."""
         from hrlnav.hrl import checkpoint
 
@@ -119,8 +125,13 @@ def shipped_policy(kind: str, scene: str) -> Policy:
 
 #: The settings that sit between the actors and the world rather than in the weights, so
 #: a policy can be deployed with values other than those it trained with.
-DEPLOYMENT_SETTINGS = ("guard.protect", "guard.orca_safety_margin", "guard.orca_margin_scales_with_speed",
-                       "guard.orca_imminent_horizon", "high.goal_snap_distance")
+DEPLOYMENT_SETTINGS = (
+    "guard.protect",
+    "guard.orca_safety_margin",
+    "guard.orca_margin_scales_with_speed",
+    "guard.orca_imminent_horizon",
+    "high.goal_snap_distance",
+)
 
 
 def deployment_settings(values: dict[str, Any], source: str) -> dict[str, Any]:
@@ -130,8 +141,10 @@ def deployment_settings(values: dict[str, Any], source: str) -> dict[str, Any]:
     named = {flat.get(name, name): value for name, value in values.items()}
     unknown = sorted(set(named) - set(DEPLOYMENT_SETTINGS))
     if unknown:
-        raise ValueError(f"{source}: cannot deploy with {', '.join(unknown)}: only "
-                         f"{', '.join(DEPLOYMENT_SETTINGS)} sit outside the weights")
+        raise ValueError(
+            f"{source}: cannot deploy with {', '.join(unknown)}: only "
+            f"{', '.join(DEPLOYMENT_SETTINGS)} sit outside the weights"
+        )
     return named
 
 
@@ -153,16 +166,22 @@ def export_policy(source: Path, destination: Path, deployment: dict[str, Any] | 
     payload = checkpoint.load(source)
     if "actors" not in payload:
         raise ValueError(f"{source} holds no actors")
-    deployment = {**deployment_settings(payload.get("deployment", {}), str(source)),
-                  **deployment_settings(deployment or {}, "the deployment settings")}
+    deployment = {
+        **deployment_settings(payload.get("deployment", {}), str(source)),
+        **deployment_settings(deployment or {}, "the deployment settings"),
+    }
     deployed = deployed_config({**payload, "deployment": deployment}, "the deployment settings")
     deployment = {name: deployed.get(name) for name in deployment}
     actors = dict(payload["actors"])
     for level in ("low", "high"):
         if actors.get(level) is not None:
             actors[level] = {k: v.half() if v.is_floating_point() else v for k, v in actors[level].items()}
-    meta = {"config": payload["config"], "val_success": payload.get("val_success"),
-            "env_steps": payload.get("env_steps"), "deployment": deployment}
+    meta = {
+        "config": payload["config"],
+        "val_success": payload.get("val_success"),
+        "env_steps": payload.get("env_steps"),
+        "deployment": deployment,
+    }
     if "route" in payload:  # hrlnav clone-route's own settings
         meta["route"] = payload["route"]
     checkpoint.save({**meta, "actors": actors}, destination)

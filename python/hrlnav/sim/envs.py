@@ -108,11 +108,15 @@ class NavEnv(gym.Env):
     def step(self, action):
         if self._done:
             raise ValueError("step() called on a finished episode: call reset() first")
-        obs, reward, terminated, truncated, info = self._sim.step(np.asarray(action, dtype=np.float32)[None], local=True)
+        obs, reward, terminated, truncated, info = self._sim.step(
+            np.asarray(action, dtype=np.float32)[None], local=True
+        )
         self._done = bool(terminated[0] or truncated[0])
         out_info: dict[str, Any] = {"event": str(info["event"][0])}
         if "episode" in info:
-            out_info["episode"] = {k: v[0].item() if hasattr(v[0], "item") else v[0] for k, v in info["episode"].items()}
+            out_info["episode"] = {
+                k: v[0].item() if hasattr(v[0], "item") else v[0] for k, v in info["episode"].items()
+            }
         return _copy(obs, 0), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out_info
 
 

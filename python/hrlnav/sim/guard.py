@@ -21,7 +21,7 @@ class Guard:
     """Seconds ahead within which the protection rules out contact outright (spec: 0)."""
 
     @classmethod
-    def bare(cls) -> "Guard":
+    def bare(cls) -> Guard:
         """The spec's protection: plain ORCA, no margin, every constraint alike."""
         return cls(True, 0.0, False, 0.0)
 
