@@ -9,7 +9,8 @@ import numpy as np
 import torch
 from torch import nn
 
-LASER_CHANNELS, BEAMS, VECTOR = 9, 360, 5
+from hrlnav._sim import BEAMS, LASER_CHANNELS
+from hrlnav._sim import VECTOR_LEN as VECTOR
 
 
 class Normalizer(nn.Module):
