@@ -151,34 +151,21 @@ def test_labelled_starts_join_the_imitation_data():
         return rounds[0].labels
 
     assert labels(7) == labels(0) + 7
-    with pytest.raises(ValueError, match="side must be one of"):
-        clone_route(
-            subgoal_actor(6.0, 5.0),
-            Actor(6.0, 1.0),
-            Guard(),
-            SubgoalRule(),
-            scene="concentric",
-            sim_kwargs={},
-            via=6.0,
-            rounds=1,
-            episodes=3,
-            seed=0,
-            side="right",
-        )
-    with pytest.raises(ValueError, match="loss must be one of"):
-        clone_route(
-            subgoal_actor(6.0, 5.0),
-            Actor(6.0, 1.0),
-            Guard(),
-            SubgoalRule(),
-            scene="concentric",
-            sim_kwargs={},
-            via=6.0,
-            rounds=1,
-            episodes=3,
-            seed=0,
-            loss="huber",
-        )
+    for bad, message in (({"side": "right"}, "side must be one of"), ({"loss": "huber"}, "loss must be one of")):
+        with pytest.raises(ValueError, match=message):
+            clone_route(
+                subgoal_actor(6.0, 5.0),
+                Actor(6.0, 1.0),
+                Guard(),
+                SubgoalRule(),
+                scene="concentric",
+                sim_kwargs={},
+                via=6.0,
+                rounds=1,
+                episodes=3,
+                seed=0,
+                **bad,
+            )
 
 
 def test_more_epochs_fit_the_labels_closer():
