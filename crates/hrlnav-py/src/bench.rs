@@ -1,4 +1,4 @@
-//! Backs `hrlnav.bench`: the pure-Rust stepping loop, timed inside Rust, so the Python
+//! Backs `benchmarks/bench.py`: the pure-Rust stepping loop, timed inside Rust, so the Python
 //! benchmark can report the Python API's overhead as a ratio measured in the same run
 //! on the same machine, rather than against a number from another session.
 

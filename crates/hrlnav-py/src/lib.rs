@@ -2,8 +2,9 @@
 //!
 //! This layer only converts: numpy arrays to Rust slices and back, Rust errors to
 //! `ValueError`. Every rule lives in the `orca` and `crowdsim` crates. Each file mirrors
-//! one Python submodule (`orca.rs` backs `hrlnav.orca`, `batch.rs` backs `hrlnav.sim`), and `python/hrlnav/_sim.pyi`
-//! states the same interface for type checkers.
+//! one Python module (`orca.rs` backs `hrlnav.sim.orca`, `batch.rs` backs
+//! `hrlnav.sim.batch`), and `python/hrlnav/_sim.pyi` states the same interface for type
+//! checkers.
 #![warn(missing_docs)]
 #![deny(unused_results)]
 

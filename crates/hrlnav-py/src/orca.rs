@@ -1,4 +1,4 @@
-//! Backs `hrlnav.orca`: the ORCA simulator and a stateless one-step function.
+//! Backs `hrlnav.sim.orca`: the ORCA simulator and a stateless one-step function.
 
 use crate::convert::{boolean, point, points, real, scalars, to_array, whole};
 use ::orca::{compute_new_velocities, Agent, AgentParams, ObstacleSet, OrcaError, Simulator, Vec2, Workspace};
@@ -17,7 +17,7 @@ fn value_error(e: OrcaError) -> PyErr {
 ///
 /// Every agent gets the constructor's parameters unless `add_agent` overrides them.
 /// A step computes every new velocity from one snapshot, then moves every agent.
-#[pyclass(name = "Simulator", module = "hrlnav.orca")]
+#[pyclass(name = "Simulator", module = "hrlnav.sim.orca")]
 pub struct PySimulator {
     sim: Simulator,
 }

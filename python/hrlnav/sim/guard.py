@@ -1,4 +1,4 @@
-"""The robot's ORCA protection: one type, named as the world names its settings."""
+"""The robot's ORCA protection, the one type that configs, policy files and harnesses share."""
 
 from __future__ import annotations
 
