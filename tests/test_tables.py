@@ -21,11 +21,11 @@ def test_every_table_names_its_cells_and_the_papers_figures():
 
 def test_table_3_runs_the_shipped_concentric_policies():
     results = run_table(3, episodes=4)
-    assert [c.method for c, _ in results] == ["hrl", "hrl, route demo", "mono", "orca", "orca, bare"]
+    assert [c.method for c, _ in results] == ["hrl", "hrl, route demo", "mono", "wait-go", "orca", "orca, bare"]
     assert all(s["episodes"] == 4 and s["scene"] == "concentric" for _, s in results)
     guards = [s["protection"] for _, s in results]
-    assert guards[3] == guards[0] != guards[4], "ORCA runs under the hierarchy's guard"
-    assert guards[4] == "plain ORCA protection (the spec's)"
+    assert guards[3] == guards[4] == guards[0] != guards[5], "wait-go and ORCA run under the hierarchy's guard"
+    assert guards[5] == "plain ORCA protection (the spec's)"
     assert results[1][0].paper is None, "the route demo is not the paper's method"
     text = format_table(3, results, robot_visible=False)
     assert "4 test episodes per cell, robot invisible to humans" in text

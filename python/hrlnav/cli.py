@@ -64,8 +64,8 @@ def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: di
 
     from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, shipped_policy
 
-    if kind == "orca" and checkpoint is not None:
-        raise SystemExit("error: --checkpoint is for learned policies (hrl, route, mono), not orca")
+    if kind in ("orca", "wait-go") and checkpoint is not None:
+        raise SystemExit(f"error: --checkpoint is for learned policies (hrl, route, mono), not {kind}")
     policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
     if isinstance(policy, LearnedPolicy) and (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
         source = checkpoint or f"the shipped {scene}-{kind}.pt"
@@ -235,9 +235,10 @@ def main(argv: list[str] | None = None) -> None:
         e = sub.add_parser(name, help=helptext)
         e.add_argument(
             "--policy",
-            choices=["hrl", "route", "mono", "orca"],
+            choices=["hrl", "route", "mono", "wait-go", "orca"],
             default="hrl",
-            help="route: the concentric hierarchy whose high actor began as a scripted route's copy",
+            help="route: the concentric hierarchy whose high actor began as a scripted route's copy; "
+            "wait-go: stand still for the scene's wait, then straight for the goal",
         )
         e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
         e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])

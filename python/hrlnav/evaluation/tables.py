@@ -8,7 +8,9 @@ paper has them. Two ORCA baseline rows: ``orca`` under the shipped hierarchy's g
 protection (``Guard.bare``). Neither has paper figures: the paper's tables do not list
 plain ORCA. Table 3 adds ``hrl, route demo`` (``policies/concentric-route.pt``), the
 concentric hierarchy whose high actor began as a copy of a scripted route; it has no
-paper figures either, as it is not the paper's method.
+paper figures either, as it is not the paper's method. ``wait-go`` is the scripted
+floor (``baselines.wait_go``): it waits the training scene's wait, picked on the val
+stream, then heads straight for the goal under the hierarchy's guard.
 """
 
 from __future__ import annotations
@@ -18,12 +20,14 @@ import json
 from typing import Any
 
 from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.baselines.wait_go import WaitGoPolicy
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.policies import Policy, shipped_policy
 from hrlnav.sim.guard import Guard
 
-#: The rows of every column: the shipped hierarchical and mono policies, then ORCA.
-METHODS = ("hrl", "mono", "orca", "orca, bare")
+#: The rows of every column: the shipped hierarchical and mono policies, the wait-go
+#: floor, then ORCA.
+METHODS = ("hrl", "mono", "wait-go", "orca", "orca, bare")
 #: Table 3 adds the concentric hierarchy that began from a scripted route (not the paper's method).
 ROUTE = "hrl, route demo"
 
@@ -112,6 +116,10 @@ def _policy(method: str, trained_on: str) -> Policy:
         return OrcaPolicy(Guard.bare())
     if method == "orca":
         return OrcaPolicy(shipped_policy("hrl", trained_on).guard)
+    if method == "wait-go":
+        wait_go = shipped_policy("wait-go", trained_on)
+        assert isinstance(wait_go, WaitGoPolicy)
+        return WaitGoPolicy(wait_go.wait, shipped_policy("hrl", trained_on).guard)
     if method == ROUTE:
         return shipped_policy("route", trained_on)
     return shipped_policy(method, trained_on)

@@ -10,6 +10,7 @@ import numpy as np
 import torch
 
 from hrlnav.baselines.orca import OrcaPolicy
+from hrlnav.baselines.wait_go import WaitGoPolicy, read_waits
 from hrlnav.hrl.config import TrainConfig
 from hrlnav.hrl.nets import Actor, subgoal_actor, vector_of
 from hrlnav.policies.base import Policy, SubgoalRule
@@ -113,10 +114,17 @@ HIERARCHICAL_KINDS = ("hrl", "route")
 
 
 def shipped_policy(kind: str, scene: str) -> Policy:
-    """The ORCA baseline, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
+    """The ORCA baseline, the wait-go floor with the scene's wait from
+    ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
     ``hrl``, ``route`` or ``mono``)."""
     if kind == "orca":
         return OrcaPolicy()
+    if kind == "wait-go":
+        path = SHIPPED / "wait-go.toml"
+        waits = read_waits(path.read_text(), str(path))
+        if scene not in waits:
+            raise ValueError(f"{path} has no wait for {scene}; run scripts/pick_wait_go.py")
+        return WaitGoPolicy(waits[scene])
     path = SHIPPED / f"{scene}-{kind}.pt"
     if not path.exists():
         raise ValueError(f"no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")

@@ -1,0 +1,54 @@
+"""``wait-go``, the scripted floor: stand still for ``wait`` seconds, then head straight
+for the goal at full speed, under the same guard as the learned policies. Nothing is
+learned; the one setting, the wait, is picked per scene on the val stream
+(``scripts/pick_wait_go.py`` writes ``policies/wait-go.toml``). A table row of it shows
+what learning adds over a rule that lets the crowd cross first."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+
+import numpy as np
+
+from hrlnav.sim.batch import BatchSim
+from hrlnav.sim.guard import Guard
+
+#: The waits (s) tried on the val stream: 0 (the ORCA baseline) to 8 s, a third of an
+#: 8 m scene's 25 s time limit.
+WAITS = tuple(float(t) for t in range(9))
+
+
+class WaitGoPolicy:
+    """Zero preferred velocity until an episode has run ``wait`` seconds, then full speed
+    straight at the goal; the guard still dodges a human that comes close meanwhile."""
+
+    name = "wait-go"
+
+    def __init__(self, wait: float, guard: Guard = Guard()):
+        if not (isinstance(wait, (int, float)) and math.isfinite(wait) and wait >= 0):
+            raise ValueError(f"wait must be a finite number of seconds >= 0, got {wait!r}")
+        self.wait, self.guard = float(wait), guard
+
+    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
+        pass
+
+    def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
+        forward = np.zeros((sim.num_envs, 2), np.float32)
+        going = sim.state()["time"] >= self.wait
+        forward[going, 1] = sim.config["robot_v_pref"]
+        return forward
+
+
+def read_waits(text: str, source: str) -> dict[str, float]:
+    """The ``[wait]`` table of a wait-go file (scene -> seconds), checked."""
+    try:
+        waits = tomllib.loads(text)["wait"]
+    except (tomllib.TOMLDecodeError, KeyError) as e:
+        raise ValueError(f"{source} holds no [wait] table of scene = seconds ({e})") from None
+    for scene, wait in waits.items():
+        try:
+            WaitGoPolicy(wait)  # the same check as a policy's
+        except ValueError as e:
+            raise ValueError(f"{source}: {scene}: {e}") from None
+    return {scene: float(wait) for scene, wait in waits.items()}
