@@ -11,6 +11,7 @@ import tomllib
 
 import numpy as np
 
+from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -19,24 +20,21 @@ from hrlnav.sim.guard import Guard
 WAITS = tuple(float(t) for t in range(9))
 
 
-class WaitGoPolicy:
-    """Zero preferred velocity until an episode has run ``wait`` seconds, then full speed
-    straight at the goal; the guard still dodges a human that comes close meanwhile."""
+class WaitGoPolicy(OrcaPolicy):
+    """The ORCA baseline held at zero preferred velocity until an episode has run
+    ``wait`` seconds; the guard still dodges a human that comes close meanwhile."""
 
     name = "wait-go"
 
     def __init__(self, wait: float, guard: Guard = Guard()):
         if not (isinstance(wait, (int, float)) and math.isfinite(wait) and wait >= 0):
             raise ValueError(f"wait must be a finite number of seconds >= 0, got {wait!r}")
-        self.wait, self.guard = float(wait), guard
-
-    def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
-        pass
+        super().__init__(guard)
+        self.wait = float(wait)
 
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        forward = np.zeros((sim.num_envs, 2), np.float32)
-        going = sim.state()["time"] >= self.wait
-        forward[going, 1] = sim.config["robot_v_pref"]
+        forward = super().act(sim, obs)
+        forward[sim.state()["time"] < self.wait] = 0.0
         return forward
 
 

@@ -99,6 +99,8 @@ class BatchSim:
             fields["humans"] = humans
         fields.update(overrides)
         self._batch = _sim.Batch(scene, num_envs, stream=stream, seed=seed, overrides=fields)
+        # Fixed for the batch's life; policies read it every step, so it crosses once.
+        self._config: dict[str, Any] = self._batch.config()
         self.scene = scene
         self.num_envs = self._batch.num_envs
         self.seed = int(self._batch.seeds()[0])
@@ -140,8 +142,9 @@ class BatchSim:
 
     @property
     def config(self) -> dict[str, Any]:
-        """Every scene and world parameter in force (None: the field's rule applies)."""
-        return self._batch.config()
+        """Every scene and world parameter in force (None: the field's rule applies); a
+        fresh dict."""
+        return dict(self._config)
 
     def reset(self, seeds: Any = None) -> dict[str, np.ndarray]:
         """Starts every env's episode over: env i at ``seeds[i]`` (ints >= 0, shape (B,)),
