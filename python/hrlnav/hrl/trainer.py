@@ -498,10 +498,10 @@ class Trainer:
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log_path = self.out / "progress.csv"
-        _log_up_to(log_path, self.env_steps)
+        log_up_to(log_path, self.env_steps)
         log_file = log_path.open("a", newline="")
         log = csv.DictWriter(log_file, fieldnames=LOG_FIELDS)
-        writer = _tensorboard(self.out, self.env_steps)
+        writer = tensorboard_writer(self.out, self.env_steps)
         start, steps_at_start = time.perf_counter(), self.env_steps
         try:
             while self.env_steps < stop:
@@ -529,7 +529,7 @@ class Trainer:
                         for k, v in row.items():
                             if isinstance(v, (int, float)) and k != "env_steps":
                                 writer.add_scalar(k, v, self.env_steps)
-                    _progress(self.env_steps, c.steps, success, collision, rate, val)
+                    print_progress(self.env_steps, c.steps, success, collision, rate, val)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
@@ -555,7 +555,7 @@ def validate(policy: LearnedPolicy, world, episodes: int) -> float:
     )
 
 
-def _progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
+def print_progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
     width = 30
     filled = int(width * done / total)
     bar = "#" * filled + "." * (width - filled)
@@ -570,7 +570,7 @@ def _progress(done: int, total: int, success: float, collision: float, rate: flo
     )
 
 
-def _log_up_to(path: Path, env_steps: int) -> None:
+def log_up_to(path: Path, env_steps: int) -> None:
     """Rewrites progress.csv (atomically, header first) with its rows up to ``env_steps``,
     the step the run (re)starts from: a resumed run drops the rows its killed self wrote
     after the checkpoint and writes them again; a fresh run gets the header alone. Rows
@@ -595,7 +595,7 @@ def _log_up_to(path: Path, env_steps: int) -> None:
     write_atomic(path, write)
 
 
-def _tensorboard(out: Path, env_steps: int = 0):
+def tensorboard_writer(out: Path, env_steps: int = 0):
     """A TensorBoard writer when the tensorboard package is installed; the CSV always. A
     resumed run hides the events its killed self logged after the checkpoint."""
     try:
@@ -686,7 +686,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     ]
     if kept:
         raise ValueError(f"a branch keeps its parent's {', '.join(kept)}; train a new run instead")
-    parent_steps = _steps_of(payload, path)
+    parent_steps = steps_of(payload, path)
     if config.run.steps <= parent_steps:
         raise ValueError(f"run.steps counts the parent's steps too: {config.run.steps} is not past its {parent_steps}")
     changed = parent.changes(config)
@@ -712,7 +712,7 @@ def resume(out: Path, steps: int | None = None) -> Trainer:
     config = TrainConfig.of_saved(saved, str(path), resuming=True)
     if steps is not None:
         config = config.updated({"run.steps": steps}, "--steps")
-        done = _steps_of(payload, path)
+        done = steps_of(payload, path)
         if config.run.steps <= done:
             raise ValueError(
                 f"--steps {config.run.steps} is not past the checkpoint's {done} steps: a resume "
@@ -723,7 +723,7 @@ def resume(out: Path, steps: int | None = None) -> Trainer:
     return trainer
 
 
-def _steps_of(payload: dict[str, Any], path: Path) -> int:
+def steps_of(payload: dict[str, Any], path: Path) -> int:
     """The env steps a checkpoint was saved at."""
     counters = payload.get("counters", {})
     try:
