@@ -57,19 +57,28 @@ def demo(agents: int, radius: float, steps: int) -> int:
     return 0 if ok else 1
 
 
-def load_policy(kind: str, checkpoint: str | None, scene: str, guard_changes: dict | None = None):
+def load_policy(
+    kind: str, checkpoint: str | None, scene: str, guard_changes: dict | None = None, guarded: bool = False
+):
     """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one, under
-    its own guard with ``guard_changes`` (``Guard`` fields) applied."""
+    its own guard (with ``guarded``, the hierarchy's: ``Guard()``) with ``guard_changes``
+    (``Guard`` fields) applied."""
     import dataclasses
 
-    from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, shipped_policy
+    from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_policy
+    from hrlnav.sim.guard import Guard
 
     if kind in ("orca", "wait-go") and checkpoint is not None:
-        raise SystemExit(f"error: --checkpoint is for learned policies (hrl, route, mono), not {kind}")
-    policy = shipped_policy(kind, scene) if checkpoint is None else LearnedPolicy.load(Path(checkpoint))
-    if isinstance(policy, LearnedPolicy) and (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
-        source = checkpoint or f"the shipped {scene}-{kind}.pt"
+        raise SystemExit(f"error: --checkpoint is for learned policies, not {kind}")
+    policy = shipped_policy(kind, scene) if checkpoint is None else load_policy_file(Path(checkpoint))
+    source = checkpoint or f"the shipped {scene}-{kind}.pt"
+    if isinstance(policy, LearnedPolicy):
+        if (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
+            raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
+    elif checkpoint is not None and policy.name != kind:
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
+    if guarded:
+        policy.guard = Guard()
     if guard_changes:  # the world checks the values when the policy runs
         policy.guard = dataclasses.replace(policy.guard, **guard_changes)
     return policy
@@ -106,30 +115,53 @@ def given_flags(args: argparse.Namespace, kind) -> dict:
 
 def cmd_train(args: argparse.Namespace) -> None:
     from hrlnav.hrl.config import TrainConfig
-    from hrlnav.hrl.trainer import branch, resume, train
+    from hrlnav.methods import method
 
-    flags = given_flags(args, TrainConfig)
+    chosen = method(args.method)
+    kind, trainer = chosen.config_class(), chosen.trainer_module()
+    flags = given_flags(args, kind)
     if args.resume and args.branch:
         raise SystemExit("error: --resume continues a run and --branch starts a new one from it; pick one")
     if args.branch:
+        if kind is not TrainConfig:
+            raise SystemExit(f"error: --branch is for hrl and mono runs, not {args.method}")
         if args.out is None:
             raise SystemExit("error: --branch needs --out runs/NEW for the new run")
-        branch(Path(args.branch), Path(args.out), flags, Path(args.config) if args.config else None)
+        trainer.branch(Path(args.branch), Path(args.out), flags, Path(args.config) if args.config else None)
         return
     if args.resume:
-        unknown = set(flags) - {"run.steps"}
+        unknown = set(flags) - {"run.steps", "run.policy"}
         if unknown or args.config:
             raise SystemExit(
                 "error: --resume continues a run as configured, so only --steps may change; "
                 "--branch RUN --out NEW starts a new run from it with other settings"
             )
-        resume(Path(args.resume), flags.get("run.steps"))
+        trainer.resume(Path(args.resume), flags.get("run.steps"))
         return
     if args.out is None:
         raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
-    config = TrainConfig.from_toml(Path(args.config)) if args.config else TrainConfig()
-    config = config.updated(flags, "command line")
-    train(config, Path(args.out))
+    config = kind.from_toml(Path(args.config)) if args.config else kind()
+    config = config.updated({**flags, "run.policy": args.method}, "command line")
+    trainer.train(config, Path(args.out))
+
+
+def train_method(argv: list[str]) -> str:
+    """The method a ``train`` command line names, which decides its flags: ``--policy``,
+    else its ``--config`` file's ``[run] policy``, else the ``--resume`` run's, else ``hrl``."""
+    from hrlnav.hrl.config import read_toml
+    from hrlnav.methods import run_policy, saved_policy
+
+    pre = argparse.ArgumentParser(add_help=False)
+    for flag in ("--policy", "--config", "--resume", "--branch"):
+        pre.add_argument(flag)
+    known, _ = pre.parse_known_args(argv)
+    if known.policy:
+        return known.policy
+    if known.config:
+        return saved_policy(read_toml(Path(known.config)))
+    if known.resume or known.branch:
+        return run_policy(Path(known.resume or known.branch))
+    return "hrl"
 
 
 def cmd_clone_route(args: argparse.Namespace) -> None:
@@ -149,7 +181,7 @@ def write_text(path: str, text: str) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.evaluate import evaluate
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded)
     report = evaluate(
         policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream, robot_visible=args.robot_visible
     )
@@ -170,7 +202,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args))
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded)
     traj = record_episode(
         policy, args.scene, seed=args.seed, size=args.size, stream=args.stream, robot_visible=args.robot_visible
     )
@@ -183,9 +215,25 @@ def cmd_render(args: argparse.Namespace) -> None:
 def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.hrl.checkpoint import load_run
     from hrlnav.hrl.config import TrainConfig
-    from hrlnav.policies import export_policy
+    from hrlnav.methods import saved_policy
+    from hrlnav.policies import BASELINE_KINDS, export_policy
 
-    load_run(Path(args.checkpoint))  # a file without a training config: one line, before export reads it
+    _, saved = load_run(Path(args.checkpoint))  # a file without a training config: one line
+    kind = saved_policy(saved)
+    if kind in BASELINE_KINDS:
+        if args.deploy:
+            raise SystemExit(f"error: --deploy is for hrl and mono policies, not {kind}")
+        if kind == "ppo-laser":
+            from hrlnav.baselines.ppo_laser import export
+        else:
+            from hrlnav.baselines.value.policy import export
+        meta = export(Path(args.checkpoint), Path(args.out))
+        scene = meta["config"]["world"]["scene"]
+        print(
+            f"wrote {args.out}: {kind} on {scene}, {meta['env_steps']} env-steps, "
+            f"validation success {meta['val_success']}"
+        )
+        return
     deployment = dict(_setting(text) for text in args.deploy)
     meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
     c = TrainConfig.of_saved(meta["config"], args.checkpoint)
@@ -213,15 +261,31 @@ class _Parser(argparse.ArgumentParser):
 
 def main(argv: list[str] | None = None) -> None:
     from hrlnav.baselines.route import RouteConfig
-    from hrlnav.hrl.config import Guard, TrainConfig
+    from hrlnav.hrl.config import Guard
+    from hrlnav.methods import METHODS, method
+    from hrlnav.policies import BASELINE_KINDS
+
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        trained = train_method(argv[1:]) if argv[:1] == ["train"] else "hrl"
+        train_config = method(trained).config_class()
+    except (ValueError, OSError) as e:
+        raise SystemExit(f"error: {' '.join(str(e).split())}") from None
 
     parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
-    t = sub.add_parser("train", help="train a hierarchical (or mono) DDPG policy")
+    t = sub.add_parser(
+        "train",
+        help="train a policy: the hierarchy (hrl), mono, or a learned baseline",
+        description=f"Trains --policy ({', '.join(METHODS)}) into a run folder. The flags below are "
+        f"{trained}'s; hrlnav train --policy NAME --help lists another's.",
+    )
+    t.set_defaults(method=trained)
     t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
     t.add_argument(
         "--config",
-        help="TOML file with TrainConfig's sections ([world], [guard], [low], [high], [run]); flags override it",
+        help=f"TOML file with {train_config.__name__}'s sections "
+        f"({', '.join(f'[{name}]' for name in train_config.sections())}); flags override it",
     )
     t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
     t.add_argument(
@@ -230,15 +294,22 @@ def main(argv: list[str] | None = None) -> None:
         help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
         "its settings changed by --config and flags; --steps counts its steps too",
     )
-    add_config_flags(t, TrainConfig)
+    add_config_flags(t, train_config)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
         e = sub.add_parser(name, help=helptext)
         e.add_argument(
             "--policy",
-            choices=["hrl", "route", "mono", "wait-go", "orca"],
+            choices=["hrl", "route", "mono", *BASELINE_KINDS, "wait-go", "orca"],
             default="hrl",
             help="route: the concentric hierarchy whose high actor began as a scripted route's copy; "
+            "cadrl, lstm-rl, sarl, ppo-laser: the learned baselines (SPEC 7); "
             "wait-go: stand still for the scene's wait, then straight for the goal",
+        )
+        e.add_argument(
+            "--guarded",
+            action="store_true",
+            help="run the policy under the hierarchy's ORCA guard instead of its own (the learned "
+            "baselines' own is none, as they trained)",
         )
         e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
         e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])

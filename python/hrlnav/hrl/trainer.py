@@ -570,7 +570,7 @@ def print_progress(done: int, total: int, success: float, collision: float, rate
     )
 
 
-def log_up_to(path: Path, env_steps: int) -> None:
+def log_up_to(path: Path, env_steps: int, fields: tuple[str, ...] = LOG_FIELDS) -> None:
     """Rewrites progress.csv (atomically, header first) with its rows up to ``env_steps``,
     the step the run (re)starts from: a resumed run drops the rows its killed self wrote
     after the checkpoint and writes them again; a fresh run gets the header alone. Rows
@@ -588,7 +588,7 @@ def log_up_to(path: Path, env_steps: int) -> None:
 
     def write(tmp: str) -> None:
         with open(tmp, "w", newline="") as f:
-            log = csv.DictWriter(f, fieldnames=LOG_FIELDS, extrasaction="ignore")
+            log = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
             log.writeheader()
             log.writerows(rows)
 

@@ -5,6 +5,7 @@ harness (``harness``)."""
 from hrlnav.policies.base import Policy, SubgoalRule, option_pace, replan_mask
 from hrlnav.policies.harness import Episode, play, run_episodes, success_rate
 from hrlnav.policies.learned import (
+    BASELINE_KINDS,
     DEPLOYMENT_SETTINGS,
     HIERARCHICAL_KINDS,
     INFERENCE_ROWS,
@@ -14,10 +15,12 @@ from hrlnav.policies.learned import (
     deployment_settings,
     export_policy,
     infer,
+    load_policy_file,
     shipped_policy,
 )
 
 __all__ = [
+    "BASELINE_KINDS",
     "DEPLOYMENT_SETTINGS",
     "HIERARCHICAL_KINDS",
     "INFERENCE_ROWS",
@@ -30,6 +33,7 @@ __all__ = [
     "deployment_settings",
     "export_policy",
     "infer",
+    "load_policy_file",
     "option_pace",
     "play",
     "replan_mask",

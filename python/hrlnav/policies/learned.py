@@ -113,10 +113,31 @@ SHIPPED = Path(__file__).resolve().parent
 HIERARCHICAL_KINDS = ("hrl", "route")
 
 
+#: The learned baselines' kinds (``hrlnav.baselines``), shipped as ``policies/SCENE-KIND.pt``.
+BASELINE_KINDS = ("cadrl", "lstm-rl", "sarl", "ppo-laser")
+
+
+def load_policy_file(path: Path) -> Policy:
+    """Any training checkpoint or policy file, loaded by the method its config names."""
+    from hrlnav.hrl import checkpoint
+    from hrlnav.methods import saved_policy
+
+    kind = saved_policy(checkpoint.load_run(path)[1])
+    if kind == "ppo-laser":
+        from hrlnav.baselines.ppo_laser import PPOLaserPolicy
+
+        return PPOLaserPolicy.load(path)
+    if kind in BASELINE_KINDS:
+        from hrlnav.baselines.value.policy import ValuePolicy
+
+        return ValuePolicy.load(path)
+    return LearnedPolicy.load(path)
+
+
 def shipped_policy(kind: str, scene: str) -> Policy:
     """The ORCA baseline, the wait-go floor with the scene's wait from
     ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
-    ``hrl``, ``route`` or ``mono``)."""
+    ``hrl``, ``route``, ``mono`` or a learned baseline's, ``BASELINE_KINDS``)."""
     if kind == "orca":
         return OrcaPolicy()
     if kind == "wait-go":
@@ -128,7 +149,7 @@ def shipped_policy(kind: str, scene: str) -> Policy:
     path = SHIPPED / f"{scene}-{kind}.pt"
     if not path.exists():
         raise ValueError(f"no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")
-    return LearnedPolicy.load(path)
+    return load_policy_file(path)
 
 
 #: The settings that sit between the actors and the world rather than in the weights, so

@@ -1,0 +1,105 @@
+"""The one-step lookahead that CADRL, LSTM-RL and SARL act by, batched: every env x all
+81 actions at once (SPEC 7).
+
+An action's score is ``r(s, a) + gamma^(dt v_pref) V(s')``, with ``s'`` the state after
+moving the robot at the action's velocity for one step and every human at its current
+velocity, and ``r`` CrowdNav's reward on that predicted state.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import torch
+from torch import nn
+
+from hrlnav.baselines.value.joint_state import ACTIONS, Crowd, rotated_joint_state
+
+#: Envs per value-network pass. Rounding depends on a matrix product's shape, so the
+#: networks always run on this many envs' 81 next states (the last pass zero-padded) on
+#: one thread: an env's action is then the same bits whatever the batch size.
+ENVS_PER_PASS = 8
+
+
+@dataclasses.dataclass(frozen=True)
+class CrowdNavReward:
+    """CrowdNav's reward: ``success`` on reaching the goal, ``collision`` on contact, and
+    inside ``discomfort_dist`` (m, surface distance) ``(d_min - discomfort_dist) *
+    discomfort_scale * dt``; 0 otherwise. Collision comes first, then arrival."""
+
+    success: float = 1.0
+    """Reward on reaching the goal."""
+    collision: float = -0.25
+    """Reward on contact with a human."""
+    discomfort_dist: float = 0.2
+    """Surface distance (m) inside which closeness is penalised."""
+    discomfort_scale: float = 0.5
+    """Penalty per metre inside ``discomfort_dist`` per second."""
+
+    def __call__(self, gap: torch.Tensor, reached: torch.Tensor, dt: float) -> torch.Tensor:
+        """The reward for the smallest surface distance ``gap`` to a human and whether the
+        goal is ``reached`` (same shapes)."""
+        discomfort = torch.where(
+            gap < self.discomfort_dist, (gap - self.discomfort_dist) * self.discomfort_scale * dt, 0.0
+        )
+        arrived = torch.where(reached, torch.full_like(gap, self.success), discomfort)
+        return torch.where(gap < 0, torch.full_like(gap, self.collision), arrived)
+
+
+def smallest_gap(robot_pos: torch.Tensor, human_pos: torch.Tensor, radius_sum: float) -> torch.Tensor:
+    """The smallest surface distance from the robot at ``robot_pos`` (..., 2) to the humans
+    at ``human_pos`` (..., N, 2)."""
+    return (torch.linalg.vector_norm(human_pos - robot_pos[..., None, :], dim=-1) - radius_sum).amin(dim=-1)
+
+
+def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavReward) -> tuple[torch.Tensor, Crowd]:
+    """(rewards (B, A), next crowd with a (B, A) batch) for every env of ``crowd`` (batch
+    (B,)) and every world-frame velocity of ``actions`` (A, 2)."""
+    next_pos = crowd.robot_pos[:, None, :] + actions[None] * dt
+    next_humans = (crowd.human_pos + crowd.human_vel * dt)[:, None].expand(-1, len(actions), -1, -1)
+    gap = smallest_gap(next_pos, next_humans, crowd.robot_radius + crowd.human_radius)
+    reached = torch.linalg.vector_norm(next_pos - crowd.goal[:, None, :], dim=-1) < crowd.robot_radius
+    after = crowd.replace(
+        robot_pos=next_pos,
+        robot_vel=actions[None].expand(len(next_pos), -1, -1),
+        goal=crowd.goal[:, None, :].expand_as(next_pos),
+        human_pos=next_humans,
+        human_vel=crowd.human_vel[:, None].expand_as(next_humans),
+    )
+    return reward(gap, reached, dt), after
+
+
+@torch.no_grad()
+def values(net: nn.Module, joint: torch.Tensor) -> torch.Tensor:
+    """``net``'s values (float32 (M,)) of joint states (M, N, 13), in passes of
+    ``ENVS_PER_PASS * ACTIONS`` rows on one thread (see ``ENVS_PER_PASS``)."""
+    rows, m = ENVS_PER_PASS * ACTIONS, len(joint)
+    padded = -(-m // rows) * rows
+    if padded != m:
+        joint = torch.cat([joint, joint.new_zeros((padded - m, *joint.shape[1:]))])
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        out = [net(joint[k : k + rows]) for k in range(0, padded, rows)]
+    finally:
+        torch.set_num_threads(threads)
+    return torch.cat(out)[:m]
+
+
+def action_scores(
+    net: nn.Module, crowd: Crowd, actions: torch.Tensor, dt: float, gamma: float, reward: CrowdNavReward
+) -> torch.Tensor:
+    """Each env's score of each action (float64 (B, A)): ``r(s, a) + gamma^(dt v_pref) V(s')``."""
+    rewards, after = lookahead(crowd, actions, dt, reward)
+    joint = rotated_joint_state(after)
+    b, a = rewards.shape
+    v = values(net, joint.reshape(b * a, *joint.shape[2:])).reshape(b, a)
+    return rewards + gamma ** (dt * crowd.v_pref) * v.double()
+
+
+def best_actions(
+    net: nn.Module, crowd: Crowd, actions: torch.Tensor, dt: float, gamma: float, reward: CrowdNavReward
+) -> torch.Tensor:
+    """The index of each env's best action (int64 (B,)); ties go to the first."""
+    assert actions.shape[0] == ACTIONS
+    return action_scores(net, crowd, actions, dt, gamma, reward).argmax(dim=1)
