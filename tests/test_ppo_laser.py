@@ -244,3 +244,17 @@ def test_the_config_round_trips_through_toml_and_every_field_has_a_range_or_choi
     assert config.to_toml().startswith('[world]\nscene = "square"\n')
     for name, kind in PPOConfig.field_types().items():
         assert kind is bool or name in PPOConfig.RANGES or name in PPOConfig.CHOICES, name
+
+
+@pytest.mark.parametrize("scene", ["squeeze", "circle", "square", "concentric"])
+def test_each_scene_has_a_recipe_with_long_et_al_s_settings(scene):
+    path = Path(__file__).resolve().parents[1] / "configs" / f"{scene}-ppo-laser.toml"
+    config = PPOConfig.from_toml(path)
+    assert config.world.scene == scene and config.run.policy == "ppo-laser"
+    assert (config.ppo.gamma, config.ppo.gae_lambda, config.ppo.clip, config.ppo.lr, config.ppo.horizon) == (
+        0.99,
+        0.95,
+        0.1,
+        5e-5,
+        128,
+    )
