@@ -93,8 +93,8 @@ class PPO:
     """Reward added on a collision (Long et al.)."""
 
 
-_SAMPLE_BYTES = 3 * 360 * 4 * 2  # a sample's scans, and its next observation's, float32
-MAX_ROLLOUT = 1_000_000  # samples: 8.6 GB of scans
+_SAMPLE_BYTES = 3 * 360 * 4  # a sample's scans, float32
+MAX_ROLLOUT = 1_000_000  # samples: 4.3 GB of scans
 
 #: Every numeric field's range, by ``section.field``.
 PPO_RANGES: dict[str, Range] = {
