@@ -193,7 +193,8 @@ def cmd_eval(args: argparse.Namespace) -> None:
 def cmd_table(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.tables import format_table, run_table, to_json
 
-    results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible)
+    methods = tuple(args.row) if args.row else None
+    results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible, methods=methods)
     print(format_table(args.number, results, args.robot_visible))
     if args.json:
         write_text(args.json, to_json(args.number, results))
@@ -341,6 +342,12 @@ def main(argv: list[str] | None = None) -> None:
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
     tb.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
     tb.add_argument("--json", help="also write every cell's summary here")
+    tb.add_argument(
+        "--row",
+        action="append",
+        metavar="METHOD",
+        help="only this row (repeatable; e.g. --row sarl --row 'sarl, guarded'); default: every row",
+    )
     d = sub.add_parser("demo", help="ORCA circle-crossing demo")
     d.add_argument("--agents", type=int, default=20)
     d.add_argument("--radius", type=float, default=8.0)

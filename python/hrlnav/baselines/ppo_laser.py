@@ -43,7 +43,7 @@ from hrlnav.atomic import write_atomic
 from hrlnav.baselines.common import RUN_RANGES, UNGUARDED, BaselineRun
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
-from hrlnav.hrl.trainer import claim_run_folder, print_progress, steps_of, tensorboard_writer, validate
+from hrlnav.hrl.trainer import claim_run_folder, log_up_to, print_progress, steps_of, tensorboard_writer, validate
 from hrlnav.policies.learned import INFERENCE_ROWS
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
@@ -342,30 +342,6 @@ LOG_FIELDS = (
 )
 
 
-def log_up_to(path: Path, env_steps: int) -> None:
-    """``hrlnav.hrl.trainer.log_up_to`` for this trainer's columns: progress.csv rewritten
-    with its rows up to ``env_steps`` (header first), so a resumed run writes again the
-    rows its killed self wrote after the checkpoint."""
-    rows = []
-    if path.exists():
-        with path.open(newline="") as f:
-            for row in csv.DictReader(f):
-                try:
-                    if None in row.values() or None in row or int(row["env_steps"]) > env_steps:
-                        continue
-                except (KeyError, ValueError):
-                    continue
-                rows.append(row)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w", newline="") as f:
-            log = csv.DictWriter(f, fieldnames=LOG_FIELDS, extrasaction="ignore")
-            log.writeheader()
-            log.writerows(rows)
-
-    write_atomic(path, write)
-
-
 @dataclasses.dataclass
 class Rollout:
     """``horizon`` steps of every world; (T, B) arrays but ``scans``/``vector``/``values``,
@@ -542,7 +518,7 @@ class PPOTrainer:
 
     def validate(self) -> float:
         c = self.config
-        rate = validate(self.policy(), c.world, c.run.val_episodes)  # type: ignore[arg-type]  # any Policy plays
+        rate = validate(self.policy(), c.world, c.run.val_episodes)
         self.net.train()
         if rate > self.best_val:
             self.best_val = rate
@@ -614,7 +590,7 @@ class PPOTrainer:
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log_path = self.out / "progress.csv"
-        log_up_to(log_path, self.env_steps)
+        log_up_to(log_path, self.env_steps, LOG_FIELDS)
         writer = tensorboard_writer(self.out, self.env_steps)
         start, steps_at_start = time.perf_counter(), self.env_steps
         try:

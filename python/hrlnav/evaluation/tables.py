@@ -11,6 +11,11 @@ concentric hierarchy whose high actor began as a copy of a scripted route; it ha
 paper figures either, as it is not the paper's method. ``wait-go`` is the scripted
 floor (``baselines.wait_go``): it waits the training scene's wait, picked on the val
 stream, then heads straight for the goal under the hierarchy's guard.
+
+The learned baselines (CADRL, LSTM-RL, SARL, Long et al.'s ``ppo-laser``, SPEC 7) have
+two rows each: ``NAME`` as they trained and as their authors ran them, with no ORCA
+protection (the paper's figures sit beside these), and ``NAME, guarded`` under the
+shipped hierarchy's guard, so that a row pair compares policies under the same guard.
 """
 
 from __future__ import annotations
@@ -22,12 +27,22 @@ from typing import Any
 from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.baselines.wait_go import WaitGoPolicy
 from hrlnav.evaluation.evaluate import evaluate
+from hrlnav.methods import BASELINES
 from hrlnav.policies import Policy, shipped_policy
 from hrlnav.sim.guard import Guard
 
-#: The rows of every column: the shipped hierarchical and mono policies, the wait-go
-#: floor, then ORCA.
-METHODS = ("hrl", "mono", "wait-go", "orca", "orca, bare")
+#: Suffix of a learned baseline's row under the hierarchy's guard.
+GUARDED = ", guarded"
+#: The rows of every column: the shipped hierarchical and mono policies, each learned
+#: baseline as trained and guarded, the wait-go floor, then ORCA.
+METHODS = (
+    "hrl",
+    "mono",
+    *(row for name in BASELINES for row in (name, name + GUARDED)),
+    "wait-go",
+    "orca",
+    "orca, bare",
+)
 #: Table 3 adds the concentric hierarchy that began from a scripted route (not the paper's method).
 ROUTE = "hrl, route demo"
 
@@ -36,7 +51,7 @@ ROUTE = "hrl, route demo"
 class PaperFigures:
     success: float
     collision: float
-    nav_time: float
+    nav_time: float | None
     energy: tuple[float, float, float] | None = None
 
 
@@ -52,12 +67,19 @@ class Cell:
 
 def _table1() -> list[Cell]:
     paper = {
-        "squeeze": PaperFigures(0.96, 0.04, 8.5, (29.5, 32.5, 41.0)),
-        "circle": PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
-        "square": PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0)),
+        ("squeeze", "hrl"): PaperFigures(0.96, 0.04, 8.5, (29.5, 32.5, 41.0)),
+        ("circle", "hrl"): PaperFigures(0.96, 0.04, 9.66, (23.3, 28.8, 38.0)),
+        ("square", "hrl"): PaperFigures(1.0, 0.0, 6.76, (2.8, 22.4, 41.0)),
+        ("squeeze", "cadrl"): PaperFigures(0.95, 0.05, 9.96, (31.2, 36.8, 51.6)),
+        ("squeeze", "sarl"): PaperFigures(0.93, 0.07, 9.77, (32.5, 38.0, 49.0)),
+        ("circle", "sarl"): PaperFigures(0.93, 0.01, 10.93, (32.7, 37.9, 46.4)),
+        ("square", "sarl"): PaperFigures(0.96, 0.0, 8.23, (6.0, 29.6, 68.3)),
+        ("squeeze", "ppo-laser"): PaperFigures(0.76, 0.24, 10.25, (37.3, 37.3, 37.3)),
+        ("circle", "ppo-laser"): PaperFigures(0.7, 0.3, 8.8, (30.6, 30.6, 30.6)),
+        ("square", "ppo-laser"): PaperFigures(0.53, 0.47, 5.61, (4.9, 16.3, 43.0)),
     }
     return [
-        Cell(scene, method, scene, scene, 8.0, paper[scene] if method == "hrl" else None)
+        Cell(scene, method, scene, scene, 8.0, paper.get((scene, method)))
         for scene in ("squeeze", "circle", "square")
         for method in METHODS
     ]
@@ -65,15 +87,47 @@ def _table1() -> list[Cell]:
 
 def _table2() -> list[Cell]:
     columns = [
-        ("squeeze 8 m -> 16 m", "squeeze", "squeeze", 16.0, PaperFigures(0.96, 0.04, 18.07, (66.3, 70.5, 74.9))),
-        ("circle 8 m -> 16 m", "circle", "circle", 16.0, PaperFigures(0.95, 0.0, 18.07, (48.7, 64.2, 70.8))),
-        ("square 8 m -> 16 m", "square", "square", 16.0, PaperFigures(0.92, 0.0, 12.62, (11.1, 49.6, 76.2))),
-        ("squeeze -> circle", "squeeze", "circle", 8.0, PaperFigures(0.99, 0.0, 9.54, (25.3, 29.7, 39.3))),
-        ("squeeze -> square", "squeeze", "square", 8.0, PaperFigures(0.92, 0.0, 8.92, (1.1, 23.8, 57.1))),
+        ("squeeze 8 m -> 16 m", "squeeze", "squeeze", 16.0),
+        ("circle 8 m -> 16 m", "circle", "circle", 16.0),
+        ("square 8 m -> 16 m", "square", "square", 16.0),
+        ("squeeze -> circle", "squeeze", "circle", 8.0),
+        ("squeeze -> square", "squeeze", "square", 8.0),
     ]
+    # By column, the paper's figures for its method, CADRL (squeeze only: it trains with
+    # one human), SARL and Long et al.; None where the paper prints a dash.
+    paper: dict[str, dict[str, PaperFigures]] = {
+        "squeeze 8 m -> 16 m": {
+            "hrl": PaperFigures(0.96, 0.04, 18.07, (66.3, 70.5, 74.9)),
+            "cadrl": PaperFigures(0.03, 0.02, 20.08, (79.3, 82.9, 86.3)),
+            "sarl": PaperFigures(0.0, 0.05, None),
+            "ppo-laser": PaperFigures(0.88, 0.12, 21.50, (82.4, 82.4, 82.4)),
+        },
+        "circle 8 m -> 16 m": {
+            "hrl": PaperFigures(0.95, 0.0, 18.07, (48.7, 64.2, 70.8)),
+            "sarl": PaperFigures(0.0, 0.05, None),
+            "ppo-laser": PaperFigures(0.71, 0.29, 17.00, (64.6, 64.6, 64.6)),
+        },
+        "square 8 m -> 16 m": {
+            "hrl": PaperFigures(0.92, 0.0, 12.62, (11.1, 49.6, 76.2)),
+            "sarl": PaperFigures(0.49, 0.0, 10.73, (9.0, 57.2, 77.0)),
+            "ppo-laser": PaperFigures(0.54, 0.31, 11.88, (2.9, 43.2, 76.0)),
+        },
+        "squeeze -> circle": {
+            "hrl": PaperFigures(0.99, 0.0, 9.54, (25.3, 29.7, 39.3)),
+            "cadrl": PaperFigures(0.65, 0.03, 12.94, (25.7, 103.4, 165.9)),
+            "sarl": PaperFigures(0.83, 0.17, 8.48, (31.5, 33.4, 43.5)),
+            "ppo-laser": PaperFigures(0.82, 0.18, 8.25, (30.4, 30.4, 30.4)),
+        },
+        "squeeze -> square": {
+            "hrl": PaperFigures(0.92, 0.0, 8.92, (1.1, 23.8, 57.1)),
+            "cadrl": PaperFigures(0.67, 0.03, 7.40, (6.0, 25.2, 61.5)),
+            "sarl": PaperFigures(0.89, 0.11, 6.60, (6.0, 24.8, 47.6)),
+            "ppo-laser": PaperFigures(0.79, 0.21, 6.40, (3.0, 21.0, 41.6)),
+        },
+    }
     return [
-        Cell(column, method, trained, scene, size, paper if method == "hrl" else None)
-        for column, trained, scene, size, paper in columns
+        Cell(column, method, trained, scene, size, paper[column].get(method))
+        for column, trained, scene, size in columns
         for method in METHODS
     ]
 
@@ -93,12 +147,23 @@ TABLES = {
 }
 
 
-def run_table(number: int, *, episodes: int = 500, robot_visible: bool = False) -> list[tuple[Cell, dict]]:
-    """Evaluates every cell of Table ``number`` on ``episodes`` test episodes; returns
-    each cell with its ``Report.summary()``. A missing shipped policy raises ``ValueError``."""
+def run_table(
+    number: int, *, episodes: int = 500, robot_visible: bool = False, methods: tuple[str, ...] | None = None
+) -> list[tuple[Cell, dict]]:
+    """Evaluates every cell of Table ``number`` (of its rows in ``methods`` only, when
+    given) on ``episodes`` test episodes; returns each cell with its
+    ``Report.summary()``. A missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
         raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
     cells = TABLES[number][1]()
+    if methods is not None:
+        rows = {c.method for c in cells}
+        unknown = [m for m in methods if m not in rows]
+        if unknown:
+            raise ValueError(
+                f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: {', '.join(METHODS)}"
+            )
+        cells = [c for c in cells if c.method in methods]
     policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
     return [
         (
@@ -122,6 +187,10 @@ def _policy(method: str, trained_on: str) -> Policy:
         return WaitGoPolicy(wait_go.wait, shipped_policy("hrl", trained_on).guard)
     if method == ROUTE:
         return shipped_policy("route", trained_on)
+    if method.endswith(GUARDED):
+        policy = shipped_policy(method.removesuffix(GUARDED), trained_on)
+        policy.guard = shipped_policy("hrl", trained_on).guard
+        return policy
     return shipped_policy(method, trained_on)
 
 
@@ -147,7 +216,7 @@ def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: b
             else [
                 f"{p.success:.2f}",
                 f"{p.collision:.2f}",
-                f"{p.nav_time:.2f}",
+                f"{p.nav_time:.2f}" if p.nav_time is not None else "-",
                 "({:.1f}, {:.1f}, {:.1f})".format(*p.energy) if p.energy is not None else "-",
             ]
         )

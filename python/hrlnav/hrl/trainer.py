@@ -53,7 +53,7 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
-from hrlnav.policies import LearnedPolicy, SubgoalRule, replan_mask
+from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
 from hrlnav.sim.batch import BatchSim
 
@@ -540,7 +540,7 @@ class Trainer:
         print(file=sys.stderr)
 
 
-def validate(policy: LearnedPolicy, world, episodes: int) -> float:
+def validate(policy: Policy, world, episodes: int) -> float:
     """Success rate on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
     return success_rate(
         play(
