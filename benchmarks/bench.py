@@ -14,6 +14,12 @@ default config (16 circle worlds): the simulator step alone, collecting (simulat
 actor inference with exploration, replay bookkeeping), one low-level update and one
 high-level update; then the env-steps/s these imply at the configured update rates.
 
+``lookahead``: the value-based baselines' evaluation (CADRL, LSTM-RL, SARL choosing among
+81 actions by a one-step lookahead) at batch 64 in circle with 5 humans: real env-steps/s
+of ``ValuePolicy.act`` plus the world's step, where the time goes, and in the same run
+CrowdNav's way (one network call per action per env) and the ceiling this CPU's matrix
+products put on the networks (their multiply-adds per env-step against a measured GEMM).
+
 ``orca``: whole circle crossings with N agents (N = 5, 50, 500, 2000), hrlnav's
 ``Simulator.step`` against RVO2's ``do_step`` through the pyrvo wheel, same scene, same
 parameters, single thread. Prints agent-steps per second for both and their ratio.
@@ -263,6 +269,111 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
     return per_step
 
 
+def multiply_adds(net, humans: int) -> int:
+    """The multiply-adds of one value-network call on one state of ``humans`` humans:
+    per-human layers once per human, the rest once (LSTM: four gates of input and
+    hidden per human)."""
+    import torch
+
+    from hrlnav.baselines.value.nets import LSTMRL, SARL
+
+    def linear(module) -> int:
+        return sum(m.in_features * m.out_features for m in module.modules() if isinstance(m, torch.nn.Linear))
+
+    if isinstance(net, SARL):
+        return humans * (linear(net.embed) + linear(net.feature) + linear(net.attention)) + linear(net.value)
+    if isinstance(net, LSTMRL):
+        lstm = 4 * (net.lstm.input_size + net.lstm.hidden_size) * net.lstm.hidden_size
+        return humans * (linear(net.embed) + lstm) + linear(net.value)
+    return humans * linear(net)
+
+
+def gemm_rate(min_seconds: float) -> float:
+    """Multiply-adds per second of one float32 matrix product shaped as the networks'
+    widest layer at batch 64 (25,920 human rows x 150 -> 100), on one thread."""
+    import torch
+
+    a, b = torch.randn(25_920, 150), torch.randn(150, 100)
+    return 25_920 * 150 * 100 / mean_seconds(lambda: a @ b, min_seconds)
+
+
+def time_value_method(name: str, net, num_envs: int, humans: int, rate: float, min_seconds: float) -> dict:
+    """One value-based baseline's evaluation step, timed whole and by part."""
+    import torch
+
+    from hrlnav.baselines.value.joint_state import ACTIONS, Crowd, holonomic_actions, rotated_joint_state
+    from hrlnav.baselines.value.lookahead import CrowdNavReward, lookahead, values
+    from hrlnav.baselines.value.policy import ValuePolicy
+
+    policy = ValuePolicy(net, name)
+    sim = BatchSim("circle", num_envs, humans=humans, protect=False, stream="test")
+    obs = sim.reset()
+    whole = mean_seconds(lambda: sim.step(policy.act(sim, obs), local=True), min_seconds)
+    crowd = Crowd.of_sim(sim)
+    actions = holonomic_actions(1.0)
+
+    def geometry():
+        _, after = lookahead(crowd, actions, 0.25, CrowdNavReward())
+        return rotated_joint_state(after).reshape(num_envs * ACTIONS, humans, -1)
+
+    joint = geometry()
+    network = mean_seconds(lambda: values(net, joint), min_seconds)
+    geometry_s = mean_seconds(geometry, min_seconds)
+    still = np.zeros((num_envs, 2), np.float32)
+    world = mean_seconds(lambda: sim.step(still), min_seconds)
+    one_env = joint[:ACTIONS]
+
+    @torch.no_grad()
+    def crowdnav_env_step():  # CrowdNav's predict: a network call per action
+        for a in range(ACTIONS):
+            net(one_env[a : a + 1])
+
+    flops = 2 * ACTIONS * multiply_adds(net, humans)
+    return {
+        "method": name,
+        "env_steps_per_s": num_envs / whole,
+        "network_share": network / whole,
+        "lookahead_share": geometry_s / whole,
+        "world_share": world / whole,
+        "crowdnav_env_steps_per_s": 1 / mean_seconds(crowdnav_env_step, min_seconds),
+        "mflop_per_env_step": flops / 1e6,
+        "ceiling": 2 * rate / flops,
+    }
+
+
+def bench_lookahead(num_envs: int, humans: int, min_seconds: float) -> list[dict]:
+    """Times each value-based baseline's evaluation step; prints the table."""
+    import torch
+
+    from hrlnav.baselines.value.joint_state import ACTIONS
+    from hrlnav.baselines.value.nets import NETWORKS
+
+    torch.set_num_threads(1)
+    torch.manual_seed(0)
+    rate = gemm_rate(min_seconds)
+    print(
+        f"value-based evaluation, circle, {humans} humans, batch {num_envs}, {ACTIONS} actions, one torch "
+        f"thread (torch {torch.__version__}); GEMM here: {2 * rate / 1e9:.1f} GFLOP/s"
+    )
+    print(
+        f"{'method':>8} {'env-steps/s':>12} {'network':>8} {'lookahead':>10} {'world':>6} "
+        f"{'CrowdNav way':>13} {'speed-up':>9} {'MFLOP/step':>11} {'ceiling':>8}"
+    )
+    rows = []
+    for name, kind in NETWORKS.items():
+        row = time_value_method(name, kind().eval(), num_envs, humans, rate, min_seconds)
+        rows.append(row)
+        print(
+            f"{name:>8} {row['env_steps_per_s']:>12,.0f} {row['network_share']:>8.0%} {row['lookahead_share']:>10.0%} "
+            f"{row['world_share']:>6.0%} {row['crowdnav_env_steps_per_s']:>13,.0f} "
+            f"{row['env_steps_per_s'] / row['crowdnav_env_steps_per_s']:>8.1f}x "
+            f"{row['mflop_per_env_step']:>11.1f} {row['ceiling']:>8,.0f}",
+            flush=True,
+        )
+    print("ceiling: env-steps/s if the networks' multiply-adds ran at the GEMM's rate and nothing else took time")
+    return rows
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python benchmarks/bench.py", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="which", required=True)
@@ -277,8 +388,14 @@ def main(argv: list[str] | None = None) -> None:
     tr.add_argument("--scene", default="circle")
     tr.add_argument("--threads", type=int, default=1, help="torch threads")
     tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
+    la = sub.add_parser("lookahead", help="CADRL, LSTM-RL and SARL evaluation, env-steps/s, and its bounds")
+    la.add_argument("--envs", type=int, default=64)
+    la.add_argument("--humans", type=int, default=5)
+    la.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
     args = parser.parse_args(argv)
-    if args.which == "train":
+    if args.which == "lookahead":
+        bench_lookahead(args.envs, args.humans, args.seconds)
+    elif args.which == "train":
         bench_train(args.scene, args.threads, args.seconds)
     elif args.which == "orca":
         bench_orca(args.sizes, args.seconds)

@@ -270,8 +270,8 @@ def main(argv: list[str] | None = None) -> None:
     try:
         trained = train_method(argv[1:]) if argv[:1] == ["train"] else "hrl"
         train_config = method(trained).config_class()
-    except (ValueError, OSError) as e:
-        raise SystemExit(f"error: {' '.join(str(e).split())}") from None
+    except (ValueError, OSError) as bad:
+        raise SystemExit(f"error: {' '.join(str(bad).split())}") from None
 
     parser = _Parser(prog="hrlnav", description="Robot navigation among moving people.")
     sub = parser.add_subparsers(dest="command", required=True)
