@@ -89,7 +89,11 @@ def test_value_targets_on_a_hand_made_episode():
     rewards = np.array([0.0, -0.01, 1.0], np.float32)
     assert discounted_returns(rewards, d).tolist() == pytest.approx([d * -0.01 + d * d, -0.01 + d, 1.0])
     next_values = np.array([0.5, 0.8, 9.0], np.float32)
-    assert bootstrapped_targets(rewards, next_values, d).tolist() == pytest.approx([d * 0.5, -0.01 + d * 0.8, 1.0])
+    assert bootstrapped_targets(rewards, next_values, d, terminal=True).tolist() == pytest.approx(
+        [d * 0.5, -0.01 + d * 0.8, 1.0]
+    )
+    timed_out = bootstrapped_targets(rewards, next_values, d, terminal=False)
+    assert timed_out.tolist() == pytest.approx([d * 0.5, -0.01 + d * 0.8, 1.0 + d * 9.0])
 
 
 @pytest.mark.parametrize("name", list(NETWORKS))

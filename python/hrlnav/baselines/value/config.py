@@ -47,6 +47,9 @@ class Value:
     """...decayed linearly to this..."""
     epsilon_episodes: int = 4_000
     """...over this many training episodes."""
+    store_timeouts: bool = False
+    """Also learn from episodes that timed out, their last state bootstrapped from the
+    state it reached (CrowdNav keeps only successes and collisions: False)."""
 
     def humans_for(self, policy: str) -> int | None:
         """The training worlds' human count for ``policy`` (None: the scene's)."""

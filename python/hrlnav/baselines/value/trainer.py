@@ -10,7 +10,8 @@ Reads top to bottom:
    probability epsilon (``value.epsilon_*``, by training episode) and otherwise the
    lookahead's best. A finished success or collision episode is labelled as CrowdNav
    does, when it is stored: ``r_t + gamma^(dt v_pref) V_target(s_{t+1})``, its last
-   state ``r_T`` (timeouts are not stored, as in CrowdNav). Each finished episode earns
+   state ``r_T`` (timeouts are not stored, as in CrowdNav, unless ``value.store_timeouts``:
+   then the last state bootstraps from the one it reached). Each finished episode earns
    ``value.updates_per_episode`` minibatches; the target copies the network every
    ``value.target_every`` episodes.
 Rewards are CrowdNav's (``CrowdNavReward``); the robot acts with no ORCA protection, as
@@ -106,12 +107,14 @@ def discounted_returns(rewards: np.ndarray, discount: float) -> np.ndarray:
     return out.astype(np.float32)
 
 
-def bootstrapped_targets(rewards: np.ndarray, next_values: np.ndarray, discount: float) -> np.ndarray:
-    """RL labels of an episode that ended in success or collision: ``r_t + discount
-    V(s_{t+1})`` for every step but the last, whose label is its reward alone.
-    ``next_values[t]`` is the target network's value of the state after step ``t``."""
+def bootstrapped_targets(rewards: np.ndarray, next_values: np.ndarray, discount: float, terminal: bool) -> np.ndarray:
+    """RL labels of an episode: ``r_t + discount V(s_{t+1})``, ``next_values[t]`` being the
+    target network's value of the state after step ``t``; the last step's label is its
+    reward alone when the episode ended ``terminal`` (success, collision), not when it
+    timed out."""
     targets = rewards.astype(np.float64) + discount * next_values.astype(np.float64)
-    targets[-1] = rewards[-1]
+    if terminal:
+        targets[-1] = rewards[-1]
     return targets.astype(np.float32)
 
 
@@ -262,28 +265,33 @@ class ValueTrainer:
         chosen = torch.where(torch.from_numpy(explore), torch.from_numpy(random_actions), chosen)
         _, _, terminated, truncated, info = self.sim.step(self.actions[chosen].numpy().astype(np.float32))
         event = info["event"]
-        rewards = step_rewards(self.config, self.sim, self.sim.state(), event)
+        after = self.sim.state()
+        rewards = step_rewards(self.config, self.sim, after, event)
+        final = rotated_joint_state(Crowd.of_sim(self.sim, after)).numpy() if truncated.any() else None
         finished = 0
         for i in range(n):
             if event[i] == "reset":
                 continue
             self.trajectories[i].append((joint[i], float(rewards[i])))
             if terminated[i] or truncated[i]:
-                self._finish_episode(i, str(event[i]))
+                self._finish_episode(i, str(event[i]), final[i] if truncated[i] and final is not None else None)
                 finished += 1
         self.env_steps += int(np.sum(event != "reset"))
         return finished
 
-    def _finish_episode(self, i: int, outcome: str) -> None:
+    def _finish_episode(self, i: int, outcome: str, final: np.ndarray | None) -> None:
+        """Stores env ``i``'s finished episode, labelled; ``final`` is the joint state a
+        timed-out episode reached (a terminal one's last label needs none)."""
         run, self.trajectories[i] = self.trajectories[i], []
         self.episodes += 1
         self.recent = (self.recent + [outcome])[-100:]
-        if outcome in ("success", "collision"):
+        terminal = outcome in ("success", "collision")
+        if terminal or (self.config.value.store_timeouts and final is not None):
             states = np.stack([s for s, _ in run])
             rewards = np.array([r for _, r in run], np.float32)
-            after = np.concatenate([states[1:], states[-1:]])  # the last label ignores its next state
-            next_values = values(self.target, torch.from_numpy(after)).numpy()
-            self.memory.add(states, bootstrapped_targets(rewards, next_values, self.discount))
+            last = states[-1:] if final is None else final[None]
+            next_values = values(self.target, torch.from_numpy(np.concatenate([states[1:], last]))).numpy()
+            self.memory.add(states, bootstrapped_targets(rewards, next_values, self.discount, terminal))
             self.update_credit += self.config.value.updates_per_episode
         if self.episodes % self.config.value.target_every == 0:
             self.target.load_state_dict(self.net.state_dict())
