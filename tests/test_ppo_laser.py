@@ -248,13 +248,9 @@ def test_the_config_round_trips_through_toml_and_every_field_has_a_range_or_choi
 
 @pytest.mark.parametrize("scene", ["squeeze", "circle", "square", "concentric"])
 def test_each_scene_has_a_recipe_with_long_et_al_s_settings(scene):
+    """All but the learning rate, which the recipes raise for their short budget (their comment says why)."""
     path = Path(__file__).resolve().parents[1] / "configs" / f"{scene}-ppo-laser.toml"
     config = PPOConfig.from_toml(path)
     assert config.world.scene == scene and config.run.policy == "ppo-laser"
-    assert (config.ppo.gamma, config.ppo.gae_lambda, config.ppo.clip, config.ppo.lr, config.ppo.horizon) == (
-        0.99,
-        0.95,
-        0.1,
-        5e-5,
-        128,
-    )
+    assert (config.ppo.gamma, config.ppo.gae_lambda, config.ppo.clip, config.ppo.horizon) == (0.99, 0.95, 0.1, 128)
+    assert PPO().lr == 5e-5 and config.ppo.lr == 3e-4

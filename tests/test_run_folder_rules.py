@@ -1,5 +1,5 @@
 """What a run folder holds, and what train, branch and resume make of one (the rule is
-``hrlnav.hrl.trainer.claim_run_folder``): a new run takes a folder without run files, a resume
+``hrlnav.runs.claim_run_folder``): a new run takes a folder without run files, a resume
 one whose run reached a checkpoint; temporaries a kill left are cleaned up; refusals
 change nothing and fit on one line."""
 
@@ -12,10 +12,11 @@ from pathlib import Path
 
 import pytest
 
-import hrlnav.hrl.trainer
+import hrlnav.runs
 from hrlnav.cli import main
 from hrlnav.hrl import checkpoint
-from hrlnav.hrl.trainer import RUN_FILES, Trainer
+from hrlnav.hrl.trainer import Trainer
+from hrlnav.runs import RUN_FILES
 from test_training import TINY, tiny
 
 FLAGS = [f"--{k.replace('_', '-')}={v}" for k, v in TINY.items()]
@@ -114,7 +115,7 @@ write_atomic({str(cut / "checkpoint.pt")!r}, write)
     for new in ("fresh", "child"):
         (tmp_path / new).mkdir()
         (tmp_path / new / ".checkpoint.pt.abcd1234.tmp").write_text("orphan")
-    hrlnav.hrl.trainer.claim_run_folder(tmp_path / "fresh", "new")
+    hrlnav.runs.claim_run_folder(tmp_path / "fresh", "new")
     hrlnav.hrl.trainer.branch(cut, tmp_path / "child", {"steps": "100"})  # past the resumed 80
     assert not (tmp_path / "fresh" / ".checkpoint.pt.abcd1234.tmp").exists()
     assert not (tmp_path / "child" / ".checkpoint.pt.abcd1234.tmp").exists()

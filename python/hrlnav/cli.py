@@ -159,8 +159,10 @@ def train_method(argv: list[str]) -> str:
         return known.policy
     if known.config:
         return saved_policy(read_toml(Path(known.config)))
-    if known.resume or known.branch:
-        return run_policy(Path(known.resume or known.branch))
+    if known.resume:
+        return run_policy(Path(known.resume))
+    if known.branch:
+        return run_policy(Path(known.branch), file_ok=True)
     return "hrl"
 
 

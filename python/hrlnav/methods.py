@@ -57,9 +57,15 @@ def saved_policy(config: dict[str, Any]) -> str:
     return str(config.get("policy", "hrl"))
 
 
-def run_policy(folder: Path) -> str:
-    """The method of the run in ``folder`` (from its checkpoint's config)."""
+def run_policy(source: Path, file_ok: bool = False) -> str:
+    """The method of the run in the folder ``source`` (or, ``file_ok``, of the checkpoint
+    file ``source``: a branch's), from its checkpoint's config; a folder without one is
+    refused as a resume refuses it."""
     from hrlnav.hrl import checkpoint
+    from hrlnav.runs import claim_run_folder
 
-    _, saved = checkpoint.load_run(Path(folder) / "checkpoint.pt")
-    return saved_policy(saved)
+    source = Path(source)
+    if not (file_ok and source.is_file()):
+        claim_run_folder(source, "resume")
+        source = source / "checkpoint.pt"
+    return saved_policy(checkpoint.load_run(source)[1])

@@ -27,11 +27,8 @@ the same CPU and torch build).
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
-import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -43,8 +40,9 @@ from hrlnav.atomic import write_atomic
 from hrlnav.baselines.common import RUN_RANGES, UNGUARDED, BaselineRun
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
-from hrlnav.hrl.trainer import claim_run_folder, log_up_to, print_progress, steps_of, tensorboard_writer, validate
+from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
+from hrlnav.runs import ProgressLog, claim_run_folder, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -589,44 +587,19 @@ class PPOTrainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log_path = self.out / "progress.csv"
-        log_up_to(log_path, self.env_steps, LOG_FIELDS)
-        writer = tensorboard_writer(self.out, self.env_steps)
-        start, steps_at_start = time.perf_counter(), self.env_steps
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{NAME}/")
         try:
-            with log_path.open("a", newline="") as log_file:
-                log = csv.DictWriter(log_file, fieldnames=LOG_FIELDS)
-                while self.env_steps < stop:
-                    self.update(self.collect())
-                    val = None
-                    if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
-                        val, self.last_validation = self.validate(), self.env_steps
-                    success, collision = self._rates()
-                    elapsed = time.perf_counter() - start
-                    rate = round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1)
-                    row = dict(
-                        env_steps=self.env_steps,
-                        episodes=self.episodes,
-                        success=round(success, 4),
-                        collision=round(collision, 4),
-                        val_success=val,
-                        steps_per_s=rate,
-                        seconds=round(elapsed, 1),
-                        **{k: round(v, 5) for k, v in self.losses.items()},
-                    )
-                    log.writerow(row)
-                    log_file.flush()
-                    if writer is not None:
-                        for k, v in row.items():
-                            if isinstance(v, (int, float)) and k != "env_steps":
-                                writer.add_scalar(k, v, self.env_steps)
-                    print_progress(min(self.env_steps, c.steps), c.steps, success, collision, rate, val)
-                    if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
-                        self.save_checkpoint()
+            while self.env_steps < stop:
+                self.update(self.collect())
+                val = None
+                if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
+                    val, self.last_validation = self.validate(), self.env_steps
+                losses = {k: round(v, 5) for k, v in self.losses.items()}
+                log.write(self.env_steps, self.episodes, *self._rates(), val, **losses)
+                if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+                    self.save_checkpoint()
         finally:
-            if writer is not None:
-                writer.close()
-        print(file=sys.stderr)
+            log.close()
 
 
 def train(config: PPOConfig, out: Path) -> PPOTrainer:
@@ -640,15 +613,7 @@ def train(config: PPOConfig, out: Path) -> PPOTrainer:
 
 def resume(out: Path, steps: int | None = None) -> PPOTrainer:
     """Continues the run in ``out`` from its checkpoint; exact with the same step total."""
-    claim_run_folder(out, "resume")
-    path = Path(out) / "checkpoint.pt"
-    payload, saved = checkpoint.load_run(path)
-    config = PPOConfig().updated(saved, str(path))
-    if steps is not None:
-        config = config.updated({"run.steps": steps}, "--steps")
-        done = steps_of(payload, path)
-        if config.run.steps <= done:
-            raise ValueError(f"--steps {config.run.steps} is not past the checkpoint's {done} steps")
+    config, payload = resume_point(out, steps, lambda saved, source: PPOConfig().updated(saved, source))
     trainer = PPOTrainer(config, out, resume=payload)
     trainer.run()
     return trainer

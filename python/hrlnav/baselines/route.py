@@ -573,7 +573,8 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     Torch is seeded and the trainer's networks made (``hrlnav.hrl.trainer.make_networks``)
     before the start is loaded, as ``hrlnav train`` did, so its generator draws the
     minibatches that run drew."""
-    from hrlnav.hrl.trainer import claim_run_folder, make_networks, validate
+    from hrlnav.hrl.trainer import make_networks, validate
+    from hrlnav.runs import claim_run_folder
 
     config.validate()
     out = Path(out)

@@ -37,10 +37,6 @@ uninterrupted one (same seed on CPU, same bits).
 
 from __future__ import annotations
 
-import csv
-import math
-import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -48,13 +44,14 @@ import numpy as np
 import torch
 from torch import nn
 
-from hrlnav.atomic import remove_orphans, write_atomic
+from hrlnav.atomic import write_atomic
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
+from hrlnav.runs import ProgressLog, claim_run_folder, resume_point, steps_of
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
@@ -497,12 +494,7 @@ class Trainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log_path = self.out / "progress.csv"
-        log_up_to(log_path, self.env_steps)
-        log_file = log_path.open("a", newline="")
-        log = csv.DictWriter(log_file, fieldnames=LOG_FIELDS)
-        writer = tensorboard_writer(self.out, self.env_steps)
-        start, steps_at_start = time.perf_counter(), self.env_steps
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps)
         try:
             while self.env_steps < stop:
                 self.learn(self.collect_step())
@@ -510,34 +502,13 @@ class Trainer:
                 if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                     val, self.last_validation = self.validate(), self.env_steps
                 if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                    success, collision = self._rates()
-                    elapsed = time.perf_counter() - start
-                    rate = round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1)
-                    row = dict(
-                        env_steps=self.env_steps,
-                        episodes=self.episodes,
-                        success=round(success, 4),
-                        collision=round(collision, 4),
-                        val_success=val,
-                        steps_per_s=rate,
-                        seconds=round(elapsed, 1),
-                        **{k: round(v, 5) for k, v in self.losses.items()},
-                    )
-                    log.writerow(row)
-                    log_file.flush()
-                    if writer is not None:
-                        for k, v in row.items():
-                            if isinstance(v, (int, float)) and k != "env_steps":
-                                writer.add_scalar(k, v, self.env_steps)
-                    print_progress(self.env_steps, c.steps, success, collision, rate, val)
+                    losses = {k: round(v, 5) for k, v in self.losses.items()}
+                    log.write(self.env_steps, self.episodes, *self._rates(), val, **losses)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
         finally:
-            log_file.close()
-            if writer is not None:
-                writer.close()
-        print(file=sys.stderr)
+            log.close()
 
 
 def validate(policy: Policy, world, episodes: int) -> float:
@@ -553,95 +524,6 @@ def validate(policy: Policy, world, episodes: int) -> float:
             num_envs=min(50, episodes),
         )
     )
-
-
-def print_progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
-    width = 30
-    filled = int(width * done / total)
-    bar = "#" * filled + "." * (width - filled)
-    eta = (total - done) / rate if rate > 0 else math.inf
-    extra = f" val success {val:.2f}" if val is not None else ""
-    print(
-        f"\r[{bar}] {done}/{total} steps  success {success:.2f}  collision {collision:.2f}  "
-        f"{rate:.0f} steps/s  eta {eta / 60:.1f} min{extra}   ",
-        end="",
-        file=sys.stderr,
-        flush=True,
-    )
-
-
-def log_up_to(path: Path, env_steps: int, fields: tuple[str, ...] = LOG_FIELDS) -> None:
-    """Rewrites progress.csv (atomically, header first) with its rows up to ``env_steps``,
-    the step the run (re)starts from: a resumed run drops the rows its killed self wrote
-    after the checkpoint and writes them again; a fresh run gets the header alone. Rows
-    a kill cut short are dropped too."""
-    rows = []
-    if path.exists():
-        with path.open(newline="") as f:
-            for row in csv.DictReader(f):
-                try:
-                    if None in row.values() or None in row or int(row["env_steps"]) > env_steps:
-                        continue
-                except (KeyError, ValueError):
-                    continue
-                rows.append(row)
-
-    def write(tmp: str) -> None:
-        with open(tmp, "w", newline="") as f:
-            log = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
-            log.writeheader()
-            log.writerows(rows)
-
-    write_atomic(path, write)
-
-
-def tensorboard_writer(out: Path, env_steps: int = 0):
-    """A TensorBoard writer when the tensorboard package is installed; the CSV always. A
-    resumed run hides the events its killed self logged after the checkpoint."""
-    try:
-        from torch.utils.tensorboard import SummaryWriter
-    except ImportError:
-        return None
-    return SummaryWriter(str(out / "tensorboard"), purge_step=env_steps + 1 if env_steps else None)
-
-
-# What a run folder holds. A run folder is a folder holding any of these; its run reached
-# a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
-RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml")
-
-
-def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_FILES) -> None:
-    """The one rule for a run folder, for each way into one (``purpose``): ``new`` (train,
-    and a branch's ``--out``) takes a folder that does not exist or holds no run files;
-    ``resume`` takes a folder whose run reached a checkpoint. Refusals (``ValueError``
-    saying how to go on) touch nothing; an accepted folder loses the temporary files a
-    kill during a write left of its run files."""
-    out = Path(out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"{out} is a file, not a run folder")
-    held = [name for name in run_files if (out / name).exists()]
-    if purpose == "new":
-        if "checkpoint.pt" in held:
-            raise ValueError(
-                f"{out} already holds a run: use --resume {out} to continue it, or another --out "
-                f"(or delete the folder to start again)"
-            )
-        if held:
-            raise ValueError(
-                f"{out} already holds a run that never reached its first checkpoint "
-                f"({', '.join(held)}): delete the folder to start it again, or use another --out"
-            )
-    elif purpose == "resume":
-        if not held:
-            raise ValueError(f"{out} holds no run to resume (no {' or '.join(run_files[:3])})")
-        if "checkpoint.pt" not in held:
-            raise ValueError(
-                f"{out} holds a run that never reached its first checkpoint, so it cannot resume: "
-                f"delete the folder and train it again"
-            )
-    else:
-        raise ValueError(f"purpose must be new or resume, got {purpose!r}")
-    remove_orphans(out, run_files)
 
 
 def train(config: TrainConfig, out: Path) -> Trainer:
@@ -706,27 +588,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
 def resume(out: Path, steps: int | None = None) -> Trainer:
     """Continues the run in ``out`` from its checkpoint. With the same step total the
     continuation is exact; a new total also stretches the exploration-noise schedule."""
-    claim_run_folder(out, "resume")
-    path = Path(out) / "checkpoint.pt"
-    payload, saved = checkpoint.load_run(path)
-    config = TrainConfig.of_saved(saved, str(path), resuming=True)
-    if steps is not None:
-        config = config.updated({"run.steps": steps}, "--steps")
-        done = steps_of(payload, path)
-        if config.run.steps <= done:
-            raise ValueError(
-                f"--steps {config.run.steps} is not past the checkpoint's {done} steps: a resume "
-                f"continues from there (steps counts them too)"
-            )
+    config, payload = resume_point(out, steps, lambda saved, source: TrainConfig.of_saved(saved, source, resuming=True))
     trainer = Trainer(config, out, resume=payload)
     trainer.run()
     return trainer
-
-
-def steps_of(payload: dict[str, Any], path: Path) -> int:
-    """The env steps a checkpoint was saved at."""
-    counters = payload.get("counters", {})
-    try:
-        return int(counters.get("env_steps", 0))
-    except (AttributeError, TypeError, ValueError):
-        raise ValueError(f"checkpoint {path} has no readable env_steps: not a run's checkpoint.pt") from None

@@ -21,10 +21,8 @@ after one every world starts a fresh episode, so a resumed run continues exactly
 
 from __future__ import annotations
 
-import csv
 import math
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -41,14 +39,8 @@ from hrlnav.baselines.value.lookahead import best_actions, smallest_gap, values
 from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
-from hrlnav.hrl.trainer import (
-    claim_run_folder,
-    log_up_to,
-    print_progress,
-    steps_of,
-    tensorboard_writer,
-    validate,
-)
+from hrlnav.hrl.trainer import validate
+from hrlnav.runs import ProgressLog, claim_run_folder, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -378,12 +370,7 @@ class ValueTrainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log_path = self.out / "progress.csv"
-        log_up_to(log_path, self.env_steps, LOG_FIELDS)
-        log_file = log_path.open("a", newline="")
-        log = csv.DictWriter(log_file, fieldnames=LOG_FIELDS)
-        writer = tensorboard_writer(self.out, self.env_steps)
-        start, steps_at_start = time.perf_counter(), self.env_steps
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{c.policy}/")
         try:
             if not self.imitated:
                 il_loss = self.imitate()
@@ -396,35 +383,13 @@ class ValueTrainer:
                 if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                     val, self.last_validation = self.validate(), self.env_steps
                 if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                    success, collision = self._rates()
-                    elapsed = time.perf_counter() - start
-                    rate = round((self.env_steps - steps_at_start) / max(elapsed, 1e-9), 1)
-                    row = dict(
-                        env_steps=self.env_steps,
-                        episodes=self.episodes,
-                        success=round(success, 4),
-                        collision=round(collision, 4),
-                        epsilon=round(self.epsilon(), 4),
-                        loss=round(self.loss, 6),
-                        val_success=val,
-                        steps_per_s=rate,
-                        seconds=round(elapsed, 1),
-                    )
-                    log.writerow(row)
-                    log_file.flush()
-                    if writer is not None:
-                        for k, value in row.items():
-                            if isinstance(value, (int, float)) and k != "env_steps":
-                                writer.add_scalar(f"{self.config.run.policy}/{k}", value, self.env_steps)
-                    print_progress(self.env_steps, c.steps, success, collision, rate, val)
+                    extra = {"epsilon": round(self.epsilon(), 4), "loss": round(self.loss, 6)}
+                    log.write(self.env_steps, self.episodes, *self._rates(), val, **extra)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
         finally:
-            log_file.close()
-            if writer is not None:
-                writer.close()
-        print(file=sys.stderr)
+            log.close()
 
 
 def train(config: ValueConfig, out: Path) -> ValueTrainer:
@@ -438,14 +403,7 @@ def train(config: ValueConfig, out: Path) -> ValueTrainer:
 
 def resume(out: Path, steps: int | None = None) -> ValueTrainer:
     """Continues the run in ``out`` from its checkpoint."""
-    claim_run_folder(out, "resume")
-    path = Path(out) / "checkpoint.pt"
-    payload, saved = checkpoint.load_run(path)
-    config = ValueConfig.of_saved(saved, str(path))
-    if steps is not None:
-        config = config.updated({"run.steps": steps}, "--steps")
-        if config.run.steps <= steps_of(payload, path):
-            raise ValueError(f"--steps {config.run.steps} is not past the checkpoint's {steps_of(payload, path)} steps")
+    config, payload = resume_point(out, steps, ValueConfig.of_saved)
     trainer = ValueTrainer(config, out, resume=payload)
     trainer.run()
     return trainer
