@@ -21,15 +21,38 @@ def test_every_table_names_its_cells_and_the_papers_figures():
 
 def test_table_3_runs_the_shipped_concentric_policies():
     results = run_table(3, episodes=4)
-    assert [c.method for c, _ in results] == ["hrl", "hrl, route demo", "mono", "wait-go", "orca", "orca, bare"]
+    methods = [c.method for c, _ in results]
+    baselines = [row for name in ("cadrl", "lstm-rl", "sarl", "ppo-laser") for row in (name, name + ", guarded")]
+    assert methods == ["hrl", "hrl, route demo", "mono", *baselines, "wait-go", "orca", "orca, bare"]
     assert all(s["episodes"] == 4 and s["scene"] == "concentric" for _, s in results)
-    guards = [s["protection"] for _, s in results]
-    assert guards[3] == guards[4] == guards[0] != guards[5], "wait-go and ORCA run under the hierarchy's guard"
-    assert guards[5] == "plain ORCA protection (the spec's)"
+    guard = dict(zip(methods, (s["protection"] for _, s in results)))
+    hierarchy = guard["hrl"]
+    assert guard["wait-go"] == guard["orca"] == hierarchy, "wait-go and ORCA run under the hierarchy's guard"
+    assert all(guard[name + ", guarded"] == hierarchy for name in ("cadrl", "sarl", "ppo-laser"))
+    assert all(guard[name] == "no ORCA protection" for name in ("cadrl", "lstm-rl", "sarl", "ppo-laser"))
+    assert guard["orca, bare"] == "plain ORCA protection (the spec's)"
     assert results[1][0].paper is None, "the route demo is not the paper's method"
     text = format_table(3, results, robot_visible=False)
     assert "4 test episodes per cell, robot invisible to humans" in text
     assert "| concentric | hrl |" in text and "| 0.99 | 0.00 | 20.21 |" in text
+
+
+def test_the_baselines_rows_as_trained_carry_the_papers_figures():
+    cells = {(c.column, c.method): c.paper for c in TABLES[1][1]()}
+    assert cells["circle", "sarl"].success == 0.93 and cells["circle", "sarl, guarded"] is None
+    assert cells["squeeze", "cadrl"].success == 0.95 and cells["circle", "cadrl"] is None  # the paper's dash
+    assert cells["square", "ppo-laser"].collision == 0.47 and cells["circle", "lstm-rl"] is None
+    table2 = {(c.column, c.method): c.paper for c in TABLES[2][1]()}
+    assert table2["circle 8 m -> 16 m", "sarl"].nav_time is None  # a dash in the paper
+
+
+def test_rows_can_be_picked_and_an_unknown_row_is_refused():
+    results = run_table(1, episodes=2, methods=("orca", "orca, bare"))
+    assert [(c.column, c.method) for c, _ in results] == [
+        (scene, row) for scene in ("squeeze", "circle", "square") for row in ("orca", "orca, bare")
+    ]
+    with pytest.raises(ValueError, match="no row 'dqn'"):
+        run_table(1, episodes=2, methods=("dqn",))
 
 
 def test_an_unknown_table_is_refused_by_name():
