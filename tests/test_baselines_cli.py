@@ -2,6 +2,7 @@
 ``hrlnav eval --policy NAME``, in a subprocess as a user runs them, and the shipped
 baseline files."""
 
+import pathlib
 import subprocess
 import sys
 
@@ -63,3 +64,15 @@ def test_every_baseline_ships_for_every_scene():
     assert [p.stem for p in SHIPPED_BASELINES] == sorted(
         f"{scene}-{kind}" for scene in ("squeeze", "circle", "square", "concentric") for kind in BASELINE_KINDS
     )
+
+
+@pytest.mark.parametrize("path", SHIPPED_BASELINES, ids=lambda p: p.stem)
+def test_each_shipped_baseline_was_trained_by_its_recipe(path):
+    """configs/SCENE-NAME.toml holds the settings the shipped file's run trained with."""
+    from hrlnav.hrl import checkpoint
+    from hrlnav.methods import method, saved_policy
+
+    saved = checkpoint.load(path)["config"]
+    config_class = method(saved_policy(saved)).config_class()
+    recipe = pathlib.Path(__file__).resolve().parents[1] / "configs" / f"{path.stem}.toml"
+    assert config_class.from_toml(recipe) == config_class().updated(saved, str(path))

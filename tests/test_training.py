@@ -13,7 +13,7 @@ import hrlnav
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig
 from hrlnav.hrl.trainer import Trainer, resume
-from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, export_policy
+from hrlnav.policies import BASELINE_KINDS, HIERARCHICAL_KINDS, LearnedPolicy, export_policy
 from hrlnav.sim import Guard
 
 TINY = dict(
@@ -180,7 +180,9 @@ def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path
     assert not (tmp_path / "x.pt").exists(), "a refused export leaves no file"
 
 
-SHIPPED = sorted((pathlib.Path(hrlnav.__file__).parent / "policies").glob("*.pt"))
+ALL_SHIPPED = sorted((pathlib.Path(hrlnav.__file__).parent / "policies").glob("*.pt"))
+#: The hierarchy's and mono's files; the learned baselines' are tests/test_baselines_cli.py's.
+SHIPPED = [p for p in ALL_SHIPPED if not p.stem.endswith(tuple("-" + k for k in BASELINE_KINDS))]
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=[p.stem for p in SHIPPED])
@@ -221,7 +223,7 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
 
 
 def test_every_recipe_belongs_to_a_shipped_policy():
-    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == [p.stem for p in SHIPPED]
+    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == [p.stem for p in ALL_SHIPPED]
 
 
 def test_a_checkpoint_that_cannot_be_written_in_full_says_so_and_leaves_the_old_one(tmp_path):
