@@ -154,6 +154,15 @@ def test_a_corrupt_checkpoint_is_a_one_line_error(cut):
     assert_one_line_error(cli("train", "--resume", str(cut)), "truncated or corrupt")
 
 
+def test_a_checkpoint_of_another_shape_is_a_one_line_error(cut):
+    payload = checkpoint.load(cut / "checkpoint.pt")
+    del payload["nets"]
+    checkpoint.save(payload, cut / "checkpoint.pt")
+    assert_one_line_error(
+        cli("train", "--resume", str(cut)), "checkpoint does not match this trainer (KeyError: 'nets')"
+    )
+
+
 @pytest.mark.parametrize(
     "toml, fragment",
     [

@@ -177,3 +177,9 @@ def resume_point(out: Path, steps: int | None, config_of) -> tuple[Any, dict[str
                 f"continues from there (steps counts them too)"
             )
     return config, payload
+
+
+def outcome_rates(recent: list[str]) -> tuple[float, float]:
+    """The success and collision shares of the recent training episodes' outcomes."""
+    n = max(len(recent), 1)
+    return recent.count("success") / n, recent.count("collision") / n

@@ -42,7 +42,7 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
-from hrlnav.runs import ProgressLog, claim_run_folder, resume_point
+from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -553,7 +553,7 @@ class PPOTrainer:
         }
 
     def _restore(self, payload: dict[str, Any]) -> None:
-        try:
+        with checkpoint.restoring():
             self.net.load_state_dict(payload["nets"]["net"])
             self.opt.load_state_dict(payload["nets"]["opt"])
             for k in self.COUNTERS:
@@ -562,10 +562,6 @@ class PPOTrainer:
             self.losses = {str(k): float(v) for k, v in payload.get("losses", {}).items()}
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
-        except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
-            raise ValueError(
-                f"checkpoint does not match this trainer ({type(e).__name__}: {checkpoint.first_line(e)})"
-            ) from None
         for group in self.opt.param_groups:
             group["lr"] = self.config.ppo.lr
 
@@ -575,10 +571,6 @@ class PPOTrainer:
         self.last_checkpoint = self.env_steps
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
-
-    def _rates(self) -> tuple[float, float]:
-        n = max(len(self.recent), 1)
-        return self.recent.count("success") / n, self.recent.count("collision") / n
 
     def run(self, until: int | None = None) -> None:
         """Trains to ``config.run.steps`` environment steps, rollout by rollout (the last
@@ -595,7 +587,7 @@ class PPOTrainer:
                 if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                     val, self.last_validation = self.validate(), self.env_steps
                 losses = {k: round(v, 5) for k, v in self.losses.items()}
-                log.write(self.env_steps, self.episodes, *self._rates(), val, **losses)
+                log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
         finally:

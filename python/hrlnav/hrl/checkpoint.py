@@ -7,6 +7,8 @@ code from the file.
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -100,3 +102,13 @@ def first_line(error: BaseException, limit: int = 200) -> str:
     lines = str(error).strip().splitlines()
     text = lines[0] if lines else ""
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+@contextlib.contextmanager
+def restoring() -> Iterator[None]:
+    """Around a trainer's restore from a checkpoint payload: whatever a payload of another
+    trainer or version breaks becomes one ``ValueError`` of one line."""
+    try:
+        yield
+    except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
+        raise ValueError(f"checkpoint does not match this trainer ({type(e).__name__}: {first_line(e)})") from None

@@ -51,7 +51,7 @@ from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
-from hrlnav.runs import ProgressLog, claim_run_folder, resume_point, steps_of
+from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point, steps_of
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
@@ -442,7 +442,7 @@ class Trainer:
         }
 
     def _restore(self, payload: dict[str, Any]) -> None:
-        try:
+        with checkpoint.restoring():
             for name, value in payload["nets"].items():
                 getattr(self, name).load_state_dict(value)
             self.replay.load_state_dict(checkpoint.from_storable(payload["replay"]))
@@ -456,10 +456,6 @@ class Trainer:
             self.losses = {str(k): float(v) for k, v in payload.get("losses", {}).items()}
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
-        except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
-            raise ValueError(
-                f"checkpoint does not match this trainer ({type(e).__name__}: {checkpoint.first_line(e)})"
-            ) from None
         # The optimizers and the low memory come back with the values they were saved
         # with; the config's own apply (they differ only in a branch).
         c = self.config
@@ -484,10 +480,6 @@ class Trainer:
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
 
-    def _rates(self) -> tuple[float, float]:
-        n = max(len(self.recent), 1)
-        return self.recent.count("success") / n, self.recent.count("collision") / n
-
     def run(self, until: int | None = None) -> None:
         """Trains to ``config.run.steps`` environment steps (or stops early at ``until``, as
         an interrupted run would; ``resume`` then continues it exactly)."""
@@ -503,7 +495,7 @@ class Trainer:
                     val, self.last_validation = self.validate(), self.env_steps
                 if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
                     losses = {k: round(v, 5) for k, v in self.losses.items()}
-                    log.write(self.env_steps, self.episodes, *self._rates(), val, **losses)
+                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()

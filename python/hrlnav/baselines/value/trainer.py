@@ -40,7 +40,7 @@ from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import validate
-from hrlnav.runs import ProgressLog, claim_run_folder, resume_point
+from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -338,7 +338,7 @@ class ValueTrainer:
         }
 
     def _restore(self, payload: dict[str, Any]) -> None:
-        try:
+        with checkpoint.restoring():
             self.net.load_state_dict(payload["value_net"])
             self.target.load_state_dict(payload["target_net"])
             self.opt.load_state_dict(payload["optimizer"])
@@ -348,10 +348,6 @@ class ValueTrainer:
             self.recent = list(payload["recent"])
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
-        except (AttributeError, IndexError, KeyError, RuntimeError, TypeError, ValueError) as e:
-            raise ValueError(
-                f"checkpoint does not match this trainer ({type(e).__name__}: {checkpoint.first_line(e)})"
-            ) from None
 
     def save_checkpoint(self) -> None:
         """Saves, then restarts the worlds (running episodes are dropped, unstored)."""
@@ -359,10 +355,6 @@ class ValueTrainer:
         self.last_checkpoint = self.env_steps
         checkpoint.save(self.state(), self.out / "checkpoint.pt")
         self._start_episodes()
-
-    def _rates(self) -> tuple[float, float]:
-        n = max(len(self.recent), 1)
-        return self.recent.count("success") / n, self.recent.count("collision") / n
 
     def run(self, until: int | None = None) -> None:
         """Imitates (once), then trains to ``config.run.steps`` env steps (or stops early
@@ -384,7 +376,7 @@ class ValueTrainer:
                     val, self.last_validation = self.validate(), self.env_steps
                 if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
                     extra = {"epsilon": round(self.epsilon(), 4), "loss": round(self.loss, 6)}
-                    log.write(self.env_steps, self.episodes, *self._rates(), val, **extra)
+                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **extra)
                     self.last_log = self.env_steps
                 if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                     self.save_checkpoint()
