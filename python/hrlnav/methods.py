@@ -65,6 +65,8 @@ def run_policy(source: Path, file_ok: bool = False) -> str:
     from hrlnav.runs import claim_run_folder
 
     source = Path(source)
+    if file_ok and not source.exists():
+        raise ValueError(f"{source} does not exist")
     if not (file_ok and source.is_file()):
         claim_run_folder(source, "resume")
         source = source / "checkpoint.pt"
