@@ -10,9 +10,11 @@ of ``tests/reference.py`` (built like CrowdNav's: Python loops, RVO2 through pyr
 numpy laser).
 
 ``train``: where a training env-step's time goes, on the real ``Trainer`` with the
-default config (16 circle worlds): the simulator step alone, collecting (simulator,
-actor inference with exploration, replay bookkeeping), one low-level update and one
-high-level update; then the env-steps/s these imply at the configured update rates.
+default config (16 circle worlds) or ``--set``'s changes to it (``--set batch_size=512
+--set updates_per_step=0.0625``: a larger batch less often): the simulator step alone,
+collecting (simulator, actor inference with exploration, replay bookkeeping), one
+low-level update and one high-level update; then the env-steps/s these imply at the
+configured update rates.
 
 ``lookahead``: the value-based baselines' evaluation (CADRL, LSTM-RL, SARL choosing among
 81 actions by a one-step lookahead) at batch 64 in circle with 5 humans: real env-steps/s
@@ -31,6 +33,7 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -221,8 +224,16 @@ def mean_seconds(fn, min_seconds: float) -> float:
             return elapsed / calls
 
 
-def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
-    """Times the parts of a training step; returns them in seconds and prints the table."""
+def setting(text: str) -> str:
+    """A ``--set`` argument: ``name=value``."""
+    if "=" not in text:
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return text
+
+
+def bench_train(scene: str, threads: int, min_seconds: float, settings: Sequence[str] = ()) -> dict:
+    """Times the parts of a training step; returns them in seconds and prints the table.
+    ``settings``: ``name=value`` changes to the config, as ``hrlnav train``'s flags take them."""
     import tempfile
 
     import torch
@@ -230,7 +241,8 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
     from hrlnav.hrl.config import TrainConfig
     from hrlnav.hrl.trainer import Trainer
 
-    config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads}, "bench")
+    changes = dict(setting.split("=", 1) for setting in settings)
+    config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads, **changes}, "bench --set")
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, Path(out))
         options = 0
@@ -253,6 +265,7 @@ def bench_train(scene: str, threads: int, min_seconds: float) -> dict:
     print(
         f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
         f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part"
+        + (f", {' '.join(settings)}" if settings else "")
     )
     print(
         f"  one low-level update (batch {config.low.batch_size}): {low * 1e3:.1f} ms, "
@@ -388,6 +401,9 @@ def main(argv: list[str] | None = None) -> None:
     tr.add_argument("--scene", default="circle")
     tr.add_argument("--threads", type=int, default=1, help="torch threads")
     tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
+    tr.add_argument(
+        "--set", type=setting, action="append", default=[], metavar="NAME=VALUE", help="a config change (repeatable)"
+    )
     la = sub.add_parser("lookahead", help="CADRL, LSTM-RL and SARL evaluation, env-steps/s, and its bounds")
     la.add_argument("--envs", type=int, default=64)
     la.add_argument("--humans", type=int, default=5)
@@ -396,7 +412,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.which == "lookahead":
         bench_lookahead(args.envs, args.humans, args.seconds)
     elif args.which == "train":
-        bench_train(args.scene, args.threads, args.seconds)
+        bench_train(args.scene, args.threads, args.seconds, args.set)
     elif args.which == "orca":
         bench_orca(args.sizes, args.seconds)
     elif args.which == "sim":

@@ -2,6 +2,11 @@
 
 Observations are stored with the laser in float16 (3 mm steps at 6 m), which halves the
 memory of the dominant 9 x 360 part; everything else is float32.
+
+Batches come out as torch tensors gathered by ``gather``: the rows a numpy generator
+draws (the same draws as ever), picked and widened by torch, which does the float16 to
+float32 conversion about four times faster than numpy's ``astype`` (benchmarks: the
+laser's gather was a tenth of a low-level update).
 """
 
 from __future__ import annotations
@@ -9,6 +14,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+import torch
 
 from hrlnav.hrl.nets import BEAMS, LASER_CHANNELS, VECTOR
 
@@ -45,19 +51,11 @@ class TransitionBuffer:
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
 
-    def take(self, idx: np.ndarray) -> dict[str, np.ndarray]:
-        return {
-            "laser": self.laser[idx].astype(np.float32),
-            "vector": self.vector[idx],
-            "action": self.action[idx],
-            "reward": self.reward[idx],
-            "next_laser": self.next_laser[idx].astype(np.float32),
-            "next_vector": self.next_vector[idx],
-            "terminal": self.terminal[idx],
-            "pace": self.pace[idx],
-        }
-
     ARRAYS = ("laser", "vector", "action", "reward", "next_laser", "next_vector", "terminal", "pace")
+
+    def take(self, idx: np.ndarray) -> dict[str, torch.Tensor]:
+        """Rows ``idx`` as float32 tensors."""
+        return widened({k: gather(getattr(self, k), idx) for k in self.ARRAYS})
 
     def state_dict(self) -> dict:
         return filled_state(self, self.ARRAYS)
@@ -67,6 +65,20 @@ class TransitionBuffer:
         # get the fresh buffer's ones.
         self.__init__(int(state["capacity"]))  # type: ignore[misc]
         load_filled_state(self, state)
+
+
+LASERS = ("laser", "next_laser")
+
+
+def gather(array: np.ndarray, idx: np.ndarray) -> torch.Tensor:
+    """Rows ``idx`` of ``array`` as a tensor of its dtype (float16 lasers stay float16,
+    so that joining two memories' rows moves half the bytes before ``widened``)."""
+    return torch.from_numpy(array).index_select(0, torch.from_numpy(np.asarray(idx, np.int64)))
+
+
+def widened(batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """``batch`` with its float16 lasers as float32 (exact: every float16 is a float32)."""
+    return {k: v.float() if k in LASERS else v for k, v in batch.items()}
 
 
 def filled_state(buffer: Any, arrays: tuple[str, ...]) -> dict:
@@ -106,16 +118,21 @@ class OptionReplay:
     def add_option(self, transitions: dict[str, np.ndarray], collided: bool) -> None:
         (self.fail if collided else self.success).add(**transitions)
 
-    def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
-        """n transitions: ``success_share`` of them from successes (all from one side
-        while the other is empty)."""
+    def sample(self, n: int, rng: np.random.Generator) -> dict[str, torch.Tensor]:
+        """n transitions as float32 tensors: ``success_share`` of them from successes, then
+        the failures' (all from one side while the other is empty)."""
         if len(self.fail) == 0 or len(self.success) == 0:
             only = self.success if len(self.fail) == 0 else self.fail
             return only.take(rng.integers(0, len(only), n))
         k = int(round(n * self.success_share))
-        a = self.success.take(rng.integers(0, len(self.success), k))
-        b = self.fail.take(rng.integers(0, len(self.fail), n - k))
-        return {key: np.concatenate([a[key], b[key]]) for key in a}
+        a = rng.integers(0, len(self.success), k)
+        b = rng.integers(0, len(self.fail), n - k)
+        return widened(
+            {
+                key: torch.cat([gather(getattr(self.success, key), a), gather(getattr(self.fail, key), b)])
+                for key in TransitionBuffer.ARRAYS
+            }
+        )
 
     def state_dict(self) -> dict:
         return {
@@ -163,19 +180,13 @@ class SubgoalReplay:
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
 
-    def sample(self, n: int, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    def sample(self, n: int, rng: np.random.Generator) -> dict[str, torch.Tensor]:
+        """n options as float32 tensors."""
         idx = rng.integers(0, self.size, n)
-        batch = {
-            "laser": self.laser[idx].astype(np.float32),
-            "vector": self.vector[idx],
-            "offset": self.offset[idx],
-            "reward": self.reward[idx],
-        }
+        names: tuple[str, ...] = ("laser", "vector", "offset", "reward")
         if self.bootstrapped:
-            batch.update(
-                next_laser=self.next_laser[idx].astype(np.float32), next_vector=self.next_vector[idx], end=self.end[idx]
-            )
-        return batch
+            names += ("next_laser", "next_vector", "end")
+        return widened({k: gather(getattr(self, k), idx) for k in names})
 
     def state_dict(self) -> dict:
         names: tuple[str, ...] = ("laser", "vector", "offset", "reward")

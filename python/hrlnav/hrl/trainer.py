@@ -79,9 +79,12 @@ NETWORKS = ("actor", "critic", "actor_target", "critic_target", "high_actor", "h
 
 
 def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
+    """``target = (1 - tau) target + tau source``, each parameter as ``mul_`` then
+    ``add_`` did one by one (same bits), in two multi-tensor calls."""
     with torch.no_grad():
-        for t, s in zip(target.parameters(), source.parameters()):
-            t.mul_(1 - tau).add_(s, alpha=tau)
+        targets = list(target.parameters())
+        torch._foreach_mul_(targets, 1 - tau)
+        torch._foreach_add_(targets, list(source.parameters()), alpha=tau)
 
 
 def hard_update(target: nn.Module, source: nn.Module) -> None:
@@ -105,8 +108,11 @@ def make_networks(laser_range: float, v_pref: float, subgoal_radius: float) -> d
     return nets
 
 
-def tensors(batch: dict[str, np.ndarray]) -> dict[str, torch.Tensor]:
-    return {k: torch.as_tensor(v) for k, v in batch.items()}
+def adam(net: nn.Module, lr: float) -> torch.optim.Adam:
+    """Adam over ``net``'s parameters. ``foreach`` (multi-tensor) takes the same steps as
+    the default per-parameter loop on CPU, bit for bit; ``fused`` would be a little faster
+    but rounds differently, and a resumed run must continue its parent's bits."""
+    return torch.optim.Adam(net.parameters(), lr=lr, foreach=True)
 
 
 class Trainer:
@@ -150,11 +156,11 @@ class Trainer:
         # Networks and their optimizers.
         for name, net in make_networks(float(sim_config["laser_range"]), self.v_pref, self.subgoal_radius).items():
             setattr(self, name, net)
-        self.actor_opt = torch.optim.Adam(self.actor.parameters(), lr=c.low.actor_lr)
-        self.critic_opt = torch.optim.Adam(self.critic.parameters(), lr=c.low.critic_lr)
+        self.actor_opt = adam(self.actor, c.low.actor_lr)
+        self.critic_opt = adam(self.critic, c.low.critic_lr)
         self.hierarchical = c.run.policy == "hrl"
-        self.high_actor_opt = torch.optim.Adam(self.high_actor.parameters(), lr=c.high.actor_lr)
-        self.high_critic_opt = torch.optim.Adam(self.high_critic.parameters(), lr=c.high.critic_lr)
+        self.high_actor_opt = adam(self.high_actor, c.high.actor_lr)
+        self.high_critic_opt = adam(self.high_critic, c.high.critic_lr)
 
         # Memories.
         self.replay = OptionReplay(c.low.replay_size, c.low.success_share)
@@ -302,7 +308,7 @@ class Trainer:
 
     def update_low(self) -> None:
         c = self.config.low
-        b = tensors(self.replay.sample(c.batch_size, self.rng))
+        b = self.replay.sample(c.batch_size, self.rng)
         pace = b["pace"][:, None]  # the actor proposes at full scale; its option caps the speed
         with torch.no_grad():
             next_action = self.actor_target(b["next_laser"], b["next_vector"]) * pace
@@ -330,7 +336,7 @@ class Trainer:
 
     def update_high(self) -> None:
         c = self.config.high
-        b = tensors(self.high_replay.sample(c.batch_size, self.rng))
+        b = self.high_replay.sample(c.batch_size, self.rng)
         target = b["reward"]
         if self.bootstraps:
             with torch.no_grad():
@@ -457,7 +463,8 @@ class Trainer:
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
         # The optimizers and the low memory come back with the values they were saved
-        # with; the config's own apply (they differ only in a branch).
+        # with; the config's own apply (they differ only in a branch), and ``adam``'s
+        # multi-tensor steps (older checkpoints saved the per-parameter loop's, same bits).
         c = self.config
         for opt, lr in (
             (self.actor_opt, c.low.actor_lr),
@@ -466,7 +473,7 @@ class Trainer:
             (self.high_critic_opt, c.high.critic_lr),
         ):
             for group in opt.param_groups:
-                group["lr"] = lr
+                group["lr"], group["foreach"] = lr, True
         self.replay.success_share = c.low.success_share
 
     def save_checkpoint(self) -> None:
