@@ -58,13 +58,19 @@ def demo(agents: int, radius: float, steps: int) -> int:
 
 
 def load_policy(
-    kind: str, checkpoint: str | None, scene: str, guard_changes: dict | None = None, guarded: bool = False
+    kind: str,
+    checkpoint: str | None,
+    scene: str,
+    guard_changes: dict | None = None,
+    guarded: bool = False,
+    device: str = "cpu",
 ):
     """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one, under
     its own guard (with ``guarded``, the hierarchy's: ``Guard()``) with ``guard_changes``
-    (``Guard`` fields) applied."""
+    (``Guard`` fields) applied; a hierarchy's or mono's actors run on ``device``."""
     import dataclasses
 
+    from hrlnav.devices import torch_device
     from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_policy
     from hrlnav.sim.guard import Guard
 
@@ -77,6 +83,10 @@ def load_policy(
             raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
     elif checkpoint is not None and policy.name != kind:
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
+    if device != "cpu":
+        if not isinstance(policy, LearnedPolicy):
+            raise SystemExit(f"error: --device is for hrl, route and mono policies; {kind} runs on the CPU")
+        policy.to(torch_device(device))
     if guarded:
         policy.guard = Guard()
     if guard_changes:  # the world checks the values when the policy runs
@@ -183,7 +193,7 @@ def write_text(path: str, text: str) -> None:
 def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.evaluate import evaluate
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     report = evaluate(
         policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream, robot_visible=args.robot_visible
     )
@@ -205,7 +215,7 @@ def cmd_table(args: argparse.Namespace) -> None:
 def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
-    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded)
+    policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     traj = record_episode(
         policy, args.scene, seed=args.seed, size=args.size, stream=args.stream, robot_visible=args.robot_visible
     )
@@ -264,6 +274,7 @@ class _Parser(argparse.ArgumentParser):
 
 def main(argv: list[str] | None = None) -> None:
     from hrlnav.baselines.route import RouteConfig
+    from hrlnav.devices import DEVICES
     from hrlnav.hrl.config import Guard
     from hrlnav.methods import METHODS, method
     from hrlnav.policies import BASELINE_KINDS
@@ -315,6 +326,13 @@ def main(argv: list[str] | None = None) -> None:
             "baselines' own is none, as they trained)",
         )
         e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
+        e.add_argument(
+            "--device",
+            choices=DEVICES,
+            default="cpu",
+            help="where a hierarchy's or mono's actors run (auto: cuda when present); only cpu gives the same "
+            "bits on every run",
+        )
         e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])
         e.add_argument("--size", type=float, default=8.0)
         e.add_argument("--stream", default="test", choices=["train", "val", "test"])

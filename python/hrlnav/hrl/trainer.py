@@ -45,6 +45,7 @@ import torch
 from torch import nn
 
 from hrlnav.atomic import write_atomic
+from hrlnav.devices import torch_device
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
@@ -85,6 +86,11 @@ def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
         targets = list(target.parameters())
         torch._foreach_mul_(targets, 1 - tau)
         torch._foreach_add_(targets, list(source.parameters()), alpha=tau)
+
+
+def on_cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A state dict on the CPU: policy files load on machines without a GPU."""
+    return {k: v.cpu() for k, v in state.items()}
 
 
 def hard_update(target: nn.Module, source: nn.Module) -> None:
@@ -133,7 +139,9 @@ class Trainer:
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
-        torch.use_deterministic_algorithms(True)
+        self.device = torch_device(c.run.device)
+        # Deterministic kernels: the same bits every run on CPU; CUDA only warns where it has none.
+        torch.use_deterministic_algorithms(True, warn_only=self.device.type != "cpu")
         torch.manual_seed(c.run.seed)
         self.rng = np.random.default_rng(c.run.seed)
         self.guard, self.rule = c.guard, SubgoalRule.of_config(c)
@@ -155,7 +163,7 @@ class Trainer:
 
         # Networks and their optimizers.
         for name, net in make_networks(float(sim_config["laser_range"]), self.v_pref, self.subgoal_radius).items():
-            setattr(self, name, net)
+            setattr(self, name, net.to(self.device))
         self.actor_opt = adam(self.actor, c.low.actor_lr)
         self.critic_opt = adam(self.critic, c.low.critic_lr)
         self.hierarchical = c.run.policy == "hrl"
@@ -213,7 +221,7 @@ class Trainer:
             return
         obs = self.sim.observe()
         with torch.no_grad():
-            offsets = self.high_actor(torch.as_tensor(obs["laser"]), vector_of(obs)).numpy()
+            offsets = self.high_actor(self._tensor(obs["laser"]), vector_of(obs).to(self.device)).cpu().numpy()
         noisy = offsets + self.rng.normal(0, self.config.high.noise, offsets.shape)
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
         vector = vector_of(obs).numpy()
@@ -228,6 +236,12 @@ class Trainer:
         self.pace[mask] = pace[mask]
         self.sim.set_subgoal_offsets(offsets, mask)
 
+    def _tensor(self, array: np.ndarray) -> torch.Tensor:
+        return torch.as_tensor(array, device=self.device)
+
+    def _on_device(self, batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+        return {k: v.to(self.device) for k, v in batch.items()}
+
     def _noise_std(self) -> float:
         c = self.config
         frac = min(1.0, self.env_steps / c.run.steps)
@@ -237,7 +251,7 @@ class Trainer:
         """One step of every world; returns how many options finished."""
         laser, vector = self.obs
         with torch.no_grad():
-            action = self.actor(torch.as_tensor(laser), torch.as_tensor(vector)).numpy()
+            action = self.actor(self._tensor(laser), self._tensor(vector)).cpu().numpy()
         noisy = action + self.rng.normal(0, self._noise_std(), action.shape)
         pace = self.pace.copy()  # this step's options' caps: replanning below changes them
         action = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.v_pref).numpy() * pace[:, None]
@@ -308,7 +322,7 @@ class Trainer:
 
     def update_low(self) -> None:
         c = self.config.low
-        b = self.replay.sample(c.batch_size, self.rng)
+        b = self._on_device(self.replay.sample(c.batch_size, self.rng))
         pace = b["pace"][:, None]  # the actor proposes at full scale; its option caps the speed
         with torch.no_grad():
             next_action = self.actor_target(b["next_laser"], b["next_vector"]) * pace
@@ -336,7 +350,7 @@ class Trainer:
 
     def update_high(self) -> None:
         c = self.config.high
-        b = self.high_replay.sample(c.batch_size, self.rng)
+        b = self._on_device(self.high_replay.sample(c.batch_size, self.rng))
         target = b["reward"]
         if self.bootstraps:
             with torch.no_grad():
@@ -408,8 +422,8 @@ class Trainer:
             "laser_range": float(self.sim.config["laser_range"]),
             "low_scale": self.v_pref,
             "high_scale": self.subgoal_radius,
-            "low": self.actor.state_dict(),
-            "high": self.high_actor.state_dict() if self.hierarchical else None,
+            "low": on_cpu(self.actor.state_dict()),
+            "high": on_cpu(self.high_actor.state_dict()) if self.hierarchical else None,
         }
 
     def state(self) -> dict[str, Any]:

@@ -28,7 +28,8 @@ INFERENCE_ROWS = 64
 def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
     """``actor``'s actions (B, 2) for a ``BatchSim`` observation, in the fixed layout of
     ``INFERENCE_ROWS`` rows per pass."""
-    laser, vector = torch.as_tensor(obs["laser"]), vector_of(obs)
+    device = actor.scale.device
+    laser, vector = torch.as_tensor(obs["laser"], device=device), vector_of(obs).to(device)
     rows = len(laser)
     padded = -(-rows // INFERENCE_ROWS) * INFERENCE_ROWS
     if padded != rows:
@@ -43,7 +44,7 @@ def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
         ]
     finally:
         torch.set_num_threads(threads)
-    return torch.cat(out)[:rows].numpy()
+    return torch.cat(out)[:rows].cpu().numpy()
 
 
 class LearnedPolicy:
@@ -85,6 +86,13 @@ class LearnedPolicy:
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
         velocity = infer(self.low, obs)
         return velocity * self.pace[:, None] if self.pace is not None else velocity
+
+    def to(self, device: torch.device) -> LearnedPolicy:
+        """Runs the actors on ``device`` (CPU: the same bits on every run; CUDA: faster)."""
+        self.low.to(device)
+        if self.high is not None:
+            self.high.to(device)
+        return self
 
     @classmethod
     def load(cls, path: Path) -> LearnedPolicy:
