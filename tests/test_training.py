@@ -28,6 +28,7 @@ TINY = dict(
     val_every=10_000,
     val_episodes=4,
     updates_per_step=0.25,
+    high_updates_per_option=2.0,
 )
 
 

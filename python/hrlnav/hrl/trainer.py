@@ -83,9 +83,10 @@ def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
     """``target = (1 - tau) target + tau source``, each parameter as ``mul_`` then
     ``add_`` did one by one (same bits), in two multi-tensor calls."""
     with torch.no_grad():
-        targets = list(target.parameters())
+        targets: list[torch.Tensor] = list(target.parameters())
+        sources: list[torch.Tensor] = list(source.parameters())
         torch._foreach_mul_(targets, 1 - tau)
-        torch._foreach_add_(targets, list(source.parameters()), alpha=tau)
+        torch._foreach_add_(targets, sources, alpha=tau)
 
 
 def on_cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
