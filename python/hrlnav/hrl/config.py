@@ -65,7 +65,7 @@ class Low:
     """Transitions collected before updates begin."""
     updates_per_step: float = 0.03125
     """Gradient updates per environment step (0: the low level never learns). Updates bound
-    training on CPU; a 1/8 of the first recipes' 0.25 learns as well per update and 7x faster."""
+    training on CPU: 1/8 of the first recipes' 0.25, at which Table 1's targets still hold."""
     noise_start: float = 0.4
     """Std of Gaussian exploration noise on actions (m/s) at the start of training..."""
     noise_end: float = 0.05

@@ -4,9 +4,8 @@ Observations are stored with the laser in float16 (3 mm steps at 6 m), which hal
 memory of the dominant 9 x 360 part; everything else is float32.
 
 Batches come out as torch tensors gathered by ``gather``: the rows a numpy generator
-draws (the same draws as ever), picked and widened by torch, which does the float16 to
-float32 conversion about four times faster than numpy's ``astype`` (benchmarks: the
-laser's gather was a tenth of a low-level update).
+draws (the same draws as ever), picked and widened by torch, which converts float16 to
+float32 several times faster than numpy's ``astype``.
 """
 
 from __future__ import annotations
