@@ -401,10 +401,15 @@ def main(argv: list[str] | None = None) -> None:
         "clone-route": cmd_clone_route,
     }
     if args.command in commands:
+        from hrlnav.runs import Interrupted
+
         try:
             commands[args.command](args)
         except (ValueError, OSError) as e:  # bad input, or a file that cannot be written: one line
             raise SystemExit(f"error: {' '.join(str(e).split())}") from None
+        except Interrupted as stop:  # Ctrl-C or SIGTERM: the run checkpointed; say how to go on
+            print(f"{stop}; continue it with: hrlnav train --resume {stop.out}", file=sys.stderr)
+            sys.exit(128 + stop.signum)
     elif args.command == "demo":
         sys.exit(demo(args.agents, args.radius, args.steps))
 

@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import csv
 import math
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -183,3 +185,41 @@ def outcome_rates(recent: list[str]) -> tuple[float, float]:
     """The success and collision shares of the recent training episodes' outcomes."""
     n = max(len(recent), 1)
     return recent.count("success") / n, recent.count("collision") / n
+
+
+class Interrupted(Exception):
+    """A run that stopped on SIGINT or SIGTERM (``signum``) after writing its checkpoint at
+    ``steps`` env steps into ``out``; ``hrlnav train`` exits with 128 + ``signum``."""
+
+    def __init__(self, signum: int, out: Path, steps: int):
+        super().__init__(f"stopped by {signal.Signals(signum).name} at {steps} env steps; checkpoint saved")
+        self.signum, self.out, self.steps = signum, out, steps
+
+
+class StopSignals:
+    """While a run trains: the first SIGINT (Ctrl-C) or SIGTERM asks it to stop once its
+    current step is done (``received`` is set; the run checkpoints and raises
+    ``Interrupted``); a second exits at once, which can leave no more than a temporary
+    file, as every write is atomic and the next start removes those. Outside the main
+    thread (where signals cannot be caught) it does nothing."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self) -> None:
+        self.received: int | None = None
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> StopSignals:
+        if threading.current_thread() is threading.main_thread():
+            self._previous = {s: signal.signal(s, self._handle) for s in self.SIGNALS}
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for s, handler in self._previous.items():
+            signal.signal(s, handler)
+
+    def _handle(self, signum: int, frame: object) -> None:
+        if self.received is not None:
+            raise SystemExit(128 + signum)
+        self.received = signum
+        print(f"\n{signal.Signals(signum).name}: stopping after this step (once more to stop at once)", file=sys.stderr)

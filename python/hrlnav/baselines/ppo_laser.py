@@ -42,7 +42,7 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
-from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -581,15 +581,19 @@ class PPOTrainer:
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{NAME}/")
         try:
-            while self.env_steps < stop:
-                self.update(self.collect())
-                val = None
-                if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
-                    val, self.last_validation = self.validate(), self.env_steps
-                losses = {k: round(v, 5) for k, v in self.losses.items()}
-                log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
-                if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+            with StopSignals() as signals:
+                while self.env_steps < stop and signals.received is None:
+                    self.update(self.collect())
+                    val = None
+                    if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
+                        val, self.last_validation = self.validate(), self.env_steps
+                    losses = {k: round(v, 5) for k, v in self.losses.items()}
+                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
+                    if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+                        self.save_checkpoint()
+                if signals.received is not None and self.env_steps < stop:
                     self.save_checkpoint()
+                    raise Interrupted(signals.received, self.out, self.env_steps)
         finally:
             log.close()
 

@@ -52,7 +52,7 @@ from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
-from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point, steps_of
+from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, steps_of
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
@@ -510,17 +510,21 @@ class Trainer:
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps)
         try:
-            while self.env_steps < stop:
-                self.learn(self.collect_step())
-                val = None
-                if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
-                    val, self.last_validation = self.validate(), self.env_steps
-                if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                    losses = {k: round(v, 5) for k, v in self.losses.items()}
-                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
-                    self.last_log = self.env_steps
-                if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+            with StopSignals() as signals:
+                while self.env_steps < stop and signals.received is None:
+                    self.learn(self.collect_step())
+                    val = None
+                    if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
+                        val, self.last_validation = self.validate(), self.env_steps
+                    if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
+                        losses = {k: round(v, 5) for k, v in self.losses.items()}
+                        log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
+                        self.last_log = self.env_steps
+                    if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+                        self.save_checkpoint()
+                if signals.received is not None and self.env_steps < stop:
                     self.save_checkpoint()
+                    raise Interrupted(signals.received, self.out, self.env_steps)
         finally:
             log.close()
 

@@ -40,7 +40,7 @@ from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import validate
-from hrlnav.runs import ProgressLog, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -364,22 +364,26 @@ class ValueTrainer:
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{c.policy}/")
         try:
-            if not self.imitated:
-                il_loss = self.imitate()
-                print(f"imitation: {len(self.memory)} labelled states, final loss {il_loss:.5f}", file=sys.stderr)
-                self.save_checkpoint()
-            while self.env_steps < stop:
-                self.collect_step()
-                self.learn()
-                val = None
-                if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
-                    val, self.last_validation = self.validate(), self.env_steps
-                if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                    extra = {"epsilon": round(self.epsilon(), 4), "loss": round(self.loss, 6)}
-                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **extra)
-                    self.last_log = self.env_steps
-                if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+            with StopSignals() as signals:
+                if not self.imitated:
+                    il_loss = self.imitate()
+                    print(f"imitation: {len(self.memory)} labelled states, final loss {il_loss:.5f}", file=sys.stderr)
                     self.save_checkpoint()
+                while self.env_steps < stop and signals.received is None:
+                    self.collect_step()
+                    self.learn()
+                    val = None
+                    if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
+                        val, self.last_validation = self.validate(), self.env_steps
+                    if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
+                        extra = {"epsilon": round(self.epsilon(), 4), "loss": round(self.loss, 6)}
+                        log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **extra)
+                        self.last_log = self.env_steps
+                    if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
+                        self.save_checkpoint()
+                if signals.received is not None and self.env_steps < stop:
+                    self.save_checkpoint()
+                    raise Interrupted(signals.received, self.out, self.env_steps)
         finally:
             log.close()
 
