@@ -33,7 +33,7 @@ def test_rates_times_and_energy_follow_spec_section_5():
     s = Report("orca", "circle", 8.0, "test", False, eps).summary()
     assert s["success"]["rate"] == 0.5 and s["collision"]["rate"] == 0.25 and s["timeout"]["rate"] == 0.25
     assert s["nav_time"] == 9.0, "navigation time counts successful episodes only"
-    assert s["energy"] == [20.0, 30.0, 40.0], "(min, mean, max) over successes"
+    assert s["energy"] == {"min": 20.0, "mean": 30.0, "max": 40.0}, "over successes"
     assert s["min_distance"] == pytest.approx((0.1 + 0.1 - 0.1 + 0.1) / 4)
     assert s["discomfort_share"] == pytest.approx(16 / 160)
 
@@ -99,7 +99,7 @@ def test_orca_crosses_an_empty_scene_every_time():
     assert r["success"]["rate"] == 1.0
     # 8 m at 1 m/s in 0.25 s steps, landing within 0.3 m of the goal: 7.75 or 8.0 s.
     assert 7.7 <= r["nav_time"] <= 8.0
-    assert r["energy"][1] == pytest.approx(r["nav_time"] / 0.25, rel=0.05), "1 m/s for every step"
+    assert r["energy"]["mean"] == pytest.approx(r["nav_time"] / 0.25, rel=0.05), "1 m/s for every step"
 
 
 def test_bad_episode_count_is_refused():
@@ -191,3 +191,49 @@ def test_a_report_that_cannot_be_written_is_named_not_a_traceback(tmp_path):
     )
     assert out.returncode != 0 and f"cannot write {target}: No such file or directory" in out.stderr, out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_eval_reaches_any_world_setting_and_its_json_is_enough_to_rerun_it(tmp_path):
+    import hashlib
+    import subprocess
+    import sys
+
+    from hrlnav.policies import SHIPPED
+
+    out = tmp_path / "r.json"
+    argv = ["eval", "--scene", "circle", "--episodes", "3", "--humans", "7", "--world", "human_v_pref=0.8"]
+    done = subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", *argv, "--json", str(out)], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    record = json.loads(out.read_text())["record"]
+    assert record["world"]["humans"] == 7 and record["world"]["human_v_pref"] == 0.8
+    assert record["world"]["scene"] == "circle" and record["world"]["dt"] == 0.25, "every setting, as numbers"
+    assert record["guard"]["orca_imminent_horizon"] == 0.5, "the shipped hierarchy's guard"
+    assert record["seeds"] == {"stream": "test", "first": 0, "last": 2}
+    shipped = SHIPPED / "circle-hrl.pt"
+    assert record["policy_file"] == {"path": str(shipped), "sha256": hashlib.sha256(shipped.read_bytes()).hexdigest()}
+    assert record["hrlnav_version"] and record["units"]["nav_time"] == "s"
+    summary = json.loads(out.read_text())["summary"]
+    assert set(summary["energy"]) == {"min", "mean", "max"}
+
+
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (["--world", "humans"], "--world takes KEY=VALUE"),
+        (["--world", "size=4"], "use --size"),
+        (["--world", "no_such_setting=1"], "no_such_setting"),
+        (["--humans", "-1"], "humans"),
+    ],
+)
+def test_bad_world_flags_are_named(flags, message):
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", "eval", "--episodes", "2", "--policy", "orca", *flags],
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode != 0 and message in done.stderr and "Traceback" not in done.stderr, done.stderr

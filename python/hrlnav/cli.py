@@ -18,6 +18,7 @@ import argparse
 import math
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -92,6 +93,62 @@ def load_policy(
     if guard_changes:  # the world checks the values when the policy runs
         policy.guard = dataclasses.replace(policy.guard, **guard_changes)
     return policy
+
+
+def add_world_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--humans", type=int, metavar="N", help="humans in the world (default: the scene's)")
+    parser.add_argument(
+        "--world",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="any other BatchSim world setting, e.g. human_v_pref=1.5 (repeatable)",
+    )
+
+
+def world_value(text: str) -> Any:
+    """A ``--world`` value as TOML would read it: an integer, a float, true/false, or text."""
+    for parse in (int, float):
+        try:
+            return parse(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text.lower(), text)
+
+
+def world_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """The world settings of ``--world KEY=VALUE`` and ``--humans N``: ``BatchSim``
+    keywords, which ``BatchSim`` checks by name when the policy runs."""
+    world: dict[str, Any] = {}
+    for item in args.world:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"error: --world takes KEY=VALUE (a BatchSim setting), got {item!r}")
+        if key in ("scene", "size", "robot_visible", "stream", "seed"):
+            raise SystemExit(f"error: --world {key}=...: use --{key.replace('_', '-')}")
+        world[key] = world_value(value)
+    if args.humans is not None:
+        world["humans"] = args.humans
+    if world:
+        from hrlnav.sim.batch import BatchSim
+
+        scene = getattr(args, "scene", "circle")  # table: every scene takes the same keywords
+        try:
+            BatchSim(scene, 1, size=getattr(args, "size", 8.0), **world)
+        except (TypeError, ValueError) as bad:
+            raise SystemExit(f"error: {' '.join(str(bad).split())}") from None
+    return world
+
+
+def policy_file(kind: str, checkpoint: str | None, scene: str) -> dict[str, str] | None:
+    """The file a policy was read from, with its digest (None for the scripted ones)."""
+    from hrlnav.evaluation.evaluate import file_record
+    from hrlnav.policies import SHIPPED
+
+    if checkpoint is not None:
+        return file_record(Path(checkpoint))
+    path = SHIPPED / f"{scene}-{kind}.pt"
+    return file_record(path) if path.exists() else None
 
 
 def guard_flags(args: argparse.Namespace) -> dict:
@@ -195,8 +252,15 @@ def cmd_eval(args: argparse.Namespace) -> None:
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     report = evaluate(
-        policy, args.scene, size=args.size, episodes=args.episodes, stream=args.stream, robot_visible=args.robot_visible
+        policy,
+        args.scene,
+        size=args.size,
+        episodes=args.episodes,
+        stream=args.stream,
+        robot_visible=args.robot_visible,
+        **world_flags(args),
     )
+    report.policy_file = policy_file(args.policy, args.checkpoint, args.scene)
     print(report.table())
     if args.json:
         write_text(args.json, report.to_json())
@@ -206,8 +270,11 @@ def cmd_table(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.tables import format_table, run_table, to_json
 
     methods = tuple(args.row) if args.row else None
-    results = run_table(args.number, episodes=args.episodes, robot_visible=args.robot_visible, methods=methods)
-    print(format_table(args.number, results, args.robot_visible))
+    world = world_flags(args)
+    results = run_table(
+        args.number, episodes=args.episodes, robot_visible=args.robot_visible, methods=methods, world=world
+    )
+    print(format_table(args.number, results, args.robot_visible, world))
     if args.json:
         write_text(args.json, to_json(args.number, results))
 
@@ -217,7 +284,13 @@ def cmd_render(args: argparse.Namespace) -> None:
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     traj = record_episode(
-        policy, args.scene, seed=args.seed, size=args.size, stream=args.stream, robot_visible=args.robot_visible
+        policy,
+        args.scene,
+        seed=args.seed,
+        size=args.size,
+        stream=args.stream,
+        robot_visible=args.robot_visible,
+        **world_flags(args),
     )
     out = Path(args.out)
     draw_png(traj, out.with_suffix(".png"))
@@ -337,6 +410,7 @@ def main(argv: list[str] | None = None) -> None:
         e.add_argument("--size", type=float, default=8.0)
         e.add_argument("--stream", default="test", choices=["train", "val", "test"])
         e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+        add_world_flags(e)
         e.add_argument(
             "--orca-safety-margin",
             type=float,
@@ -361,6 +435,7 @@ def main(argv: list[str] | None = None) -> None:
     tb.add_argument("number", type=int, choices=[1, 2, 3])
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
     tb.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+    add_world_flags(tb)
     tb.add_argument("--json", help="also write every cell's summary here")
     tb.add_argument(
         "--row",

@@ -11,14 +11,19 @@ on one machine and torch build; another CPU or torch version may round different
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
+import subprocess
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+import hrlnav
 from hrlnav.policies import Policy
 from hrlnav.policies.harness import Episode, play
+from hrlnav.sim.batch import BatchSim
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -45,6 +50,11 @@ class Report:
     episodes: list[Episode]
     protection: str | None = None
     """The guard between policy and world, in words (``Guard.describe``)."""
+    world: dict[str, Any] | None = None
+    """Every world setting as a number (``BatchSim.config``) and the guard's (``Guard``)."""
+    guard: dict[str, Any] | None = None
+    policy_file: dict[str, str] | None = None
+    """The policy file's ``path`` and ``sha256``, where the policy came from one."""
 
     def _rate(self, outcome: str) -> dict[str, Any]:
         k = sum(e.outcome == outcome for e in self.episodes)
@@ -69,7 +79,7 @@ class Report:
             "collision": self._rate("collision"),
             "timeout": self._rate("timeout"),
             "nav_time": float(np.mean([e.time for e in success])) if success else None,
-            "energy": [min(energy), float(np.mean(energy)), max(energy)] if energy else None,
+            "energy": {"min": min(energy), "mean": float(np.mean(energy)), "max": max(energy)} if energy else None,
             "min_distance": float(np.mean([e.min_distance for e in self.episodes])) if self.episodes else None,
             "discomfort_share": sum(e.discomfort_steps for e in self.episodes) / max(steps, 1),
         }
@@ -88,15 +98,33 @@ class Report:
         nav = f"{s['nav_time']:.2f} s" if s["nav_time"] is not None else "-"
         lines.append(f"  {'avg nav time':<18} {nav}  (successful episodes)")
         if s["energy"] is not None:
-            lo, mean, hi = s["energy"]
+            lo, mean, hi = (s["energy"][k] for k in ("min", "mean", "max"))
             lines.append(f"  {'energy':<18} ({lo:.1f}, {mean:.1f}, {hi:.1f})  (min, mean, max over successes)")
         lines.append(f"  {'mean min distance':<18} {s['min_distance']:.3f} m")
         lines.append(f"  {'steps d_min < 0.2':<18} {s['discomfort_share']:.3%}")
         return "\n".join(lines)
 
+    def record(self) -> dict[str, Any]:
+        """What reruns the result: the world and guard as numbers, the seeds and stream, the
+        policy file and its digest, the package version and git commit, and the units."""
+        return {
+            "world": self.world,
+            "guard": self.guard,
+            "seeds": {"stream": self.stream, "first": 0, "last": len(self.episodes) - 1},
+            "policy_file": self.policy_file,
+            "hrlnav_version": hrlnav.__version__,
+            "git_commit": git_commit(),
+            "units": UNITS,
+        }
+
     def to_json(self) -> str:
         return json.dumps(
-            {"summary": self.summary(), "episodes": [dataclasses.asdict(e) for e in self.episodes]}, indent=2
+            {
+                "summary": self.summary(),
+                "record": self.record(),
+                "episodes": [dataclasses.asdict(e) for e in self.episodes],
+            },
+            indent=2,
         )
 
 
@@ -123,4 +151,31 @@ def evaluate(
         num_envs=num_envs,
         **sim_kwargs,
     )
-    return Report(policy.name, scene, size, stream, robot_visible, played, policy.guard.describe())
+    guard = policy.guard.sim_settings()
+    world = BatchSim(scene, 1, size=size, robot_visible=robot_visible, **guard, **sim_kwargs).config
+    return Report(policy.name, scene, size, stream, robot_visible, played, policy.guard.describe(), world, guard)
+
+
+#: The units of a report's numbers.
+UNITS = {
+    "nav_time": "s",
+    "energy": "m^2/s^2 summed over steps (unit mass)",
+    "min_distance": "m (surface to surface)",
+    "discomfort_share": "share of steps closer than 0.2 m",
+    "rates": "share of episodes, with a Wilson 95 % interval",
+}
+
+
+def git_commit() -> str | None:
+    """The checkout's commit when hrlnav runs from a git checkout, else None."""
+    root = Path(__file__).resolve().parents[3]
+    try:
+        done = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout.strip() if done.returncode == 0 else None
+
+
+def file_record(path: Path) -> dict[str, str]:
+    """A policy file's path and SHA-256."""
+    return {"path": str(path), "sha256": hashlib.sha256(Path(path).read_bytes()).hexdigest()}

@@ -148,11 +148,17 @@ TABLES = {
 
 
 def run_table(
-    number: int, *, episodes: int = 500, robot_visible: bool = False, methods: tuple[str, ...] | None = None
+    number: int,
+    *,
+    episodes: int = 500,
+    robot_visible: bool = False,
+    methods: tuple[str, ...] | None = None,
+    world: dict[str, Any] | None = None,
 ) -> list[tuple[Cell, dict]]:
     """Evaluates every cell of Table ``number`` (of its rows in ``methods`` only, when
-    given) on ``episodes`` test episodes; returns each cell with its
-    ``Report.summary()``. A missing shipped policy raises ``ValueError``."""
+    given) on ``episodes`` test episodes, in worlds changed by ``world`` (``BatchSim``
+    keywords); returns each cell with its ``Report.summary()`` and ``record()``. A
+    missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
         raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
     cells = TABLES[number][1]()
@@ -165,15 +171,18 @@ def run_table(
             )
         cells = [c for c in cells if c.method in methods]
     policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
-    return [
-        (
-            c,
-            evaluate(
-                policies[c.method, c.trained_on], c.scene, size=c.size, episodes=episodes, robot_visible=robot_visible
-            ).summary(),
+    results = []
+    for c in cells:
+        report = evaluate(
+            policies[c.method, c.trained_on],
+            c.scene,
+            size=c.size,
+            episodes=episodes,
+            robot_visible=robot_visible,
+            **(world or {}),
         )
-        for c in cells
-    ]
+        results.append((c, {**report.summary(), "record": report.record()}))
+    return results
 
 
 def _policy(method: str, trained_on: str) -> Policy:
@@ -194,12 +203,16 @@ def _policy(method: str, trained_on: str) -> Policy:
     return shipped_policy(method, trained_on)
 
 
-def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: bool) -> str:
-    """Markdown: our figures with 95 % intervals, the paper's beside them."""
+def format_table(
+    number: int, results: list[tuple[Cell, dict]], robot_visible: bool, world: dict[str, Any] | None = None
+) -> str:
+    """Markdown: our figures with 95 % intervals, the paper's beside them; ``world``, the
+    world settings changed from the scenes' (``--humans``, ``--world``), said in the title."""
     episodes = results[0][1]["episodes"] if results else 0
     vis = "visible to humans" if robot_visible else "invisible to humans"
+    changed = "".join(f", {k} = {v}" for k, v in (world or {}).items())
     lines = [
-        f"{TABLES[number][0]}; {episodes} test episodes per cell, robot {vis}",
+        f"{TABLES[number][0]}; {episodes} test episodes per cell, robot {vis}{changed}",
         "",
         "| column | method | success (95% CI) | collision | timeout | nav time s | energy (min, mean, max) "
         "| paper success | paper collision | paper nav time s | paper energy |",
@@ -208,7 +221,7 @@ def format_table(number: int, results: list[tuple[Cell, dict]], robot_visible: b
     for cell, s in results:
         ci = s["success"]["ci95"]
         nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
-        energy = "({:.1f}, {:.1f}, {:.1f})".format(*s["energy"]) if s["energy"] is not None else "-"
+        energy = "({min:.1f}, {mean:.1f}, {max:.1f})".format(**s["energy"]) if s["energy"] is not None else "-"
         p = cell.paper
         paper = (
             ["-"] * 4
