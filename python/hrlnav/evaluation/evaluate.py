@@ -167,8 +167,11 @@ UNITS = {
 
 
 def git_commit() -> str | None:
-    """The checkout's commit when hrlnav runs from a git checkout, else None."""
+    """The checkout's commit when hrlnav runs from a git checkout (an editable install),
+    else None: an installed copy cannot tell which commit it was built from."""
     root = Path(__file__).resolve().parents[3]
+    if not (root / ".git").exists():
+        return None
     try:
         done = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
     except (OSError, subprocess.SubprocessError):
