@@ -140,6 +140,12 @@ def world_flags(args: argparse.Namespace) -> dict[str, Any]:
     return world
 
 
+def episode_world(args: argparse.Namespace) -> dict[str, Any]:
+    """The world ``eval`` and ``render`` play in, as ``evaluate``'s and ``record_episode``'s
+    keywords: size, stream, visibility and the ``--humans`` / ``--world`` settings."""
+    return {"size": args.size, "stream": args.stream, "robot_visible": args.robot_visible, **world_flags(args)}
+
+
 def policy_file(kind: str, checkpoint: str | None, scene: str) -> dict[str, str] | None:
     """The file a policy was read from, with its digest (None for the scripted ones)."""
     from hrlnav.evaluation.evaluate import file_record
@@ -251,15 +257,7 @@ def cmd_eval(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.evaluate import evaluate
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
-    report = evaluate(
-        policy,
-        args.scene,
-        size=args.size,
-        episodes=args.episodes,
-        stream=args.stream,
-        robot_visible=args.robot_visible,
-        **world_flags(args),
-    )
+    report = evaluate(policy, args.scene, episodes=args.episodes, **episode_world(args))
     report.policy_file = policy_file(args.policy, args.checkpoint, args.scene)
     print(report.table())
     if args.json:
@@ -283,15 +281,7 @@ def cmd_render(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
-    traj = record_episode(
-        policy,
-        args.scene,
-        seed=args.seed,
-        size=args.size,
-        stream=args.stream,
-        robot_visible=args.robot_visible,
-        **world_flags(args),
-    )
+    traj = record_episode(policy, args.scene, seed=args.seed, **episode_world(args))
     out = Path(args.out)
     draw_png(traj, out.with_suffix(".png"))
     draw_gif(traj, out.with_suffix(".gif"))
