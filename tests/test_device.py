@@ -42,7 +42,7 @@ def test_cuda_without_a_gpu_is_a_one_line_error(tmp_path):
 def test_auto_without_a_gpu_trains_the_cpu_run_bit_for_bit(tmp_path):
     runs = {}
     for device in ("cpu", "auto"):
-        trainer = Trainer(tiny(steps=400, device=device), tmp_path / device)
+        trainer = Trainer(tiny(steps=400), tmp_path / device, device=device)
         trainer.run()
         runs[device] = weights(trainer)
     assert all(torch.equal(a, b) for a, b in zip(runs["cpu"], runs["auto"]))
@@ -50,7 +50,7 @@ def test_auto_without_a_gpu_trains_the_cpu_run_bit_for_bit(tmp_path):
 
 @pytest.mark.skipif(not GPU, reason="needs a CUDA GPU")
 def test_training_and_evaluation_run_on_the_gpu(tmp_path):
-    trainer = Trainer(tiny(steps=400, device="cuda"), tmp_path / "gpu")
+    trainer = Trainer(tiny(steps=400), tmp_path / "gpu", device="cuda")
     trainer.run()
     assert all(p.is_cuda for p in trainer.actor.parameters())
     done = hrlnav(

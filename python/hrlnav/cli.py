@@ -193,6 +193,9 @@ def cmd_train(args: argparse.Namespace) -> None:
     chosen = method(args.method)
     kind, trainer = chosen.config_class(), chosen.trainer_module()
     flags = given_flags(args, kind)
+    on = {"device": args.device} if args.device != "cpu" else {}
+    if on and kind is not TrainConfig:
+        raise SystemExit(f"error: --device is for hrl and mono runs; {args.method} trains on the CPU")
     if args.resume and args.branch:
         raise SystemExit("error: --resume continues a run and --branch starts a new one from it; pick one")
     if args.branch:
@@ -209,13 +212,13 @@ def cmd_train(args: argparse.Namespace) -> None:
                 "error: --resume continues a run as configured, so only --steps may change; "
                 "--branch RUN --out NEW starts a new run from it with other settings"
             )
-        trainer.resume(Path(args.resume), flags.get("run.steps"))
+        trainer.resume(Path(args.resume), flags.get("run.steps"), **on)
         return
     if args.out is None:
         raise SystemExit("error: --out runs/NAME is required (or --resume runs/NAME)")
     config = kind.from_toml(Path(args.config)) if args.config else kind()
     config = config.updated({**flags, "run.policy": args.method}, "command line")
-    trainer.train(config, Path(args.out))
+    trainer.train(config, Path(args.out), **on)
 
 
 def train_method(argv: list[str]) -> str:
@@ -365,6 +368,12 @@ def main(argv: list[str] | None = None) -> None:
         f"({', '.join(f'[{name}]' for name in train_config.sections())}); flags override it",
     )
     t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
+    t.add_argument(
+        "--device",
+        choices=DEVICES,
+        default="cpu",
+        help="where torch runs (hrl, mono; auto: cuda when present); only cpu gives the same bits every run",
+    )
     t.add_argument(
         "--branch",
         metavar="RUN",

@@ -24,7 +24,6 @@ import typing
 from pathlib import Path
 from typing import Any
 
-from hrlnav.devices import DEVICES
 from hrlnav.sim.guard import Guard
 
 SCENES = ("squeeze", "circle", "square", "concentric")
@@ -118,8 +117,6 @@ class Run:
     """Worlds stepped together."""
     torch_threads: int = 2
     """CPU threads for torch."""
-    device: str = "cpu"
-    """Where torch runs: cpu, cuda or auto (cuda when present). Only cpu runs are the same bits every time."""
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""
     val_episodes: int = 500
@@ -236,7 +233,7 @@ RANGES: dict[str, Range] = {
     "run.val_episodes": Range(1, 1_000_000),
     "run.checkpoint_every": _AT_LEAST_1,
 }
-CHOICES: dict[str, tuple[str, ...]] = {"world.scene": SCENES, "run.policy": ("hrl", "mono"), "run.device": DEVICES}
+CHOICES: dict[str, tuple[str, ...]] = {"world.scene": SCENES, "run.policy": ("hrl", "mono")}
 
 
 class Sectioned:

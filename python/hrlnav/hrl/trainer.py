@@ -134,13 +134,15 @@ class Trainer:
     high_critic: Critic
     high_critic_target: Critic
 
-    def __init__(self, config: TrainConfig, out: Path, resume: dict[str, Any] | None = None):
+    def __init__(self, config: TrainConfig, out: Path, resume: dict[str, Any] | None = None, device: str = "cpu"):
+        """``device``: where torch runs (``hrlnav.devices``); a run's own setting, not its
+        config's, as it changes the bits but not what the run is."""
         config.validate()  # a config made without ``updated`` is checked here
         self.config = c = config
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
-        self.device = torch_device(c.run.device)
+        self.device = torch_device(device)
         # Deterministic kernels: the same bits every run on CPU; CUDA only warns where it has none.
         torch.use_deterministic_algorithms(True, warn_only=self.device.type != "cpu")
         torch.manual_seed(c.run.seed)
@@ -544,11 +546,11 @@ def validate(policy: Policy, world, episodes: int) -> float:
     )
 
 
-def train(config: TrainConfig, out: Path) -> Trainer:
+def train(config: TrainConfig, out: Path, device: str = "cpu") -> Trainer:
     """Trains from scratch into ``out``."""
     config.validate()
     claim_run_folder(out, "new")
-    trainer = Trainer(config, out)
+    trainer = Trainer(config, out, device=device)
     trainer.run()
     return trainer
 
@@ -603,10 +605,10 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     return trainer
 
 
-def resume(out: Path, steps: int | None = None) -> Trainer:
+def resume(out: Path, steps: int | None = None, device: str = "cpu") -> Trainer:
     """Continues the run in ``out`` from its checkpoint. With the same step total the
     continuation is exact; a new total also stretches the exploration-noise schedule."""
     config, payload = resume_point(out, steps, lambda saved, source: TrainConfig.of_saved(saved, source, resuming=True))
-    trainer = Trainer(config, out, resume=payload)
+    trainer = Trainer(config, out, resume=payload, device=device)
     trainer.run()
     return trainer

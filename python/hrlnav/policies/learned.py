@@ -28,7 +28,7 @@ INFERENCE_ROWS = 64
 def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
     """``actor``'s actions (B, 2) for a ``BatchSim`` observation, in the fixed layout of
     ``INFERENCE_ROWS`` rows per pass."""
-    device = actor.scale.device
+    device = next((p.device for p in actor.parameters()), torch.device("cpu"))
     laser, vector = torch.as_tensor(obs["laser"], device=device), vector_of(obs).to(device)
     rows = len(laser)
     padded = -(-rows // INFERENCE_ROWS) * INFERENCE_ROWS
