@@ -149,11 +149,9 @@ def episode_world(args: argparse.Namespace) -> dict[str, Any]:
 def policy_file(kind: str, checkpoint: str | None, scene: str) -> dict[str, str] | None:
     """The file a policy was read from, with its digest (None for the scripted ones)."""
     from hrlnav.evaluation.evaluate import file_record
-    from hrlnav.policies import SHIPPED
+    from hrlnav.policies.learned import shipped_file
 
-    if checkpoint is not None:
-        return file_record(Path(checkpoint))
-    path = SHIPPED / f"{scene}-{kind}.pt"
+    path = Path(checkpoint) if checkpoint is not None else shipped_file(kind, scene)
     return file_record(path) if path.exists() else None
 
 

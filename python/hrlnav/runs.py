@@ -218,6 +218,13 @@ class StopSignals:
         for s, handler in self._previous.items():
             signal.signal(s, handler)
 
+    def checkpoint_if_stopped(self, trainer: Any, stop: int) -> None:
+        """After the training loop: a run a signal stopped short of ``stop`` env steps
+        writes its checkpoint (``trainer.save_checkpoint``) and raises ``Interrupted``."""
+        if self.received is not None and trainer.env_steps < stop:
+            trainer.save_checkpoint()
+            raise Interrupted(self.received, trainer.out, trainer.env_steps)
+
     def _handle(self, signum: int, frame: object) -> None:
         if self.received is not None:
             raise SystemExit(128 + signum)

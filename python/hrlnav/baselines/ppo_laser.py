@@ -42,7 +42,7 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
-from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -591,9 +591,7 @@ class PPOTrainer:
                     log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
-                if signals.received is not None and self.env_steps < stop:
-                    self.save_checkpoint()
-                    raise Interrupted(signals.received, self.out, self.env_steps)
+                signals.checkpoint_if_stopped(self, stop)
         finally:
             log.close()
 

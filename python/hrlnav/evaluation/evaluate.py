@@ -11,6 +11,7 @@ on one machine and torch build; another CPU or torch version may round different
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -22,8 +23,7 @@ import numpy as np
 
 import hrlnav
 from hrlnav.policies import Policy
-from hrlnav.policies.harness import Episode, play
-from hrlnav.sim.batch import BatchSim
+from hrlnav.policies.harness import Episode, episode_worlds, run_episodes
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -51,8 +51,9 @@ class Report:
     protection: str | None = None
     """The guard between policy and world, in words (``Guard.describe``)."""
     world: dict[str, Any] | None = None
-    """Every world setting as a number (``BatchSim.config``) and the guard's (``Guard``)."""
+    """Every world setting as a number (``BatchSim.config``)."""
     guard: dict[str, Any] | None = None
+    """The guard's settings as numbers (``Guard.sim_settings``)."""
     policy_file: dict[str, str] | None = None
     """The policy file's ``path`` and ``sha256``, where the policy came from one."""
 
@@ -141,7 +142,7 @@ def evaluate(
 ) -> Report:
     """Runs ``policy`` on seeds ``0 .. episodes - 1`` of ``stream`` under its guard and
     reports."""
-    played = play(
+    sim = episode_worlds(
         policy,
         scene,
         episodes=episodes,
@@ -151,9 +152,18 @@ def evaluate(
         num_envs=num_envs,
         **sim_kwargs,
     )
-    guard = policy.guard.sim_settings()
-    world = BatchSim(scene, 1, size=size, robot_visible=robot_visible, **guard, **sim_kwargs).config
-    return Report(policy.name, scene, size, stream, robot_visible, played, policy.guard.describe(), world, guard)
+    played = run_episodes(policy, sim, episodes)
+    return Report(
+        policy.name,
+        scene,
+        size,
+        stream,
+        robot_visible,
+        played,
+        policy.guard.describe(),
+        sim.config,
+        policy.guard.sim_settings(),
+    )
 
 
 #: The units of a report's numbers.
@@ -166,6 +176,7 @@ UNITS = {
 }
 
 
+@functools.cache
 def git_commit() -> str | None:
     """The checkout's commit when hrlnav runs from a git checkout (an editable install),
     else None: an installed copy cannot tell which commit it was built from."""

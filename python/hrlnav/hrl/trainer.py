@@ -52,7 +52,7 @@ from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
-from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, steps_of
+from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, steps_of
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
@@ -524,9 +524,7 @@ class Trainer:
                         self.last_log = self.env_steps
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
-                if signals.received is not None and self.env_steps < stop:
-                    self.save_checkpoint()
-                    raise Interrupted(signals.received, self.out, self.env_steps)
+                signals.checkpoint_if_stopped(self, stop)
         finally:
             log.close()
 

@@ -71,9 +71,34 @@ def play(
 ) -> list[Episode]:
     """Seeds ``0 .. episodes - 1`` of ``stream`` played once each by ``policy`` under its
     guard, in ``min(num_envs, episodes)`` worlds."""
+    sim = episode_worlds(
+        policy,
+        scene,
+        episodes=episodes,
+        stream=stream,
+        size=size,
+        robot_visible=robot_visible,
+        num_envs=num_envs,
+        **sim_kwargs,
+    )
+    return run_episodes(policy, sim, episodes)
+
+
+def episode_worlds(
+    policy: Policy,
+    scene: str,
+    *,
+    episodes: int,
+    stream: str,
+    size: float = 8.0,
+    robot_visible: bool = False,
+    num_envs: int = 50,
+    **sim_kwargs: Any,
+) -> BatchSim:
+    """The worlds ``play`` runs seeds ``0 .. episodes - 1`` of ``stream`` in, under ``policy``'s guard."""
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
-    sim = BatchSim(
+    return BatchSim(
         scene,
         min(num_envs, episodes),
         size=size,
@@ -83,7 +108,6 @@ def play(
         **policy.guard.sim_settings(),
         **sim_kwargs,
     )
-    return run_episodes(policy, sim, episodes)
 
 
 def success_rate(episodes: list[Episode]) -> float:

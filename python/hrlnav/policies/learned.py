@@ -142,6 +142,11 @@ def load_policy_file(path: Path) -> Policy:
     return LearnedPolicy.load(path)
 
 
+def shipped_file(kind: str, scene: str) -> Path:
+    """Where the learned policy ``kind`` trained on ``scene`` ships (it may not)."""
+    return SHIPPED / f"{scene}-{kind}.pt"
+
+
 def shipped_policy(kind: str, scene: str) -> Policy:
     """The ORCA baseline, the wait-go floor with the scene's wait from
     ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
@@ -154,7 +159,7 @@ def shipped_policy(kind: str, scene: str) -> Policy:
         if scene not in waits:
             raise ValueError(f"{path} has no wait for {scene}; run scripts/pick_wait_go.py")
         return WaitGoPolicy(waits[scene])
-    path = SHIPPED / f"{scene}-{kind}.pt"
+    path = shipped_file(kind, scene)
     if not path.exists():
         raise ValueError(f"no shipped {kind} policy for {scene} ({path}); pass --checkpoint PATH")
     return load_policy_file(path)

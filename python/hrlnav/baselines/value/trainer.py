@@ -40,7 +40,7 @@ from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import validate
-from hrlnav.runs import Interrupted, ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -381,9 +381,7 @@ class ValueTrainer:
                         self.last_log = self.env_steps
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
-                if signals.received is not None and self.env_steps < stop:
-                    self.save_checkpoint()
-                    raise Interrupted(signals.received, self.out, self.env_steps)
+                signals.checkpoint_if_stopped(self, stop)
         finally:
             log.close()
 
