@@ -148,6 +148,22 @@ def test_an_exported_policy_acts_as_the_run_did(tmp_path):
         torch.testing.assert_close(small.low(laser, vector), full.low(laser, vector), atol=2e-2, rtol=0)
 
 
+def test_a_narrower_network_trains_and_loads_at_its_width(tmp_path):
+    """``run.width`` sizes every network of both levels, and the policy file keeps it: a
+    file loads at the width it was trained at (files from before keep 128)."""
+    t = Trainer(tiny(steps=120, checkpoint_every=1000, width=16), tmp_path / "h")
+    t.run()
+    for net in (t.actor, t.critic, t.high_actor, t.high_critic):
+        assert net.encoder.out.out_features == 16 and net.head[0].out_features == 16
+    export_policy(tmp_path / "h" / "best.pt", tmp_path / "small.pt")
+    small = LearnedPolicy.load(tmp_path / "small.pt")
+    assert small.high is not None and small.low.width == small.high.width == 16
+    laser, vector = torch.rand(4, 9, 360) * 6, torch.rand(4, 5)
+    with torch.no_grad():
+        torch.testing.assert_close(small.low(laser, vector), t.actor(laser, vector), atol=2e-2, rtol=0)
+        torch.testing.assert_close(small.high(laser, vector), t.high_actor(laser, vector), atol=2e-2, rtol=0)
+
+
 def test_an_exported_policy_can_be_deployed_with_another_guard_and_snap(tmp_path):
     t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
     t.run()

@@ -570,9 +570,9 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     ``config.toml``, ``demo.csv`` (each round, the validation on the last) and ``best.pt``
     (the actors, a ``TrainConfig`` for evaluation, ``RouteConfig.train_config``, and these
     settings under ``route``), ready for ``hrlnav export`` and ``hrlnav eval --checkpoint``.
-    Torch is seeded and the trainer's networks made (``hrlnav.hrl.trainer.make_networks``)
-    before the start is loaded, as ``hrlnav train`` did, so its generator draws the
-    minibatches that run drew."""
+    Torch is seeded and the trainer's networks made (``hrlnav.hrl.trainer.make_networks``,
+    as wide as the start's) with the generator untouched by loading the start, as
+    ``hrlnav train`` did, so it draws the minibatches that run drew."""
     from hrlnav.hrl.trainer import make_networks, validate
     from hrlnav.runs import claim_run_folder
 
@@ -591,10 +591,11 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         float(sim.config["laser_range"]),
         sim.subgoal_radius,
     )
-    nets = make_networks(laser_range, v_pref, subgoal_radius)
+    with torch.random.fork_rng(devices=[]):  # loading builds actors; the copy's own must draw as before
+        start = LearnedPolicy.load(Path(c.run.start))
+    nets = make_networks(laser_range, v_pref, subgoal_radius, start.low.width)
     low, high = nets["actor"], nets["high_actor"]
     assert isinstance(low, Actor) and isinstance(high, Actor)
-    start = LearnedPolicy.load(Path(c.run.start))
     low.load_state_dict(start.low.state_dict())
     if start.high is not None:  # a mono start: the high actor starts fresh
         high.load_state_dict(start.high.state_dict())
@@ -623,6 +624,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         "laser_range": laser_range,
         "low_scale": v_pref,
         "high_scale": subgoal_radius,
+        "width": low.width,
         "low": low.state_dict(),
         "high": high.state_dict(),
     }

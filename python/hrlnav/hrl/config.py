@@ -105,10 +105,12 @@ class High:
 
 @dataclasses.dataclass(frozen=True)
 class Run:
-    """Which policy, its seed, its budget and its schedule."""
+    """Which policy and how wide, its seed, its budget and its schedule."""
 
     policy: str = "hrl"
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
+    width: int = 128
+    """Laser features and hidden units of every actor and critic, both levels."""
     seed: int = 0
     """Seeds torch, numpy and the train stream (episode seeds from ``seed * 1_000_000``)."""
     steps: int = 300_000
@@ -226,6 +228,7 @@ RANGES: dict[str, Range] = {
     "high.collision_reward": _COST,
     "high.goal_snap_distance": _AT_LEAST_0,
     "run.seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
+    "run.width": Range(1, 4096),
     "run.steps": Range(1, 10**12),
     "run.num_envs": Range(1, 4096),
     "run.torch_threads": Range(1, 256),

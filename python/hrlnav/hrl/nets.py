@@ -30,7 +30,7 @@ class Normalizer(nn.Module):
         return laser * self.laser_scale, vector * self.vector_scale
 
 
-FEATURES = 128
+WIDTH = 128  # every shipped hierarchy's; TrainConfig's ``low.width`` and ``high.width`` choose another
 
 
 class PatchConv1d(nn.Module):
@@ -51,13 +51,13 @@ class PatchConv1d(nn.Module):
 
 
 class LaserEncoder(nn.Module):
-    """(B, 9, 360) ranges -> (B, 128) features: two 1-D convolutions of 32 filters, as
+    """(B, 9, 360) ranges -> (B, features): two 1-D convolutions of 32 filters, as
     Long et al., but with kernels equal to their strides (4 beams, then 2 cells: 8-degree
     cells in the end). Non-overlapping kernels run several times faster than Long et al.'s
     overlapping ones on CPU, which is what bounds training here, and an actor stays about
     0.2 M parameters, small enough to ship."""
 
-    def __init__(self, features: int = FEATURES):
+    def __init__(self, features: int = WIDTH):
         super().__init__()
         self.beams = PatchConv1d(LASER_CHANNELS, 32, 4)
         self.cells = PatchConv1d(32, 32, 2)
@@ -94,17 +94,18 @@ class Actor(nn.Module):
     scale: torch.Tensor
     forward_prior: torch.Tensor
 
-    def __init__(self, laser_range: float, scale: float, reach_target: bool = False, hidden: int = 128):
+    def __init__(self, laser_range: float, scale: float, reach_target: bool = False, width: int = WIDTH):
         super().__init__()
         self.norm = Normalizer(laser_range)
-        self.encoder = LaserEncoder()
-        self.head = nn.Sequential(nn.Linear(FEATURES + VECTOR, hidden), nn.ReLU(), nn.Linear(hidden, 2), nn.Tanh())
+        self.encoder = LaserEncoder(width)
+        self.head = nn.Sequential(nn.Linear(width + VECTOR, width), nn.ReLU(), nn.Linear(width, 2), nn.Tanh())
         last = self.head[2]
         assert isinstance(last, nn.Linear)
         with torch.no_grad():
             last.weight.mul_(0.01)
             last.bias.zero_()
         self.reach_target = reach_target
+        self.width = width
         self.register_buffer("scale", torch.tensor(float(scale)))
         self.register_buffer("forward_prior", torch.tensor([0.0, 1.0]))
 
@@ -115,11 +116,11 @@ class Actor(nn.Module):
         return into_disc((self.forward_prior + correction) * reach, self.scale)
 
 
-def subgoal_actor(laser_range: float, radius: float) -> Actor:
+def subgoal_actor(laser_range: float, radius: float, width: int = WIDTH) -> Actor:
     """The high level's actor: sub-goal offsets within ``radius``, reaching for the goal
     itself when it is nearer. Training and loading both build it here, so a loaded high
     actor cannot differ from the trained one in this setting (it is not in the weights)."""
-    return Actor(laser_range, radius, reach_target=True)
+    return Actor(laser_range, radius, reach_target=True, width=width)
 
 
 class Critic(nn.Module):
@@ -129,11 +130,11 @@ class Critic(nn.Module):
 
     action_scale: torch.Tensor
 
-    def __init__(self, laser_range: float, action_scale: float, hidden: int = 128):
+    def __init__(self, laser_range: float, action_scale: float, width: int = WIDTH):
         super().__init__()
         self.norm = Normalizer(laser_range)
-        self.encoder = LaserEncoder()
-        self.head = nn.Sequential(nn.Linear(FEATURES + VECTOR + 2, hidden), nn.ReLU(), nn.Linear(hidden, 1))
+        self.encoder = LaserEncoder(width)
+        self.head = nn.Sequential(nn.Linear(width + VECTOR + 2, width), nn.ReLU(), nn.Linear(width, 1))
         self.register_buffer("action_scale", torch.tensor(1.0 / float(action_scale)))
 
     def features(self, laser: torch.Tensor) -> torch.Tensor:
