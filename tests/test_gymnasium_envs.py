@@ -79,3 +79,9 @@ def test_vector_env_outputs_are_copies_safe_to_keep():
     kept = first["laser"].copy()
     env.step(np.zeros((2, 2), np.float32))
     np.testing.assert_array_equal(first["laser"], kept)
+
+
+def test_orca_protection_is_on_by_default_and_the_docstring_says_so():
+    assert NavEnv("circle")._sim.config["orca_protection"] is True
+    assert NavVectorEnv("circle")._sim.config["orca_protection"] is True
+    assert "ORCA protection is on by default" in " ".join(NavEnv.__doc__.split())

@@ -21,7 +21,8 @@ from hrlnav.sim.batch import BatchSim
 SCENES = {"Squeeze": "squeeze", "Circle": "circle", "Square": "square", "Concentric": "concentric"}
 
 
-def _observation_space(config: dict[str, Any]) -> spaces.Dict:
+def single_observation_space(config: dict[str, Any]) -> spaces.Dict:
+    """One world's observation space under ``config`` (a ``BatchSim.config``)."""
     laser_range = float(config["laser_range"])
     # Finite bounds: nothing in an episode gets further than this from the goal (the
     # widest scene is 2 * size across, and a timeout caps the walk at 3.125 * size).
@@ -37,12 +38,14 @@ def _observation_space(config: dict[str, Any]) -> spaces.Dict:
     )
 
 
-def _action_space(config: dict[str, Any]) -> spaces.Box:
+def single_action_space(config: dict[str, Any]) -> spaces.Box:
+    """One world's action space under ``config``: local-frame velocities up to ``v_pref``."""
     v = float(config["robot_v_pref"])
     return spaces.Box(-v, v, shape=(2,), dtype=np.float32)
 
 
-def _copy(obs: dict[str, np.ndarray], index: int | slice = slice(None)) -> dict[str, np.ndarray]:
+def copy_observation(obs: dict[str, np.ndarray], index: int | slice = slice(None)) -> dict[str, np.ndarray]:
+    """Fresh float32 arrays of ``obs`` (or of one env's row): ``BatchSim`` reuses its buffers."""
     return {k: np.array(v[index], dtype=np.float32) for k, v in obs.items()}
 
 
@@ -52,8 +55,13 @@ class NavEnv(gym.Env):
     ## Description
     One robot and N humans, all discs of radius 0.3 m, in one of the spec's scenes
     (squeeze, circle, square, concentric). Humans walk to their goals with ORCA and, by
-    default, do not see the robot; the robot's velocity is guarded by ORCA
-    (``protect=True``). Time step 0.25 s.
+    default, do not see the robot. Time step 0.25 s.
+
+    ORCA protection is on by default (``protect=True``): the robot moves at ORCA's
+    answer to the action, not at the action itself, so an agent learns on top of a
+    guard that already avoids most collisions. It is the spec's plain ORCA (no safety
+    margin; see ``hrlnav.sim.Guard`` for the shipped policies' guard); ``protect=False``
+    gives the unguarded task (the paper's ablation).
 
     ## Action Space
     ``Box(-v_pref, v_pref, (2,), float32)``: the robot's preferred velocity in the
@@ -92,8 +100,8 @@ class NavEnv(gym.Env):
     def __init__(self, scene: str = "circle", **kwargs: Any) -> None:
         self._sim = BatchSim(scene, 1, **kwargs)
         config = self._sim.config
-        self.observation_space = _observation_space(config)
-        self.action_space = _action_space(config)
+        self.observation_space = single_observation_space(config)
+        self.action_space = single_action_space(config)
         self._done = True
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -103,7 +111,7 @@ class NavEnv(gym.Env):
         episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**62))
         obs = self._sim.reset([episode_seed])
         self._done = False
-        return _copy(obs, 0), {"seed": episode_seed}
+        return copy_observation(obs, 0), {"seed": episode_seed}
 
     def step(self, action):
         if self._done:
@@ -117,7 +125,7 @@ class NavEnv(gym.Env):
             out_info["episode"] = {
                 k: v[0].item() if hasattr(v[0], "item") else v[0] for k, v in info["episode"].items()
             }
-        return _copy(obs, 0), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out_info
+        return copy_observation(obs, 0), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out_info
 
 
 class NavVectorEnv(gym.vector.VectorEnv):
@@ -138,8 +146,8 @@ class NavVectorEnv(gym.vector.VectorEnv):
         self.num_envs = num_envs
         self._sim = BatchSim(scene, num_envs, **kwargs)
         config = self._sim.config
-        self.single_observation_space = _observation_space(config)
-        self.single_action_space = _action_space(config)
+        self.single_observation_space = single_observation_space(config)
+        self.single_action_space = single_action_space(config)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._reset_once = False
@@ -154,7 +162,7 @@ class NavVectorEnv(gym.vector.VectorEnv):
             seeds = np.asarray(seed)
         obs = self._sim.reset(seeds)
         self._reset_once = True
-        return _copy(obs), {"seed": np.asarray(seeds, dtype=np.int64)}
+        return copy_observation(obs), {"seed": np.asarray(seeds, dtype=np.int64)}
 
     def step(self, actions):
         obs, reward, terminated, truncated, info = self._sim.step(np.asarray(actions, dtype=np.float32), local=True)
@@ -162,7 +170,7 @@ class NavVectorEnv(gym.vector.VectorEnv):
         if "episode" in info:
             out_info["episode"] = {k: np.array(v) for k, v in info["episode"].items()}
             out_info["_episode"] = info["_episode"]
-        return _copy(obs), reward.astype(np.float64), terminated.copy(), truncated.copy(), out_info
+        return copy_observation(obs), reward.astype(np.float64), terminated.copy(), truncated.copy(), out_info
 
 
 def register_envs() -> None:
