@@ -22,6 +22,12 @@ of ``ValuePolicy.act`` plus the world's step, where the time goes, and in the sa
 CrowdNav's way (one network call per action per env) and the ceiling this CPU's matrix
 products put on the networks (their multiply-adds per env-step against a measured GEMM).
 
+``sb3``: env-steps/s at batch 64 in circle with 5 humans and random actions of
+``BatchSim.step`` (raw) against the Stable-Baselines3 ``VecEnv`` over it
+(``NavSB3VecEnv``), and for context Gymnasium's ``make_vec`` (``NavVectorEnv``, its
+vector entry point), Gymnasium's ``SyncVectorEnv`` and SB3's ``DummyVecEnv`` of 64
+``NavEnv``s; each as a ratio to the raw ``BatchSim``, in interleaved rounds.
+
 ``orca``: whole circle crossings with N agents (N = 5, 50, 500, 2000), hrlnav's
 ``Simulator.step`` against RVO2's ``do_step`` through the pyrvo wheel, same scene, same
 parameters, single thread. Prints agent-steps per second for both and their ratio.
@@ -387,6 +393,74 @@ def bench_lookahead(num_envs: int, humans: int, min_seconds: float) -> list[dict
     return rows
 
 
+def calls_per_second(step, actions: np.ndarray, min_seconds: float) -> float:
+    """Calls of ``step`` per second over the action cycle, after 8 warm-up calls."""
+    for a in actions[:8]:
+        step(a)
+    calls, start = 0, time.perf_counter()
+    while True:
+        for a in actions:
+            step(a)
+        calls += len(actions)
+        elapsed = time.perf_counter() - start
+        if elapsed >= min_seconds:
+            return calls / elapsed
+
+
+def sb3_steppers(num_envs: int, humans: int) -> dict:
+    """One ``step(actions)`` per way of stepping ``num_envs`` circle worlds, each reset
+    and taking (B, 2) local-frame actions."""
+    import gymnasium as gym
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from hrlnav.sim.sb3 import NavSB3VecEnv
+
+    sim = BatchSim("circle", num_envs, humans=humans)
+    sim.reset()
+    ours = NavSB3VecEnv("circle", num_envs, humans=humans)
+    ours.reset()
+    vector = gym.make_vec("hrlnav/Circle-v0", num_envs, vectorization_mode="vector_entry_point", humans=humans)
+    vector.reset(seed=0)
+    sync = gym.make_vec("hrlnav/Circle-v0", num_envs, vectorization_mode="sync", vector_kwargs={}, humans=humans)
+    sync.reset(seed=0)
+    # What SB3 builds from an env id (PPO("MultiInputPolicy", "hrlnav/Circle-v0")): Monitor, then DummyVecEnv.
+    dummy = DummyVecEnv([lambda: Monitor(gym.make("hrlnav/Circle-v0", humans=humans)) for _ in range(num_envs)])
+    dummy.seed(0)
+    dummy.reset()
+    return {
+        "BatchSim.step (raw)": lambda a: sim.step(a, local=True),
+        "NavSB3VecEnv.step (SB3 VecEnv)": ours.step,
+        "gymnasium make_vec (NavVectorEnv)": vector.step,
+        "gymnasium SyncVectorEnv of NavEnv": sync.step,
+        "SB3 DummyVecEnv of NavEnv": dummy.step,
+    }
+
+
+def bench_sb3(num_envs: int, humans: int, min_seconds: float, rounds: int) -> dict[str, float]:
+    """Returns each stepper's median env-steps/s over ``rounds`` interleaved rounds and
+    prints the table."""
+    import stable_baselines3
+
+    steppers = sb3_steppers(num_envs, humans)
+    actions = action_cycle(num_envs)
+    rates: dict[str, list[float]] = {name: [] for name in steppers}
+    for _ in range(rounds):
+        for name, step in steppers.items():
+            rates[name].append(num_envs * calls_per_second(step, actions, min_seconds))
+    medians = {name: float(np.median(r)) for name, r in rates.items()}
+    raw = medians["BatchSim.step (raw)"]
+    print(
+        f"env-steps/s, circle, {humans} humans, {num_envs} envs, random actions, full 9x360 observation; "
+        f"median of {rounds} interleaved rounds of >= {min_seconds:.1f} s (stable-baselines3 "
+        f"{stable_baselines3.__version__})"
+    )
+    print(f"{'stepper':>34} {'env-steps/s':>12} {'of BatchSim':>12}")
+    for name, rate in medians.items():
+        print(f"{name:>34} {rate:>12,.0f} {rate / raw:>11.0%}", flush=True)
+    return medians
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python benchmarks/bench.py", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="which", required=True)
@@ -408,6 +482,11 @@ def main(argv: list[str] | None = None) -> None:
     la.add_argument("--envs", type=int, default=64)
     la.add_argument("--humans", type=int, default=5)
     la.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
+    sb = sub.add_parser("sb3", help="the SB3 VecEnv over BatchSim vs BatchSim itself, env-steps/s")
+    sb.add_argument("--envs", type=int, default=64)
+    sb.add_argument("--humans", type=int, default=5)
+    sb.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell and round")
+    sb.add_argument("--rounds", type=int, default=3, help="interleaved rounds; the table shows medians")
     args = parser.parse_args(argv)
     if args.which == "lookahead":
         bench_lookahead(args.envs, args.humans, args.seconds)
@@ -417,6 +496,8 @@ def main(argv: list[str] | None = None) -> None:
         bench_orca(args.sizes, args.seconds)
     elif args.which == "sim":
         bench_sim(args.batches, args.humans, args.seconds)
+    elif args.which == "sb3":
+        bench_sb3(args.envs, args.humans, args.seconds, args.rounds)
 
 
 if __name__ == "__main__":

@@ -62,15 +62,15 @@ def test_steps_are_nav_vector_envs_bit_for_bit_with_sb3s_autoreset(ending):
             assert same(first, reference, i)
         starts = {}
         for i in range(num_envs):
-            assert infos[i]["TimeLimit.truncated"] == bool(truncated[i] and not terminated[i])
             if done[i]:
+                assert infos[i]["TimeLimit.truncated"] == bool(truncated[i] and not terminated[i])
                 assert same(infos[i]["terminal_observation"], reference, i)
                 assert infos[i]["metrics"]["outcome"] == ref_info["episode"]["outcome"][i]
                 assert infos[i]["metrics"]["steps"] == ref_info["episode"]["steps"][i]
                 outcomes.add(infos[i]["metrics"]["outcome"])
                 starts[i] = {k: v[i].copy() for k, v in obs.items()}
             else:
-                assert "terminal_observation" not in infos[i]
+                assert infos[i] == {}
                 assert same({k: v[i] for k, v in obs.items()}, reference, i)
     assert outcomes == ({"success"} if ending == "success" else {"collision", "timeout"})
 

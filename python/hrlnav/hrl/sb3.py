@@ -32,7 +32,9 @@ def _check_space(observation_space: spaces.Space) -> spaces.Dict:
         raise TypeError(f"LaserFeaturesExtractor needs a Dict observation space, got {observation_space}")
     for key, shape in SHAPES.items():
         if key not in observation_space.spaces:
-            raise ValueError(f"LaserFeaturesExtractor needs key {key!r}; the space has {list(observation_space.spaces)}")
+            raise ValueError(
+                f"LaserFeaturesExtractor needs key {key!r}; the space has {list(observation_space.spaces)}"
+            )
         got = observation_space.spaces[key].shape
         if got != shape:
             raise ValueError(f"LaserFeaturesExtractor needs {key!r} of shape {shape}, got {got}")

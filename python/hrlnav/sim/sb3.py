@@ -39,7 +39,8 @@ class NavSB3VecEnv(VecEnv):
     timeout: ``terminated or truncated``), and that step's ``obs[i]`` is the next
     episode's first observation; the ended episode's last one is
     ``infos[i]["terminal_observation"]``, ``infos[i]["TimeLimit.truncated"]`` says whether
-    the end was a timeout (SB3 then bootstraps), and ``infos[i]["metrics"]`` holds the
+    the end was a timeout (SB3 then bootstraps; the key is only in ended envs' infos,
+    where SB3 reads it), and ``infos[i]["metrics"]`` holds the
     episode's metrics (named as ``BatchSim.metrics``; not ``"episode"``, which SB3 keeps
     for ``VecMonitor``'s return and length).
 
@@ -117,7 +118,7 @@ class NavSB3VecEnv(VecEnv):
         out = copy_observation(obs)
         dones = terminated | truncated
         timeouts = truncated & ~terminated
-        infos: list[dict[str, Any]] = [{"TimeLimit.truncated": False} for _ in range(self.num_envs)]
+        infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         ended = np.flatnonzero(dones)
         if len(ended):
             metrics = info["episode"]
