@@ -5,6 +5,7 @@ policies), checked against ``NavVectorEnv`` and trained through with SB3's PPO."
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -211,3 +212,22 @@ def test_importing_hrlnav_does_not_need_sb3():
         "hrlnav.sim.sb3 needs Stable-Baselines3: pip install 'hrlnav[sb3]'",
         "hrlnav.hrl.sb3 needs Stable-Baselines3: pip install 'hrlnav[sb3]'",
     ]
+
+
+def test_the_sb3_benchmark_prints_the_vec_env_beside_batchsim(capsys):
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from bench import main
+
+    main(["sb3", "--envs", "4", "--seconds", "0.01", "--rounds", "1"])
+    table = capsys.readouterr().out.splitlines()
+    assert "4 envs" in table[0]
+    rows = {line[:34].strip(): line[34:].split() for line in table[2:]}
+    assert list(rows) == [
+        "BatchSim.step (raw)",
+        "NavSB3VecEnv.step (SB3 VecEnv)",
+        "gymnasium make_vec (NavVectorEnv)",
+        "gymnasium SyncVectorEnv of NavEnv",
+        "SB3 DummyVecEnv of NavEnv",
+    ]
+    assert rows["BatchSim.step (raw)"][1] == "100%"
+    assert all(float(rate.replace(",", "")) > 0 for rate, _ in rows.values())
