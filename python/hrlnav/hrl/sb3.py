@@ -20,7 +20,7 @@ except ImportError as error:  # pragma: no cover - exercised in a subprocess by 
 
 from hrlnav._sim import BEAMS, LASER_CHANNELS
 from hrlnav._sim import VECTOR_LEN as VECTOR
-from hrlnav.hrl.nets import FEATURES, LaserEncoder, Normalizer
+from hrlnav.hrl.nets import WIDTH, LaserEncoder, Normalizer
 
 #: The vector part's keys, in ``BatchSim``'s order (``nets.vector_of``'s).
 VECTOR_KEYS = ("target", "velocity", "goal_distance")
@@ -54,7 +54,7 @@ class LaserFeaturesExtractor(BaseFeaturesExtractor):
         features: width of the laser encoding (128, the project's actors').
     """
 
-    def __init__(self, observation_space: spaces.Space, features: int = FEATURES) -> None:
+    def __init__(self, observation_space: spaces.Space, features: int = WIDTH) -> None:
         space = _check_space(observation_space)
         laser = space.spaces["laser"]
         assert isinstance(laser, spaces.Box)
