@@ -1,10 +1,11 @@
-"""``hrlnav render``'s pieces: an episode recorded, drawn as PNG and GIF, atomically."""
+"""``hrlnav render``'s pieces: an episode recorded, drawn as a figure and an animation,
+atomically."""
 
 import numpy as np
 import pytest
 
 from hrlnav.baselines.orca import OrcaPolicy
-from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
+from hrlnav.evaluation.render import draw_animation, draw_figure, record_episode
 
 
 class FixedSubgoals(OrcaPolicy):
@@ -34,8 +35,8 @@ def test_subgoals_are_recorded_once_each():
 
 def test_png_and_gif_are_written_whole(tmp_path):
     traj = record_episode(FixedSubgoals(), "circle", seed=3)
-    draw_png(traj, tmp_path / "ep.png")
-    draw_gif(traj, tmp_path / "ep.gif")
+    draw_figure(traj, tmp_path / "ep.png")
+    draw_animation(traj, tmp_path / "ep.gif")
     assert (tmp_path / "ep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     from PIL import Image
 
@@ -47,6 +48,6 @@ def test_png_and_gif_are_written_whole(tmp_path):
 def test_bad_output_paths_are_refused(tmp_path):
     traj = record_episode(OrcaPolicy(), "squeeze", seed=0)
     with pytest.raises(ValueError, match="png"):
-        draw_png(traj, tmp_path / "ep.jpg")
+        draw_figure(traj, tmp_path / "ep.jpg")
     with pytest.raises(ValueError, match="missing"):
-        draw_gif(traj, tmp_path / "missing" / "ep.gif")
+        draw_animation(traj, tmp_path / "missing" / "ep.gif")

@@ -4,7 +4,8 @@
 ``--branch`` starts a new run from a checkpoint with other settings.
 ``hrlnav eval``: a policy on a fixed test set, SPEC section 5's table.
 ``hrlnav table N``: the paper's Table N (1-3) rerun on the shipped policies.
-``hrlnav render``: one episode as a trajectory PNG and an animated GIF.
+``hrlnav render``: one episode as a trajectory figure (PNG, PDF or SVG) and an animation
+(GIF or MP4).
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
 ``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
 (``hrlnav.baselines.route``).
@@ -278,15 +279,33 @@ def cmd_table(args: argparse.Namespace) -> None:
         write_text(args.json, to_json(args.number, results))
 
 
-def cmd_render(args: argparse.Namespace) -> None:
-    from hrlnav.evaluation.render import draw_gif, draw_png, record_episode
+def render_paths(out: str, figure_format: str, animation_format: str) -> tuple[Path, Path]:
+    """The figure's and the animation's files for ``--out`` (a path without extension),
+    checked before the episode is played."""
+    from hrlnav.evaluation.render import ANIMATION_FORMATS, FIGURE_FORMATS, check_target
 
+    stem = Path(out)
+    if stem.suffix.lower().lstrip(".") in FIGURE_FORMATS + ANIMATION_FORMATS:
+        raise ValueError(
+            f"--out takes a path without extension, got {out!r}; pick the formats with "
+            f"--format {'|'.join(FIGURE_FORMATS)} and --animation {'|'.join(ANIMATION_FORMATS)}"
+        )
+    figure = stem.with_name(f"{stem.name}.{figure_format}")
+    animation = stem.with_name(f"{stem.name}.{animation_format}")
+    check_target(figure, FIGURE_FORMATS)
+    check_target(animation, ANIMATION_FORMATS)
+    return figure, animation
+
+
+def cmd_render(args: argparse.Namespace) -> None:
+    from hrlnav.evaluation.render import draw_animation, draw_figure, record_episode
+
+    figure, animation = render_paths(args.out, args.format, args.animation)
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     traj = record_episode(policy, args.scene, seed=args.seed, **episode_world(args))
-    out = Path(args.out)
-    draw_png(traj, out.with_suffix(".png"))
-    draw_gif(traj, out.with_suffix(".gif"))
-    print(f"wrote {out.with_suffix('.png')} and {out.with_suffix('.gif')}")
+    draw_figure(traj, figure)
+    draw_animation(traj, animation)
+    print(f"wrote {figure} and {animation}")
 
 
 def cmd_export(args: argparse.Namespace) -> None:
@@ -339,6 +358,7 @@ class _Parser(argparse.ArgumentParser):
 def main(argv: list[str] | None = None) -> None:
     from hrlnav.baselines.route import RouteConfig
     from hrlnav.devices import DEVICES
+    from hrlnav.evaluation.render import ANIMATION_FORMATS, FIGURE_FORMATS
     from hrlnav.hrl.config import Guard
     from hrlnav.methods import METHODS, method
     from hrlnav.policies import BASELINE_KINDS
@@ -427,7 +447,18 @@ def main(argv: list[str] | None = None) -> None:
             e.add_argument("--json", help="also write the report and every episode here")
         else:
             e.add_argument("--seed", type=int, default=0)
-            e.add_argument("--out", default="episode", help="output path without extension (.png and .gif)")
+            e.add_argument(
+                "--out", default="episode", help="output path without extension (OUT.png and OUT.gif by default)"
+            )
+            e.add_argument(
+                "--format", choices=FIGURE_FORMATS, default="png", help="the trajectory figure's file format"
+            )
+            e.add_argument(
+                "--animation",
+                choices=ANIMATION_FORMATS,
+                default="gif",
+                help="the animation's file format (mp4 needs imageio-ffmpeg: pip install 'hrlnav[video]')",
+            )
     tb = sub.add_parser("table", help="rerun one of the paper's Tables 1-3 on the shipped policies")
     tb.add_argument("number", type=int, choices=[1, 2, 3])
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")

@@ -1,12 +1,15 @@
 """Rendering: record one episode of a policy and draw it the way the paper's Fig. 5 does.
 
 ``record_episode`` plays one scenario (one env, one seed) with the evaluation harness's
-loop and keeps everything a picture needs in a ``Trajectory``. ``draw_png`` draws the
-whole episode on one plot: the robot's path in red, the humans' in shades of blue,
-start and goal markers, the sub-goals as red stars, time marks along every path and the
-agents' discs at their final positions. ``draw_gif`` animates it.
+loop and keeps everything a picture needs in a ``Trajectory``. ``draw_figure`` draws the
+whole episode on one plot (PNG, PDF or SVG): the robot's path in red, the humans' in
+shades of blue, start and goal markers, the sub-goals as red stars, time marks along
+every path and the agents' discs at their final positions. ``draw_animation`` animates
+it (GIF, or MP4 through imageio's ffmpeg plugin) with the envs' frame drawer,
+``hrlnav.sim.draw``, so an episode's video and an env's ``rgb_array`` frames look alike.
+Labels are kept clear of the goal markers in both.
 
-Matplotlib (Agg, without pyplot) and Pillow are imported only when drawing, so
+Matplotlib (Agg, without pyplot), Pillow and imageio are imported only when drawing, so
 ``import hrlnav.evaluation.render`` costs nothing more than numpy.
 
 Files are written atomically: to a temporary file beside the target, then moved over it
@@ -18,19 +21,38 @@ fail loudly, not create a folder somewhere unexpected.
 from __future__ import annotations
 
 import dataclasses
+import importlib.util
+import math
 import os
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hrlnav.atomic import write_atomic
 from hrlnav.policies import Policy, replan_mask
 from hrlnav.sim.batch import BatchSim
+from hrlnav.sim.draw import ROBOT_COLOUR, FrameDrawer, Stage, human_colours, keep_clear, window_around
 
-__all__ = ["Trajectory", "record_episode", "draw_png", "draw_gif"]
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
-#: Colour of everything that belongs to the robot (path, disc, goal, sub-goals).
-ROBOT_COLOUR = "#d62728"
+__all__ = [
+    "FIGURE_FORMATS",
+    "ANIMATION_FORMATS",
+    "Trajectory",
+    "record_episode",
+    "check_target",
+    "trajectory_figure",
+    "draw_figure",
+    "animation_stage",
+    "animation_frame",
+    "draw_animation",
+]
+
+#: The still figure's file formats (the file's suffix picks one).
+FIGURE_FORMATS = ("png", "pdf", "svg")
+#: The animation's file formats (the file's suffix picks one).
+ANIMATION_FORMATS = ("gif", "mp4")
 
 # A guard against a policy or config that never ends an episode; a timeout ends every
 # real one long before (25 s per 8 m of size is 100 steps per 8 m).
@@ -218,40 +240,36 @@ def record_episode(
 # --- writing files ------------------------------------------------------------------
 
 
-def _check_target(path: str | os.PathLike[str], suffix: str, what: str) -> str:
+def check_target(path: str | os.PathLike[str], formats: tuple[str, ...]) -> str:
+    """``path`` as a string, if it can be written as one of ``formats``: its suffix is one
+    of them, its folder exists, and for ``.mp4`` imageio and imageio-ffmpeg are installed.
+
+    Raises:
+        ValueError: naming the path and what is wrong with it.
+    """
     target = os.fspath(path)
     ext = os.path.splitext(target)[1]
-    if ext.lower() != suffix:
+    if ext.lower().lstrip(".") not in formats:
         found = f"extension {ext!r}" if ext else "no extension"
-        raise ValueError(f"{what} writes {suffix} files; got {target!r} ({found})")
+        raise ValueError(f"{target!r} ({found}) is not a {' or '.join('.' + f for f in formats)} file")
     if os.path.isdir(target):
-        raise ValueError(f"{target!r} is a directory, not a {suffix} file path")
+        raise ValueError(f"{target!r} is a directory, not a {ext} file path")
     parent = os.path.dirname(os.path.abspath(target))
     if not os.path.isdir(parent):
         raise ValueError(f"cannot write {target!r}: directory {parent!r} does not exist")
+    if ext.lower() == ".mp4" and not all(importlib.util.find_spec(m) for m in ("imageio", "imageio_ffmpeg")):
+        raise ValueError(f"writing {target!r} needs imageio and imageio-ffmpeg: pip install 'hrlnav[video]'")
     return target
 
 
 # --- drawing ------------------------------------------------------------------------
 
 
-def _human_colours(n: int) -> list[tuple[float, float, float, float]]:
-    from matplotlib import colormaps
-
-    blues = colormaps["Blues"]
-    if n == 1:
-        return [blues(0.75)]
-    return [blues(0.5 + 0.45 * k / (n - 1)) for k in range(n)]
-
-
-def _bounds(traj: Trajectory) -> tuple[float, float, float, float]:
-    """A square window (x0, x1, y0, y1) around everything drawn."""
-    points = [traj.robot_pos, traj.human_pos.reshape(-1, 2), traj.robot_goal[None], traj.human_goal, traj.subgoals]
-    allp = np.concatenate([p.reshape(-1, 2) for p in points])
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    centre = (lo + hi) / 2
-    half = float((hi - lo).max()) / 2 + max(traj.robot_radius, traj.human_radius) + 0.6
-    return centre[0] - half, centre[0] + half, centre[1] - half, centre[1] + half
+def _window(traj: Trajectory) -> tuple[float, float, float, float]:
+    """A square window around everything drawn."""
+    points = [traj.robot_pos, traj.human_pos, traj.robot_goal, traj.human_goal, traj.subgoals]
+    allp = np.concatenate([np.reshape(p, (-1, 2)) for p in points])
+    return window_around(allp, max(traj.robot_radius, traj.human_radius) + 0.6)
 
 
 def _title(traj: Trajectory) -> str:
@@ -281,35 +299,36 @@ def _spread(points: np.ndarray, rows: np.ndarray, gap: float) -> np.ndarray:
     return np.array(kept, np.int64)
 
 
-def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: float = 2.0, dpi: int = 150) -> None:
-    """Draws the whole episode as a PNG, as in the paper's Fig. 5.
+def trajectory_figure(traj: Trajectory, *, time_marks: float = 2.0, dpi: int = 150) -> Figure:
+    """The whole episode on one plot, as in the paper's Fig. 5 (what ``draw_figure``
+    writes).
 
     Paths are lines (robot red, humans in shades of blue) with a dot and a small
     ``"2s"``, ``"4s"``, ... label every ``time_marks`` seconds; starts are hollow
     circles, goals stars in the agent's colour, sub-goals smaller red stars numbered in
     the order set, and the discs (true radius) sit at the final positions. The title
-    names the policy, scene, seed, outcome and duration.
+    names the policy, scene, seed, outcome and duration. A label that would cover a
+    goal's star is moved clear of every goal.
 
     Args:
         traj: a recorded episode.
-        path: the ``.png`` file to write (its folder must exist); replaced atomically.
         time_marks: seconds between time marks; 0 for none.
         dpi: resolution (the figure is 7 x 6 inches).
 
-    Raises:
-        ValueError: ``path`` does not end in ``.png`` or its folder does not exist.
+    Returns:
+        A matplotlib ``Figure`` on an Agg canvas.
     """
-    target = _check_target(path, ".png", "draw_png")
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle
     from matplotlib.patheffects import withStroke
+    from matplotlib.text import Annotation
 
     fig = Figure(figsize=(7.0, 6.0), dpi=dpi)
-    FigureCanvasAgg(fig)
+    canvas = FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    colours = _human_colours(traj.num_humans)
+    colours = human_colours(traj.num_humans)
     marks = _mark_indices(traj, time_marks)
     # Labels sit above everything with a white halo, readable over paths and discs.
     label_style: dict[str, Any] = {
@@ -319,13 +338,14 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
         "zorder": 10,
         "path_effects": [withStroke(linewidth=1.8, foreground="white")],
     }
+    goals = []  # the goal stars, which no label may cover
 
     for j, colour in enumerate(colours):
         p = traj.human_pos[:, j]
         at = _spread(p, marks, 0.4)
         ax.plot(p[:, 0], p[:, 1], "-", color=colour, lw=1.3, zorder=2)
         ax.plot(*p[0], "o", mfc="white", mec=colour, ms=5, mew=1.3, zorder=3)
-        ax.plot(*traj.human_goal[j], "*", color=colour, ms=10, mec="black", mew=0.4, zorder=5)
+        goals.append(ax.plot(*traj.human_goal[j], "*", color=colour, ms=10, mec="black", mew=0.4, zorder=5)[0])
         ax.add_patch(Circle(tuple(p[-1]), traj.human_radius, fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4))
         ax.plot(p[at, 0], p[at, 1], ".", color=colour, ms=3, zorder=3)
         for i in at:
@@ -342,7 +362,7 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     ax.plot(r[:, 0], r[:, 1], "-", color=ROBOT_COLOUR, lw=2.0, zorder=5)
     ax.plot(*r[0], "o", mfc="white", mec=ROBOT_COLOUR, ms=7, mew=1.8, zorder=5)
     ax.add_patch(Circle(tuple(r[-1]), traj.robot_radius, fc=ROBOT_COLOUR, ec="black", lw=0.8, alpha=0.7, zorder=6))
-    ax.plot(*traj.robot_goal, "*", color=ROBOT_COLOUR, ms=17, mec="black", mew=0.6, zorder=7)
+    goals.insert(0, ax.plot(*traj.robot_goal, "*", color=ROBOT_COLOUR, ms=17, mec="black", mew=0.6, zorder=7)[0])
     at = _spread(r, marks, 0.4)
     ax.plot(r[at, 0], r[at, 1], ".", color=ROBOT_COLOUR, ms=4, zorder=6)
     for i in at:
@@ -377,7 +397,7 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
         hit = (r[-1] + traj.human_pos[-1, int(np.argmin(gaps))]) / 2
         ax.plot(*hit, "x", color="black", ms=9, mew=2.0, zorder=9)
 
-    x0, x1, y0, y1 = _bounds(traj)
+    x0, x1, y0, y1 = _window(traj)
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_aspect("equal", adjustable="box")
@@ -386,7 +406,7 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     ax.grid(True, lw=0.4, alpha=0.4)
     ax.set_title(_title(traj), fontsize=9)
 
-    human = _human_colours(1)[0]
+    human = human_colours(1)[0]
     handles = [
         Line2D([], [], color=ROBOT_COLOUR, lw=2.0, label="robot"),
         Line2D([], [], ls="", marker="o", mfc="white", mec="gray", mew=1.3, label="start"),
@@ -408,8 +428,35 @@ def draw_png(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: floa
     )
     fig.tight_layout()
 
+    # With the layout final, data maps to pixels: move the labels that cover a goal.
+    ax.apply_aspect()
+    renderer = canvas.get_renderer()
+    keep_out = [g.get_window_extent(renderer) for g in goals]
+    for label in ax.texts:
+        if isinstance(label, Annotation):
+            keep_clear(label, math.hypot(*label.xyann), keep_out, renderer)
+    return fig
+
+
+def draw_figure(traj: Trajectory, path: str | os.PathLike[str], *, time_marks: float = 2.0, dpi: int = 150) -> None:
+    """Writes ``trajectory_figure`` as a PNG, PDF or SVG, as ``path``'s suffix says.
+
+    Args:
+        traj: a recorded episode.
+        path: the ``.png``, ``.pdf`` or ``.svg`` file to write (its folder must exist);
+            replaced atomically.
+        time_marks: seconds between time marks; 0 for none.
+        dpi: resolution (the figure is 7 x 6 inches; PDF and SVG are vector drawings).
+
+    Raises:
+        ValueError: ``path``'s suffix is none of those, or its folder does not exist.
+    """
+    target = check_target(path, FIGURE_FORMATS)
+    fig = trajectory_figure(traj, time_marks=time_marks, dpi=dpi)
+    file_format = os.path.splitext(target)[1].lower().lstrip(".")
+
     def write(tmp: str) -> None:
-        fig.savefig(tmp, format="png")
+        fig.savefig(tmp, format=file_format)
 
     write_atomic(target, write)
 
@@ -422,93 +469,97 @@ def _frame_rows(steps: int, max_frames: int) -> np.ndarray:
     return np.unique(np.round(np.linspace(0, steps, max_frames)).astype(np.int64))
 
 
-def draw_gif(
+def animation_stage(traj: Trajectory) -> Stage:
+    """What stays put in the episode's animation: its goals, sizes, window and title."""
+    seen = "visible" if traj.robot_visible else "invisible"
+    return Stage(
+        robot_goal=traj.robot_goal,
+        human_goal=traj.human_goal,
+        robot_radius=traj.robot_radius,
+        human_radius=traj.human_radius,
+        window=_window(traj),
+        title=f"{traj.policy} on {traj.scene}, {traj.stream} seed {traj.seed} (robot {seen})",
+        subgoals=len(traj.subgoals) > 0,
+    )
+
+
+def animation_frame(drawer: FrameDrawer, traj: Trajectory, row: int) -> np.ndarray:
+    """The episode at ``row`` (0 .. steps) on ``drawer`` (built on ``animation_stage``):
+    the discs then, the paths so far, the sub-goal in force and the time."""
+    g = traj.subgoal[row]
+    end = f"  -  {traj.outcome}" if row == traj.steps else ""
+    return drawer.draw(
+        traj.robot_pos[: row + 1],
+        traj.human_pos[: row + 1],
+        subgoal=None if np.array_equal(g, traj.robot_goal) else g,
+        caption=f"t = {traj.times[row]:.2f} s{end}",
+    )
+
+
+def draw_animation(
     traj: Trajectory,
     path: str | os.PathLike[str],
-    fps: int = 8,
+    fps: float = 8.0,
     *,
     max_frames: int = 200,
-    pixels: int = 400,
 ) -> None:
-    """Animates the episode as a GIF: per frame the discs at that step, the paths so
-    far as trails, the goals and the sub-goal in force (a red star), with the time.
+    """Animates the episode as a GIF or an MP4 (H.264), as ``path``'s suffix says: per
+    frame the discs at that step, the paths so far, the goals and the sub-goal in force
+    (a red star), the time, axes in metres and a legend (``animation_frame``).
 
     Episodes longer than ``max_frames`` steps are thinned evenly (first and last step
     kept), so playback is faster than real time then. The last frame is held for 1.5 s.
+    MP4 goes through imageio's ffmpeg plugin (``imageio-ffmpeg`` ships the ffmpeg binary;
+    no system ffmpeg is needed).
 
     Args:
         traj: a recorded episode.
-        path: the ``.gif`` file to write (its folder must exist); replaced atomically.
+        path: the ``.gif`` or ``.mp4`` file to write (its folder must exist); replaced
+            atomically.
         fps: frames per second of playback.
         max_frames: the most frames to draw.
-        pixels: width and height of the animation in pixels.
 
     Raises:
-        ValueError: ``path`` does not end in ``.gif``, its folder does not exist, or
-            ``fps``, ``max_frames`` or ``pixels`` is not positive.
+        ValueError: ``path``'s suffix is neither, its folder does not exist, ``.mp4``
+            without imageio-ffmpeg installed, or ``fps`` or ``max_frames`` is not positive.
     """
-    target = _check_target(path, ".gif", "draw_gif")
-    if fps <= 0 or max_frames < 1 or pixels < 50:
-        raise ValueError(f"need fps > 0, max_frames >= 1, pixels >= 50; got {fps}, {max_frames}, {pixels}")
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.patches import Circle
-    from PIL import Image
+    target = check_target(path, ANIMATION_FORMATS)
+    if not fps > 0 or max_frames < 1:
+        raise ValueError(f"need fps > 0 and max_frames >= 1; got {fps} and {max_frames}")
+    drawer = FrameDrawer(animation_stage(traj))
+    frames = [animation_frame(drawer, traj, int(i)) for i in _frame_rows(traj.steps, max_frames)]
+    hold_s = 1.5
 
-    dpi = 100
-    fig = Figure(figsize=(pixels / dpi, pixels / dpi), dpi=dpi)
-    canvas = FigureCanvasAgg(fig)
-    ax = fig.add_axes((0.02, 0.02, 0.96, 0.88))
-    x0, x1, y0, y1 = _bounds(traj)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    colours = _human_colours(traj.num_humans)
+    if target.lower().endswith(".gif"):
+        from PIL import Image
 
-    trails, discs = [], []  # discs: the Circle patches, moved frame by frame
-    for j, colour in enumerate(colours):
-        ax.plot(*traj.human_goal[j], "*", color=colour, ms=8, mec="black", mew=0.3)
-        ax.plot(*traj.human_pos[0, j], "o", mfc="none", mec=colour, ms=4, mew=1.0)
-        trails.append(ax.plot([], [], "-", color=colour, lw=1.0)[0])
-        disc = Circle(tuple(traj.human_pos[0, j]), traj.human_radius, fc=colour, ec="black", lw=0.5)
-        ax.add_patch(disc)
-        discs.append(disc)
-    ax.plot(*traj.robot_goal, "*", color=ROBOT_COLOUR, ms=13, mec="black", mew=0.5, zorder=5)
-    ax.plot(*traj.robot_pos[0], "o", mfc="none", mec=ROBOT_COLOUR, ms=5, mew=1.2, zorder=5)
-    robot_trail = ax.plot([], [], "-", color=ROBOT_COLOUR, lw=1.6, zorder=5)[0]
-    robot_disc = Circle(tuple(traj.robot_pos[0]), traj.robot_radius, fc=ROBOT_COLOUR, ec="black", lw=0.6, zorder=6)
-    ax.add_patch(robot_disc)
-    subgoal_star = ax.plot([], [], "*", color=ROBOT_COLOUR, ms=10, mec="darkred", mew=0.5, zorder=7)[0]
-    seen = "visible" if traj.robot_visible else "invisible"
-    fig.suptitle(f"{traj.policy} on {traj.scene}, seed {traj.seed} (robot {seen})", fontsize=9, y=0.985)
-    clock = fig.text(0.5, 0.91, "", ha="center", va="bottom", fontsize=8)
+        frame_ms = max(int(round(1000 / fps)), 20)
+        durations = [frame_ms] * len(frames)
+        durations[-1] = max(frame_ms, int(hold_s * 1000))
+        images = [Image.fromarray(f) for f in frames]
 
-    rows = _frame_rows(traj.steps, max_frames)
-    frames = []
-    for i in rows:
-        for j in range(traj.num_humans):
-            trails[j].set_data(traj.human_pos[: i + 1, j, 0], traj.human_pos[: i + 1, j, 1])
-            discs[j].set_center(tuple(traj.human_pos[i, j]))
-        robot_trail.set_data(traj.robot_pos[: i + 1, 0], traj.robot_pos[: i + 1, 1])
-        robot_disc.set_center(tuple(traj.robot_pos[i]))
-        g = traj.subgoal[i]
-        if np.array_equal(g, traj.robot_goal):
-            subgoal_star.set_data([], [])
-        else:
-            subgoal_star.set_data([g[0]], [g[1]])
-        end = f"  -  {traj.outcome}" if i == traj.steps else ""
-        clock.set_text(f"t = {traj.times[i]:.2f} s{end}")
-        canvas.draw()
-        rgba = np.asarray(canvas.buffer_rgba())
-        frames.append(Image.fromarray(rgba[:, :, :3].copy()))
+        def write(tmp: str) -> None:
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:], duration=durations, loop=0)
 
-    frame_ms = max(int(round(1000 / fps)), 20)
-    durations = [frame_ms] * len(frames)
-    durations[-1] = max(frame_ms, 1500)
+    else:
+        import imageio.v3 as iio
 
-    def write(tmp: str) -> None:
-        frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:], duration=durations, loop=0)
+        # A video has one rate, so the hold is the last frame repeated.
+        held = frames + [frames[-1]] * max(math.ceil(hold_s * fps) - 1, 0)
+
+        def write(tmp: str) -> None:
+            # The temporary's name ends in .tmp: the plugin and ffmpeg are told the format.
+            iio.imwrite(
+                tmp,
+                np.stack(held),
+                plugin="FFMPEG",
+                extension=".mp4",
+                fps=fps,
+                codec="libx264",
+                pixelformat="yuv420p",
+                macro_block_size=16,
+                output_params=["-f", "mp4"],
+                ffmpeg_log_level="error",
+            )
 
     write_atomic(target, write)
