@@ -8,6 +8,8 @@ goal. Hierarchical agents drive ``BatchSim`` directly (sub-goals, option rewards
 
 from __future__ import annotations
 
+import os
+import sys
 from typing import Any
 
 import gymnasium as gym
@@ -17,6 +19,7 @@ from gymnasium.vector.utils import batch_space
 
 from hrlnav import _sim
 from hrlnav.sim.batch import BatchSim
+from hrlnav.sim.draw import FrameDrawer, Stage, window_around
 
 SCENES = {"Squeeze": "squeeze", "Circle": "circle", "Square": "square", "Concentric": "concentric"}
 
@@ -40,6 +43,88 @@ def _observation_space(config: dict[str, Any]) -> spaces.Dict:
 def _action_space(config: dict[str, Any]) -> spaces.Box:
     v = float(config["robot_v_pref"])
     return spaces.Box(-v, v, shape=(2,), dtype=np.float32)
+
+
+def _check_human_display() -> None:
+    """Fails now, not at the first frame, where ``render_mode="human"`` cannot show one."""
+    if sys.platform not in ("darwin", "win32") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise RuntimeError(
+            "render_mode='human' needs a display, and neither DISPLAY nor WAYLAND_DISPLAY is set; "
+            "render_mode='rgb_array' returns the frames as arrays instead"
+        )
+    import matplotlib
+    import matplotlib.pyplot  # noqa: F401  (picks the backend: an interactive one where a display is)
+    from matplotlib.backends import BackendFilter, backend_registry
+
+    backend = matplotlib.get_backend()
+    if backend.lower() not in backend_registry.list_builtin(BackendFilter.INTERACTIVE):
+        raise RuntimeError(
+            f"render_mode='human' needs an interactive matplotlib backend, and the backend is {backend!r}; "
+            "install a GUI toolkit (tkinter, PyQt) or set MPLBACKEND, e.g. MPLBACKEND=TkAgg"
+        )
+
+
+class _Film:
+    """An episode's frames as the env renders them: the paths so far, drawn on the
+    episode's stage (its goals, and a window around every start and goal)."""
+
+    def __init__(self, state: dict[str, np.ndarray], config: dict[str, Any], title: str) -> None:
+        robot_radius, human_radius = float(config["robot_radius"]), float(config["human_radius"])
+        ends = [state["robot_pos"][0], state["robot_goal"][0], state["human_pos"][0], state["human_goal"][0]]
+        self._drawer = FrameDrawer(
+            Stage(
+                robot_goal=state["robot_goal"][0].copy(),
+                human_goal=state["human_goal"][0].copy(),
+                robot_radius=robot_radius,
+                human_radius=human_radius,
+                window=window_around(np.concatenate([np.reshape(p, (-1, 2)) for p in ends]), human_radius + 1.0),
+                title=title,
+            )
+        )
+        self._robot: list[np.ndarray] = []
+        self._humans: list[np.ndarray] = []
+        self._time = 0.0
+        self.add(state)
+
+    def add(self, state: dict[str, np.ndarray]) -> None:
+        """Appends the world's positions now."""
+        self._robot.append(state["robot_pos"][0].copy())
+        self._humans.append(state["human_pos"][0].copy())
+        self._time = float(state["time"][0])
+
+    def frame(self, outcome: str | None) -> np.ndarray:
+        """The latest moment as a (512, 640, 3) uint8 array."""
+        end = f"  -  {outcome}" if outcome else ""
+        return self._drawer.draw(np.array(self._robot), np.array(self._humans), caption=f"t = {self._time:.2f} s{end}")
+
+
+class _Window:
+    """``render_mode="human"``: frames shown in a matplotlib window, one per time step."""
+
+    def __init__(self, fps: float) -> None:
+        self._fps = fps
+        self._figure: Any = None
+        self._image: Any = None
+
+    def show(self, frame: np.ndarray) -> None:
+        import matplotlib.pyplot as plt
+
+        if self._figure is None or not plt.fignum_exists(self._figure.number):
+            height, width = frame.shape[:2]
+            self._figure = plt.figure("hrlnav", figsize=(width / 100, height / 100), dpi=100)
+            ax = self._figure.add_axes((0.0, 0.0, 1.0, 1.0))
+            ax.set_axis_off()
+            self._image = ax.imshow(frame)
+        else:
+            self._image.set_data(frame)
+        plt.pause(1.0 / self._fps)
+
+    def close(self) -> None:
+        if self._figure is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+            self._figure = None
 
 
 def _copy(obs: dict[str, np.ndarray], index: int | slice = slice(None)) -> dict[str, np.ndarray]:
@@ -81,19 +166,38 @@ class NavEnv(gym.Env):
     under 0.6 m); truncated at the time limit (25 s per 8 m of scene size).
     ``info["event"]`` names which; ``info["episode"]`` carries the episode's metrics.
 
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns the moment as a (512, 640, 3) uint8
+    frame: the discs, the paths since the episode began, the goals, axes in metres, a
+    legend and the time (``hrlnav.sim.draw``). ``"human"``: the same frame in a matplotlib
+    window, shown at every ``reset`` and ``step``; it needs a display and an interactive
+    backend, and says so at construction when there is none. ``metadata["render_fps"]``
+    is one frame per time step, 1 / dt (4 at 0.25 s), which ``RecordVideo`` plays at.
+
     ## Arguments
-    ``scene`` and every keyword argument of ``hrlnav.BatchSim`` (``size``, ``humans``,
-    ``robot_visible``, ``protect``, ``stream``, overrides), except ``num_envs`` and
-    ``seed`` (use ``reset(seed=...)``).
+    ``scene``, ``render_mode`` (None, ``"rgb_array"`` or ``"human"``) and every keyword
+    argument of ``hrlnav.BatchSim`` (``size``, ``humans``, ``robot_visible``, ``protect``,
+    ``stream``, overrides), except ``num_envs`` and ``seed`` (use ``reset(seed=...)``).
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4.0}
 
-    def __init__(self, scene: str = "circle", **kwargs: Any) -> None:
+    def __init__(self, scene: str = "circle", render_mode: str | None = None, **kwargs: Any) -> None:
+        modes = self.metadata["render_modes"]
+        if render_mode is not None and render_mode not in modes:
+            raise ValueError(f"render_mode must be None or one of {', '.join(map(repr, modes))}; got {render_mode!r}")
+        if render_mode == "human":
+            _check_human_display()
         self._sim = BatchSim(scene, 1, **kwargs)
         config = self._sim.config
         self.observation_space = _observation_space(config)
         self.action_space = _action_space(config)
+        # One frame per step: a video plays at the simulation's own pace.
+        self.metadata = {**NavEnv.metadata, "render_fps": 1.0 / float(config["dt"])}
+        self.render_mode = render_mode
+        self._film: _Film | None = None
+        self._window = _Window(self.metadata["render_fps"]) if render_mode == "human" else None
+        self._outcome: str | None = None
         self._done = True
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -103,6 +207,11 @@ class NavEnv(gym.Env):
         episode_seed = seed if seed is not None else int(self.np_random.integers(0, 2**62))
         obs = self._sim.reset([episode_seed])
         self._done = False
+        if self.render_mode is not None:
+            title = f"{self._sim.scene}, {self._sim.stream} seed {episode_seed}"
+            self._film = _Film(self._sim.state(), self._sim.config, title)
+            self._outcome = None
+            self._show()
         return _copy(obs, 0), {"seed": episode_seed}
 
     def step(self, action):
@@ -113,11 +222,38 @@ class NavEnv(gym.Env):
         )
         self._done = bool(terminated[0] or truncated[0])
         out_info: dict[str, Any] = {"event": str(info["event"][0])}
+        if self._film is not None:
+            self._film.add(self._sim.state())
+            self._outcome = out_info["event"] if self._done else None
+            self._show()
         if "episode" in info:
             out_info["episode"] = {
                 k: v[0].item() if hasattr(v[0], "item") else v[0] for k, v in info["episode"].items()
             }
         return _copy(obs, 0), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out_info
+
+    def render(self) -> np.ndarray | None:
+        """The current moment: a (512, 640, 3) uint8 frame in ``"rgb_array"`` mode; shown in
+        the window (and None returned) in ``"human"`` mode; None without a render mode."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to NavEnv or make")
+            return None
+        if self._film is None:
+            raise ValueError("render() called before reset(): call reset() first")
+        frame = self._film.frame(self._outcome)
+        if self._window is not None:
+            self._window.show(frame)
+            return None
+        return frame
+
+    def _show(self) -> None:
+        if self._window is not None:
+            self.render()
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+        super().close()
 
 
 class NavVectorEnv(gym.vector.VectorEnv):
