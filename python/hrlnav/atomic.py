@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 import re
 import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 
@@ -21,6 +21,31 @@ def write_atomic(target: str | os.PathLike[str], write: Callable[[str], object])
     """Calls ``write(tmp)`` on a temporary file beside ``target``, flushes it to disk,
     gives it the mode a plain ``open()`` would, and moves it over ``target``. On any
     error the temporary file is removed and ``target`` is untouched."""
+    write_atomic_together({target: write})
+
+
+def write_atomic_together(writes: Mapping[str | os.PathLike[str], Callable[[str], object]]) -> None:
+    """``write_atomic`` for files that only make sense together (an ONNX export's models
+    and the sidecar that describes them): every file is written and flushed beside its
+    target before any target is replaced, so an error while writing (a full disk, a
+    failing ``write``) leaves every target as it was. Only the renames, one per file and
+    in order, come after that point."""
+    staged: list[tuple[str, str | os.PathLike[str]]] = []
+    try:
+        for target, write in writes.items():
+            staged.append((_stage(target, write), target))
+        while staged:
+            tmp, target = staged[0]
+            os.replace(tmp, target)
+            staged.pop(0)
+    finally:
+        for tmp, _ in staged:  # only after an error
+            _remove(tmp)
+
+
+def _stage(target: str | os.PathLike[str], write: Callable[[str], object]) -> str:
+    """``write(tmp)`` on a new temporary file beside ``target``, flushed to disk and given
+    the mode a plain ``open()`` would; returns its path (or removes it and raises)."""
     directory, name = os.path.split(os.path.abspath(target))
     try:
         fd, tmp = tempfile.mkstemp(prefix=_temporary_prefix(name), suffix=TEMPORARY_SUFFIX, dir=directory)
@@ -34,13 +59,17 @@ def write_atomic(target: str | os.PathLike[str], write: Callable[[str], object])
         umask = os.umask(0)  # mkstemp makes the file private (0600)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
+        _remove(tmp)
         raise
+    return tmp
+
+
+def _remove(tmp: str) -> None:
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
 
 
 def remove_orphans(directory: str | os.PathLike[str], names: Iterable[str]) -> list[Path]:

@@ -162,6 +162,16 @@ def net_inputs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     return scans, vector
 
 
+def graph_net_inputs(
+    laser: torch.Tensor, target: torch.Tensor, velocity: torch.Tensor
+) -> tuple[torch.Tensor, torch.Tensor]:
+    """``net_inputs`` in torch, for a graph that starts from the observation's parts (the
+    ONNX export): the same numbers to float32 rounding (tests/test_onnx_export.py)."""
+    distance = torch.linalg.vector_norm(target, dim=1, keepdim=True)
+    angle = torch.atan2(-target[:, 0:1], target[:, 1:2])
+    return laser[:, SCAN_CHANNELS], torch.cat([distance, angle, velocity], dim=1)
+
+
 VECTOR = 4  # goal distance, goal angle, velocity (2)
 
 

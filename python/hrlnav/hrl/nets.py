@@ -148,6 +148,10 @@ class Critic(nn.Module):
         return self.value(self.features(laser), vector, action)
 
 
+#: The observation's parts that make an actor's 5-number vector input, in its order.
+VECTOR_PARTS = ("target", "velocity", "goal_distance")
+
+
 def vector_of(obs: dict) -> torch.Tensor:
     """The 5-number vector part of a ``BatchSim`` observation dict, as one tensor."""
-    return torch.as_tensor(np.concatenate([obs["target"], obs["velocity"], obs["goal_distance"]], axis=1))
+    return torch.as_tensor(np.concatenate([obs[part] for part in VECTOR_PARTS], axis=1))
