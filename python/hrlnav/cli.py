@@ -6,7 +6,8 @@
 ``hrlnav table N``: the paper's Table N (1-3) rerun on the shipped policies.
 ``hrlnav render``: one episode as a trajectory figure (PNG, PDF or SVG) and an animation
 (GIF or MP4).
-``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
+``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``, or
+(``--format onnx``) as ONNX files to run without Python (``hrlnav.policies.onnx_export``).
 ``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
 (``hrlnav.baselines.route``).
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
@@ -314,6 +315,9 @@ def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.methods import saved_policy
     from hrlnav.policies import BASELINE_KINDS, export_policy
 
+    if args.format == "onnx":
+        _export_onnx(args)
+        return
     _, saved = load_run(Path(args.checkpoint))  # a file without a training config: one line
     kind = saved_policy(saved)
     if kind in BASELINE_KINDS:
@@ -338,6 +342,23 @@ def cmd_export(args: argparse.Namespace) -> None:
     print(
         f"wrote {args.out}: {c.run.policy} on {c.world.scene}, {meta['env_steps']} env-steps, "
         f"validation success {meta['val_success']}{deployed}"
+    )
+
+
+def _export_onnx(args: argparse.Namespace) -> None:
+    from hrlnav.policies.onnx_export import export_onnx
+    from hrlnav.sim.guard import Guard
+
+    if args.deploy:
+        raise SystemExit(
+            "error: --deploy is for --format pt; an ONNX export records its source file's guard and "
+            "sub-goal rule in its sidecar, so export a .pt with --deploy and then that file as ONNX"
+        )
+    written = export_onnx(Path(args.checkpoint), Path(args.out))
+    sidecar = written.sidecar
+    print(
+        f"wrote {', '.join(map(str, written.files))}: {sidecar['policy']} on {sidecar['scene']} as ONNX, to run under "
+        f"{Guard(**sidecar['guard']).describe()}"
     )
 
 
@@ -484,7 +505,19 @@ def main(argv: list[str] | None = None) -> None:
     add_config_flags(r, RouteConfig)
     x = sub.add_parser("export", help="write a run's actors as a small inference file")
     x.add_argument("--checkpoint", required=True, help="best.pt or checkpoint.pt of a run")
-    x.add_argument("--out", required=True, help="e.g. python/hrlnav/policies/circle-hrl.pt")
+    x.add_argument(
+        "--out",
+        required=True,
+        help="e.g. python/hrlnav/policies/circle-hrl.pt; with --format onnx a folder, or FILE.onnx for a "
+        "one-level policy (mono, ppo-laser)",
+    )
+    x.add_argument(
+        "--format",
+        choices=["pt", "onnx"],
+        default="pt",
+        help="pt: float16 torch weights for hrlnav itself; onnx: each level's actor as an ONNX file with a "
+        "JSON sidecar, to run without Python (hrl, route, mono, ppo-laser; needs hrlnav[onnx]; docs/export.md)",
+    )
     x.add_argument(
         "--deploy",
         action="append",

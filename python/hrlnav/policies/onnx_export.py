@@ -200,7 +200,9 @@ def onnx_model(level: Level, example: dict[str, torch.Tensor], properties: dict[
         )
     assert program is not None  # dynamo=True returns the program
     model = program.model_proto
-    model.doc_string = f"hrlnav {properties['hrlnav.policy']} {level.name} actor: {level.output} in the {level.frame} frame"
+    model.doc_string = (
+        f"hrlnav {properties['hrlnav.policy']} {level.name} actor: {level.output} in the {level.frame} frame"
+    )
     onnx.helper.set_model_props(model, properties)
     return model
 
@@ -280,14 +282,22 @@ def require_exporter() -> None:
         raise ValueError(f"an ONNX export needs {', '.join(missing)}: pip install 'hrlnav[onnx]'")
 
 
-def export_onnx(source: Path, out: Path) -> dict[str, Any]:
+@dataclasses.dataclass(frozen=True)
+class OnnxExport:
+    """What ``export_onnx`` wrote: the ``files`` (the ONNX files, then the sidecar) and the
+    ``sidecar``'s content."""
+
+    files: list[Path]
+    sidecar: dict[str, Any]
+
+
+def export_onnx(source: Path, out: Path) -> OnnxExport:
     """Writes the actors of ``source`` (a run's checkpoint or a policy file, of one of
     ``ONNX_KINDS``) as ONNX files with their sidecar at ``out``: a folder (``high.onnx``
     for a hierarchy, ``low.onnx``, ``policy.json``), or ``FILE.onnx`` with ``FILE.json``
     beside it for a one-level policy. Each file must act as its torch actor within
     ``TOLERANCE`` on a probe of real observations before any is written, and then all
-    are written or none. Returns the sidecar."""
-    require_exporter()
+    are written or none."""
     payload, config = checkpoint.load_run(source)
     kind = saved_policy(config)
     if kind not in ONNX_KINDS:
@@ -295,6 +305,7 @@ def export_onnx(source: Path, out: Path) -> dict[str, Any]:
             f"{source} holds a {kind} policy, which has no ONNX export (it scores candidate velocities "
             f"through the humans' world states, not an observation); ONNX export covers {', '.join(ONNX_KINDS)}"
         )
+    require_exporter()
     policy = load_policy_file(source)
     assert isinstance(policy, (LearnedPolicy, PPOLaserPolicy))
     scene = _scene(kind, config, str(source))
@@ -371,7 +382,7 @@ def export_onnx(source: Path, out: Path) -> dict[str, Any]:
             with contextlib.suppress(OSError):
                 folder.rmdir()
         raise
-    return sidecar
+    return OnnxExport(list(files), sidecar)
 
 
 def _writer(data: bytes):
