@@ -364,7 +364,6 @@ def export_onnx(source: Path, out: Path) -> OnnxExport:
     }
     if isinstance(policy, LearnedPolicy) and policy.high is not None:
         sidecar["options"] = {
-            "steps": world["option_steps"],
             "subgoal_radius": levels[0].radius,
             "paced": policy.rule.paced,
             "goal_snap_distance": policy.rule.goal_snap_distance,
