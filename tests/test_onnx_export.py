@@ -175,6 +175,18 @@ def test_a_method_without_an_actor_and_a_bad_format_are_refused_in_one_line(tmp_
     assert list(tmp_path.iterdir()) == [], "a refused export writes nothing, not even its folder"
 
 
+def test_an_export_without_the_onnx_extra_says_what_to_install(tmp_path, capsys, monkeypatch):
+    import importlib.util
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "onnxscript" else find_spec(name, *a)
+    )
+    argv = ["export", "--checkpoint", str(SHIPPED / "circle-mono.pt"), "--out", str(tmp_path / "x"), "--format", "onnx"]
+    assert "needs onnxscript: pip install 'hrlnav[onnx]'" in one_line_error(argv, capsys)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_write_that_fails_midway_leaves_the_earlier_export_whole(hrl_export, tmp_path, monkeypatch, capsys):
     out = tmp_path / "export"
     out.mkdir()
@@ -217,3 +229,15 @@ def test_files_written_together_replace_nothing_until_all_are_flushed(tmp_path):
         {first: lambda tmp: Path(tmp).write_text("new a"), second: lambda tmp: Path(tmp).write_text("b")}
     )
     assert (first.read_text(), second.read_text()) == ("new a", "b")
+
+
+def test_a_graph_that_does_not_act_as_the_policy_is_refused_before_anything_is_written(tmp_path, monkeypatch):
+    from hrlnav.policies import onnx_export
+
+    def swapped(self, laser, target, robot_velocity, goal_distance):  # the two 2-vectors mixed up
+        return self.actor(laser, onnx_export.torch.cat([robot_velocity, target, goal_distance], dim=1))
+
+    monkeypatch.setattr(onnx_export.ActorGraph, "forward", swapped)
+    with pytest.raises(ValueError, match="the ONNX low actor differs from torch's by .* nothing was written"):
+        export_onnx(SHIPPED / "circle-mono.pt", tmp_path / "mono")
+    assert list(tmp_path.iterdir()) == []

@@ -16,7 +16,8 @@ import importlib.util
 import json
 import logging
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -26,13 +27,13 @@ from torch import nn
 
 from hrlnav._sim import BEAMS, LASER_CHANNELS
 from hrlnav.atomic import write_atomic_together
-from hrlnav.baselines.ppo_laser import LongActor, PPOConfig, PPOLaserPolicy, graph_net_inputs
+from hrlnav.baselines.ppo_laser import LongActor, PPOConfig, PPOLaserPolicy, graph_net_inputs, net_inputs
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig
 from hrlnav.hrl.nets import VECTOR_PARTS, Actor
 from hrlnav.methods import saved_policy
 from hrlnav.policies.base import replan_mask
-from hrlnav.policies.learned import LearnedPolicy, load_policy_file
+from hrlnav.policies.learned import LearnedPolicy, infer, load_policy_file
 from hrlnav.sim.batch import BatchSim
 
 FORMAT = "hrlnav-onnx-v1"
@@ -66,14 +67,16 @@ FRAMES = {
 class Level:
     """One actor as one ONNX file: ``name`` (``high``, ``low``), the name of its
     ``output``, the ``frame`` (a key of ``FRAMES``) its observation and action are in,
-    the radius of the disc its action stays within, and ``graph``, the actor taking the
-    four ``INPUTS``."""
+    the radius of the disc its action stays within, ``graph``, the actor taking the four
+    ``INPUTS``, and ``torch_actions``, the actions the policy itself computes from an
+    observation dict (not through ``graph``), which the file must match."""
 
     name: str
     output: str
     frame: str
     radius: float
     graph: nn.Module
+    torch_actions: Callable[[dict[str, np.ndarray]], np.ndarray]
 
     @property
     def file(self) -> str:
@@ -114,14 +117,23 @@ def levels_of(policy: LearnedPolicy | PPOLaserPolicy) -> list[Level]:
     """The actors of ``policy`` as levels, the high one first. A flat policy's only level
     is ``low``, observing in the goal frame (its sub-goal stays the final goal)."""
     if isinstance(policy, PPOLaserPolicy):
-        return [Level("low", "velocity", "goal", policy.actor.v_pref, PPOLaserGraph(policy.actor))]
-    low = ActorGraph(policy.low)
-    if policy.high is None:
-        return [Level("low", "velocity", "goal", float(policy.low.scale), low)]
+        actor = policy.actor
+        return [
+            Level("low", "velocity", "goal", actor.v_pref, PPOLaserGraph(actor), partial(_ppo_laser_actions, actor))
+        ]
+    low, high = policy.low, policy.high
+    if high is None:
+        return [Level("low", "velocity", "goal", float(low.scale), ActorGraph(low), partial(infer, low))]
     return [
-        Level("high", "subgoal", "goal", float(policy.high.scale), ActorGraph(policy.high)),
-        Level("low", "velocity", "subgoal", float(policy.low.scale), low),
+        Level("high", "subgoal", "goal", float(high.scale), ActorGraph(high), partial(infer, high)),
+        Level("low", "velocity", "subgoal", float(low.scale), ActorGraph(low), partial(infer, low)),
     ]
+
+
+@torch.no_grad()
+def _ppo_laser_actions(actor: LongActor, obs: dict[str, np.ndarray]) -> np.ndarray:
+    """ppo-laser's mean actions as ``PPOLaserPolicy.act`` computes them (``net_inputs``)."""
+    return actor(*(torch.from_numpy(x) for x in net_inputs(obs))).numpy()
 
 
 def onnx_inputs(obs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -209,17 +221,14 @@ def onnx_model(level: Level, example: dict[str, torch.Tensor], properties: dict[
 
 def largest_difference(model: bytes, level: Level, obs: dict[str, np.ndarray]) -> float:
     """The largest difference between what onnxruntime computes from the ONNX ``model``
-    on observation ``obs`` and what ``level``'s torch actor does."""
+    on observation ``obs`` and what the policy computes in torch (``level.torch_actions``)."""
     import onnxruntime
 
     options = onnxruntime.SessionOptions()
     options.intra_op_num_threads = 1
     session = onnxruntime.InferenceSession(model, options, providers=["CPUExecutionProvider"])
-    inputs = onnx_inputs(obs)
-    (got,) = session.run([level.output], inputs)
-    with torch.no_grad():
-        want = level.graph(*(torch.from_numpy(x) for x in inputs.values())).numpy()
-    return float(np.abs(got - want).max())
+    (got,) = session.run([level.output], onnx_inputs(obs))
+    return float(np.abs(got - level.torch_actions(obs)).max())
 
 
 def input_layout(laser_range: float) -> list[dict[str, Any]]:
