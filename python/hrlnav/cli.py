@@ -8,6 +8,9 @@
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``.
 ``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
 (``hrlnav.baselines.route``).
+``hrlnav sweep``: scenes x methods x seeds, each trained, exported and evaluated, as Ray
+tasks on this machine or a cluster; ``hrlnav sweep-report``: their mean and spread over
+seeds (``hrlnav.sweeps``, docs/sweeps.md).
 ``hrlnav demo``: ORCA circle crossing, printed step by step, so a fresh install can be
 checked by eye: every agent should arrive and the smallest gap should stay >= 0.
 """
@@ -290,29 +293,19 @@ def cmd_render(args: argparse.Namespace) -> None:
 
 
 def cmd_export(args: argparse.Namespace) -> None:
-    from hrlnav.hrl.checkpoint import load_run
     from hrlnav.hrl.config import TrainConfig
-    from hrlnav.methods import saved_policy
-    from hrlnav.policies import BASELINE_KINDS, export_policy
+    from hrlnav.methods import export_run
+    from hrlnav.policies import BASELINE_KINDS
 
-    _, saved = load_run(Path(args.checkpoint))  # a file without a training config: one line
-    kind = saved_policy(saved)
+    deployment = dict(_setting(text) for text in args.deploy)
+    kind, meta = export_run(Path(args.checkpoint), Path(args.out), deployment)
     if kind in BASELINE_KINDS:
-        if args.deploy:
-            raise SystemExit(f"error: --deploy is for hrl and mono policies, not {kind}")
-        if kind == "ppo-laser":
-            from hrlnav.baselines.ppo_laser import export
-        else:
-            from hrlnav.baselines.value.policy import export
-        meta = export(Path(args.checkpoint), Path(args.out))
         scene = meta["config"]["world"]["scene"]
         print(
             f"wrote {args.out}: {kind} on {scene}, {meta['env_steps']} env-steps, "
             f"validation success {meta['val_success']}"
         )
         return
-    deployment = dict(_setting(text) for text in args.deploy)
-    meta = export_policy(Path(args.checkpoint), Path(args.out), deployment)
     c = TrainConfig.of_saved(meta["config"], args.checkpoint)
     settings = ", ".join(f"{k} = {v}" for k, v in meta["deployment"].items())
     deployed = f", deployed with {settings}" if settings else ""
@@ -320,6 +313,33 @@ def cmd_export(args: argparse.Namespace) -> None:
         f"wrote {args.out}: {c.run.policy} on {c.world.scene}, {meta['env_steps']} env-steps, "
         f"validation success {meta['val_success']}{deployed}"
     )
+
+
+def cmd_sweep(args: argparse.Namespace) -> None:
+    from hrlnav.sweeps.runner import run_sweep
+    from hrlnav.sweeps.spec import load_sweep
+
+    sweep = load_sweep(Path(args.file))
+    out = Path(args.out) if args.out else Path("runs") / sweep.name
+    try:
+        outcome = run_sweep(sweep, out, address=args.address, cpus=args.cpus)
+    except KeyboardInterrupt:
+        print(f"\nsweep stopped; the same command resumes it: hrlnav sweep {args.file} --out {out}", file=sys.stderr)
+        sys.exit(130)
+    if outcome.failed:
+        raise SystemExit(
+            f"error: {len(outcome.failed)} of {len(sweep.trials)} trials failed ({', '.join(outcome.failed)}); "
+            f"the same command retries them"
+        )
+
+
+def cmd_sweep_report(args: argparse.Namespace) -> None:
+    from hrlnav.sweeps.report import collect, format_markdown, to_json
+
+    cells = collect(Path(args.folder))
+    print(format_markdown(Path(args.folder), cells))
+    if args.json:
+        write_text(args.json, to_json(Path(args.folder), cells))
 
 
 def _setting(text: str) -> tuple[str, str]:
@@ -463,6 +483,23 @@ def main(argv: list[str] | None = None) -> None:
         "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
         "goal_snap_distance, or their section.field names)",
     )
+    sw = sub.add_parser(
+        "sweep",
+        help="train scenes x methods x seeds on Ray, each exported and evaluated (docs/sweeps.md)",
+        description="Runs a sweep file's trials as Ray tasks, each asking for its torch threads in CPUs; a "
+        "finished trial is kept, an unfinished one resumes from its checkpoint.",
+    )
+    sw.add_argument("file", metavar="SWEEP.toml", help="the sweep file (e.g. sweeps/table1.toml)")
+    sw.add_argument("--out", help="the sweep folder, one run folder per trial (default: runs/NAME, NAME the file's)")
+    sw.add_argument(
+        "--address",
+        metavar="ADDRESS",
+        help="join the Ray cluster at this address (HEAD:6379, see ray start --head) instead of starting Ray here",
+    )
+    sw.add_argument("--cpus", type=int, metavar="N", help="CPUs of the Ray started here (default: all of this machine's)")
+    sr = sub.add_parser("sweep-report", help="mean and spread over seeds of a sweep folder's trials")
+    sr.add_argument("folder", metavar="runs/NAME", help="a sweep folder (hrlnav sweep --out)")
+    sr.add_argument("--json", help="also write the report here")
     args = parser.parse_args(argv)
     commands = {
         "export": cmd_export,
@@ -471,6 +508,8 @@ def main(argv: list[str] | None = None) -> None:
         "table": cmd_table,
         "render": cmd_render,
         "clone-route": cmd_clone_route,
+        "sweep": cmd_sweep,
+        "sweep-report": cmd_sweep_report,
     }
     if args.command in commands:
         from hrlnav.runs import Interrupted

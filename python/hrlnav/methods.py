@@ -57,6 +57,27 @@ def saved_policy(config: dict[str, Any]) -> str:
     return str(config.get("policy", "hrl"))
 
 
+def export_run(source: Path, destination: Path, deployment: dict[str, Any] | None = None) -> tuple[str, dict[str, Any]]:
+    """Writes the policy file of a run's ``best.pt`` or ``checkpoint.pt`` (``source``) by the
+    exporter of the method its config names; returns (that method, what was written, less
+    the weights). ``deployment`` (``hrlnav.policies.DEPLOYMENT_SETTINGS``) is for the
+    hierarchy and mono, whose guard sits outside the weights; the baselines refuse it."""
+    from hrlnav.hrl import checkpoint
+    from hrlnav.policies import BASELINE_KINDS, export_policy
+
+    _, saved = checkpoint.load_run(Path(source))  # a file without a training config: one line
+    kind = saved_policy(saved)
+    if kind in BASELINE_KINDS:
+        if deployment:
+            raise ValueError(f"deployment settings (--deploy) are for hrl and mono policies, not {kind}")
+        if kind == "ppo-laser":
+            from hrlnav.baselines.ppo_laser import export
+        else:
+            from hrlnav.baselines.value.policy import export
+        return kind, export(Path(source), Path(destination))
+    return kind, export_policy(Path(source), Path(destination), deployment)
+
+
 def run_policy(source: Path, file_ok: bool = False) -> str:
     """The method of the run in the folder ``source`` (or, ``file_ok``, of the checkpoint
     file ``source``: a branch's), from its checkpoint's config; a folder without one is
