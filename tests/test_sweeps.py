@@ -30,27 +30,18 @@ from hrlnav.sweeps.stats import spread, t_cdf_two_sided, t_quantile
 from hrlnav.sweeps.trial import DONE, EVALUATIONS, POLICY, stage
 
 ROOT = Path(__file__).resolve().parents[1]
-# A trial of a few hundred steps: a checkpoint half way, a validation at each.
-TINY = """
-[sweep]
-scenes = ["squeeze", "circle"]
-methods = ["hrl"]
-seeds = [0, 1]
-episodes = {episodes}
-
-[hrl]
-low = {{ learning_starts = 64, batch_size = 16, replay_size = 2000, updates_per_step = 0.25 }}
-high = {{ learning_starts = 8, batch_size = 8, replay_size = 200, target_every = 4 }}
-run = {{ steps = {steps}, num_envs = 4, val_every = 100, val_episodes = 4, checkpoint_every = 100, torch_threads = 1 }}
-
-[hrl.deploy.squeeze]
-guard.orca_safety_margin = 0.3
-"""
+#: The tiny sweep: 2 scenes x hrl x 2 seeds of 200 steps, a checkpoint half way.
+SMOKE = (ROOT / "sweeps" / "smoke.toml").read_text()
 
 
 def tiny_sweep(folder: Path, steps: int = 200, episodes: int = 4, name: str = "tiny") -> Path:
+    """The smoke sweep as a file in ``folder``, with ``steps`` training steps and
+    ``episodes`` test episodes per trial."""
+    assert "steps = 200," in SMOKE and "episodes = 4\n" in SMOKE
     path = folder / f"{name}.toml"
-    path.write_text(TINY.format(steps=steps, episodes=episodes))
+    path.write_text(
+        SMOKE.replace("steps = 200,", f"steps = {steps},").replace("episodes = 4\n", f"episodes = {episodes}\n")
+    )
     return path
 
 
@@ -180,7 +171,7 @@ def test_a_sweep_folder_refuses_a_trial_whose_settings_changed(tmp_path):
     with pytest.raises(ValueError, match=r"squeeze-hrl-seed0 with other settings \(config.run.steps: 200 -> 300\)"):
         write_plan(load_sweep(tiny_sweep(tmp_path, steps=300)), out)
     more = tmp_path / "more.toml"
-    more.write_text(TINY.format(steps=200, episodes=4).replace("seeds = [0, 1]", "seeds = [0, 1, 2]"))
+    more.write_text(SMOKE.replace("seeds = [0, 1]", "seeds = [0, 1, 2]"))
     write_plan(load_sweep(more), out)  # new seeds join the folder
     assert len(read_plan(out)["trials"]) == 6
 
@@ -222,6 +213,18 @@ def test_a_trial_resumes_its_run_from_the_checkpoint_and_restarts_one_that_had_n
         straight, resumed = (checkpoint.load(run / POLICY)["actors"][name] for run in (partial, cut))
         assert straight.keys() == resumed.keys()
         assert all(torch.equal(straight[k], resumed[k]) for k in straight), name
+
+
+def test_a_trial_on_a_node_that_does_not_see_the_sweep_folder_fails_before_training(tmp_path):
+    from hrlnav.sweeps.runner import trial_task
+
+    sweep = load_sweep(tiny_sweep(tmp_path))
+    digest = write_plan(sweep, tmp_path / "runs")
+    trial, folder = sweep.trials[0], tmp_path / "runs" / sweep.trials[0].name
+    for plan in (tmp_path / "elsewhere" / "sweep.json", tmp_path / "tiny.toml"):
+        with pytest.raises(RuntimeError, match="must be on a filesystem every node shares"):
+            next(trial_task(trial, str(folder), str(plan), digest))
+    assert not folder.exists()
 
 
 def test_progress_counts_states_and_estimates_from_this_start():
@@ -382,10 +385,8 @@ def test_the_report_means_are_the_means_of_the_per_seed_values(killed, resumed, 
 def test_a_failed_trial_is_reported_and_the_others_finish(tmp_path, local_ray):
     from hrlnav.sweeps.runner import run_sweep
 
-    path = tmp_path / "fails.toml"
-    path.write_text(
-        TINY.format(steps=100, episodes=2).replace('scenes = ["squeeze", "circle"]', 'scenes = ["squeeze"]')
-    )
+    path = tiny_sweep(tmp_path, steps=100, episodes=2, name="fails")
+    path.write_text(path.read_text().replace('scenes = ["squeeze", "circle"]', 'scenes = ["squeeze"]'))
     out = tmp_path / "runs"
     (out / "squeeze-hrl-seed0").mkdir(parents=True)
     (out / "squeeze-hrl-seed0" / "checkpoint.pt").write_bytes(b"not a checkpoint")

@@ -494,9 +494,12 @@ def main(argv: list[str] | None = None) -> None:
     sw.add_argument(
         "--address",
         metavar="ADDRESS",
-        help="join the Ray cluster at this address (HEAD:6379, see ray start --head) instead of starting Ray here",
+        help="join the Ray cluster at this address (HEAD:6379, see ray start --head; auto: the one ray start "
+        "started on this machine) instead of starting a Ray here for the sweep",
     )
-    sw.add_argument("--cpus", type=int, metavar="N", help="CPUs of the Ray started here (default: all of this machine's)")
+    sw.add_argument(
+        "--cpus", type=int, metavar="N", help="CPUs of the Ray started here (default: all of this machine's)"
+    )
     sr = sub.add_parser("sweep-report", help="mean and spread over seeds of a sweep folder's trials")
     sr.add_argument("folder", metavar="runs/NAME", help="a sweep folder (hrlnav sweep --out)")
     sr.add_argument("--json", help="also write the report here")

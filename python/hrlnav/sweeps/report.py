@@ -121,7 +121,11 @@ def format_markdown(out: Path, cells: list[Cell]) -> str:
         seeds = f"{len(c.seeds)}" + (f" (missing {', '.join(map(str, c.missing))})" if c.missing else "")
         per_seed = ", ".join(f"{seed}: {_number(v, 3)}" for seed, v in c.per_seed["success"].items()) or "-"
         p = c.paper
-        paper = ["-"] * 3 if p is None else [_number(p["success"], 2), _number(p["collision"], 2), _number(p["nav_time"], 2)]
+        paper = (
+            ["-"] * 3
+            if p is None
+            else [_number(p["success"], 2), _number(p["collision"], 2), _number(p["nav_time"], 2)]
+        )
         lines.append(
             f"| {c.scene} | {c.method} | {'visible' if c.robot_visible else 'invisible'} | {seeds} | "
             + " | ".join(_spread_text(c.spread(m), 2 if m == "nav_time" else 3) for m in METRICS)

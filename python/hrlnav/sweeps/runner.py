@@ -51,7 +51,10 @@ def trial_task(trial: Trial, folder: str, plan: str, digest: str) -> Iterator[di
             f"{' (another version of it)' if seen else ''}: on a cluster the sweep folder must be on a "
             f"filesystem every node shares, at the same path"
         )
-    yield {"state": "running", "stage": stage(Path(folder)), "node": platform.node()}
+    import ray
+
+    node = f"{platform.node()} (Ray node {ray.get_runtime_context().get_node_id()[:8]})"
+    yield {"state": "running", "stage": stage(Path(folder)), "node": node}
     start = time.perf_counter()
     done = run_trial(trial, Path(folder))
     yield {"state": "done", "done": done, "seconds": time.perf_counter() - start}
@@ -107,16 +110,19 @@ def _ray() -> Any:
     try:
         import ray
     except ImportError:
-        raise ValueError("hrlnav sweep runs its trials on Ray, which is not installed: pip install 'hrlnav[ray]'") from None
+        raise ValueError(
+            "hrlnav sweep runs its trials on Ray, which is not installed: pip install 'hrlnav[ray]'"
+        ) from None
     return ray
 
 
 def _connect(ray: Any, address: str | None, cpus: int | None) -> None:
-    """Starts a Ray here (``address`` None) or joins the cluster at ``address``. Workers'
-    printed output stays in each trial's ``trial.log``, not the driver's terminal."""
+    """Starts a Ray here (``address`` None: always a new one, never one that ``ray start``
+    left running, which ``address`` ``auto`` joins) or joins the cluster at ``address``.
+    Workers' printed output stays in each trial's ``trial.log``, not the driver's terminal."""
     try:
         if address is None:
-            ray.init(num_cpus=cpus, include_dashboard=False, log_to_driver=False)
+            ray.init(address="local", num_cpus=cpus, include_dashboard=False, log_to_driver=False)
         else:
             ray.init(address=address, log_to_driver=False)
     except (ConnectionError, RuntimeError, ValueError) as e:
@@ -157,7 +163,8 @@ def _run(ray: Any, trials: list[Trial], out: Path, digest: str, progress: Progre
                 del pending[events]
                 reason = _reason(e)
                 outcome.failed[trial.name] = reason
-                progress.change(trial.name, "failed", f"failed: {reason} (log: {out / trial.name / LOG})")
+                log = out / trial.name / LOG
+                progress.change(trial.name, "failed", f"failed: {reason}" + (f" (log: {log})" if log.exists() else ""))
                 continue
             if event["state"] == "running":
                 progress.change(trial.name, "running", f"running ({event['stage']}) on {event['node']}")

@@ -151,7 +151,9 @@ def _names(table: dict[str, Any], key: str, allowed: tuple[str, ...], where: str
     """A non-empty list of distinct names from ``allowed``."""
     value = table.get(key)
     if not isinstance(value, list) or not value:
-        raise ValueError(f"{where} [sweep]: {key} must be a non-empty list of names ({', '.join(allowed)}), got {value!r}")
+        raise ValueError(
+            f"{where} [sweep]: {key} must be a non-empty list of names ({', '.join(allowed)}), got {value!r}"
+        )
     for name in value:
         if name not in allowed:
             raise ValueError(f"{where} [sweep]: {key} holds {name!r}, which is none of {', '.join(allowed)}")
@@ -234,7 +236,9 @@ def _deployment(name: str, deploy: Any, scene: str, config: Sectioned, where: st
                 f"[{name}.deploy.SCENE]"
             )
     if deploy and not isinstance(config, TrainConfig):
-        raise ValueError(f"{where} deploy: deployment settings are for hrl and mono, whose guard sits outside the weights")
+        raise ValueError(
+            f"{where} deploy: deployment settings are for hrl and mono, whose guard sits outside the weights"
+        )
     if scene not in deploy:
         return {}
     here = f"{where} deploy.{scene}"
