@@ -21,6 +21,8 @@ import numpy as np
 import pytest
 import torch
 
+from hrlnav.evaluation.evaluate import evaluate
+from hrlnav.policies import shipped_policy
 from hrlnav.runs import claim_run_folder
 from hrlnav.sweeps import report as sweep_report
 from hrlnav.sweeps.plan import read_plan, write_plan
@@ -305,7 +307,7 @@ def local_ray():
     """A Ray on this machine for this module's sweeps, stopped after them."""
     import ray
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, object_store_memory=100 * 2**20)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, object_store_memory=100 * 2**20)
     yield ray
     ray.shutdown()
 
@@ -362,7 +364,7 @@ def test_the_report_means_are_the_means_of_the_per_seed_values(killed, resumed, 
                 )
     from hrlnav.cli import main
 
-    main(["sweep-report", str(out), "--json", str(tmp_path / "report.json")])
+    main(["sweep-report", str(out), "--json", str(tmp_path / "report.json"), "--shipped"])
     cells = json.loads((tmp_path / "report.json").read_text())["cells"]
     assert len(cells) == len(rows) == 4
     for cell in cells:
@@ -379,6 +381,9 @@ def test_the_report_means_are_the_means_of_the_per_seed_values(killed, resumed, 
             assert cell["metrics"]["nav_time"]["mean"] == pytest.approx(statistics.mean(times))
     squeeze = next(c for c in cells if c["scene"] == "squeeze" and not c["robot_visible"])
     assert squeeze["paper"]["success"] == 0.96, "Table 1's figure for the hierarchy on squeeze"
+    shipped = evaluate(shipped_policy("hrl", "squeeze"), "squeeze", episodes=4).summary()  # as hrlnav eval does
+    assert squeeze["shipped"]["success"] == shipped["success"]["rate"]
+    assert squeeze["shipped"]["nav_time"] == shipped["nav_time"]
     assert sweep_report.format_markdown(out, sweep_report.collect(out)).count("\n| ") == 5  # header + 4 cells
 
 

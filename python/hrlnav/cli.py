@@ -336,7 +336,7 @@ def cmd_sweep(args: argparse.Namespace) -> None:
 def cmd_sweep_report(args: argparse.Namespace) -> None:
     from hrlnav.sweeps.report import collect, format_markdown, to_json
 
-    cells = collect(Path(args.folder))
+    cells = collect(Path(args.folder), shipped=args.shipped)
     print(format_markdown(Path(args.folder), cells))
     if args.json:
         write_text(args.json, to_json(Path(args.folder), cells))
@@ -503,6 +503,11 @@ def main(argv: list[str] | None = None) -> None:
     sr = sub.add_parser("sweep-report", help="mean and spread over seeds of a sweep folder's trials")
     sr.add_argument("folder", metavar="runs/NAME", help="a sweep folder (hrlnav sweep --out)")
     sr.add_argument("--json", help="also write the report here")
+    sr.add_argument(
+        "--shipped",
+        action="store_true",
+        help="also evaluate each cell's shipped policy (policies/SCENE-METHOD.pt) on the same test episodes",
+    )
     args = parser.parse_args(argv)
     commands = {
         "export": cmd_export,

@@ -4,7 +4,9 @@ navigation time, each with its spread (``stats.spread``) and per-seed values, be
 paper's figure where its Table 1 or 3 has one. Markdown and JSON.
 
 It reads the plan (``sweep.json``, for the seeds each cell should have) and each finished
-trial's evaluation reports; a cell lists the seeds it still lacks.
+trial's evaluation reports; a cell lists the seeds it still lacks. With ``shipped`` it
+also evaluates, on the same test episodes, the policy shipped for the cell
+(``policies/SCENE-METHOD.pt``, one seed, its own recipe) to set beside the seeds' spread.
 """
 
 from __future__ import annotations
@@ -36,6 +38,8 @@ class Cell:
     missing: tuple[int, ...]
     per_seed: dict[str, dict[int, float | None]]
     paper: dict[str, float | None] | None
+    shipped: dict[str, float | None] | None = None
+    """The shipped policy's metrics on the same episodes (``collect`` with ``shipped``)."""
 
     def spread(self, metric: str) -> Spread:
         return spread([v for v in self.per_seed[metric].values() if v is not None])
@@ -60,8 +64,23 @@ def paper_figures(scene: str, method: str, size: float) -> dict[str, float | Non
     return None
 
 
-def collect(out: Path) -> list[Cell]:
-    """Every cell of the sweep folder ``out``, in its plan's order."""
+def shipped_figures(scene: str, method: str, size: float, episodes: int, robot_visible: bool) -> dict | None:
+    """The metrics of the policy shipped for ``method`` on ``scene``, under its own guard, on
+    the cell's test episodes; None where none ships."""
+    from hrlnav.evaluation.evaluate import evaluate
+    from hrlnav.policies import shipped_policy
+    from hrlnav.policies.learned import shipped_file
+
+    if not shipped_file(method, scene).exists():
+        return None
+    policy = shipped_policy(method, scene)
+    summary = evaluate(policy, scene, size=size, episodes=episodes, robot_visible=robot_visible).summary()
+    return {m: metric(summary, m) for m in METRICS}
+
+
+def collect(out: Path, shipped: bool = False) -> list[Cell]:
+    """Every cell of the sweep folder ``out``, in its plan's order (with ``shipped``, the
+    shipped policies' figures beside them)."""
     out = Path(out)
     trials = read_plan(out)["trials"]
     groups: dict[tuple[str, str], list[tuple[str, dict[str, Any]]]] = {}
@@ -81,8 +100,10 @@ def collect(out: Path) -> list[Cell]:
                 for m in METRICS:
                     per_seed[m][record["seed"]] = metric(summary, m)
             seeds = tuple(per_seed["success"])
+            visible = visibility == "visible"
             paper = paper_figures(scene, method, size)
-            cells.append(Cell(scene, method, visibility == "visible", seeds, tuple(missing), per_seed, paper))
+            ours = shipped_figures(scene, method, size, members[0][1]["episodes"], visible) if shipped else None
+            cells.append(Cell(scene, method, visible, seeds, tuple(missing), per_seed, paper, ours))
     return cells
 
 
@@ -108,14 +129,17 @@ def _spread_text(s: Spread, digits: int) -> str:
 
 
 def format_markdown(out: Path, cells: list[Cell]) -> str:
-    """The report as Markdown: a title line, then one row per cell."""
+    """The report as Markdown: a title line, then one row per cell (the shipped policy's
+    columns where ``collect`` evaluated them)."""
+    shipped = any(c.shipped is not None for c in cells)
     lines = [
         f"Sweep {Path(out).name}: mean ± standard deviation [95 % t-interval of the mean] over seeds; "
         "nav time over the seeds whose policy succeeded at least once",
         "",
         "| scene | method | robot | seeds | success | collision | timeout | nav time s | success per seed "
-        "| paper success | paper collision | paper nav time s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        + ("| shipped success | shipped collision | shipped nav time s " if shipped else "")
+        + "| paper success | paper collision | paper nav time s |",
+        "|---|---|---|---|---|---|---|---|---|" + ("---|---|---|" if shipped else "") + "---|---|---|",
     ]
     for c in cells:
         seeds = f"{len(c.seeds)}" + (f" (missing {', '.join(map(str, c.missing))})" if c.missing else "")
@@ -130,10 +154,20 @@ def format_markdown(out: Path, cells: list[Cell]) -> str:
             f"| {c.scene} | {c.method} | {'visible' if c.robot_visible else 'invisible'} | {seeds} | "
             + " | ".join(_spread_text(c.spread(m), 2 if m == "nav_time" else 3) for m in METRICS)
             + f" | {per_seed} | "
+            + (
+                "".join(f"{_number(q, 2 if m == 'nav_time' else 3)} | " for m, q in _shipped(c).items())
+                if shipped
+                else ""
+            )
             + " | ".join(paper)
             + " |"
         )
     return "\n".join(lines)
+
+
+def _shipped(cell: Cell) -> dict[str, float | None]:
+    """The shipped policy's success, collision and nav time (None where none ships)."""
+    return {m: (cell.shipped or {}).get(m) for m in ("success", "collision", "nav_time")}
 
 
 def to_json(out: Path, cells: list[Cell]) -> str:
@@ -159,6 +193,7 @@ def to_json(out: Path, cells: list[Cell]) -> str:
                 "missing_seeds": list(c.missing),
                 "metrics": metrics,
                 "paper": c.paper,
+                "shipped": c.shipped,
             }
         )
     return json.dumps({"sweep": str(Path(out)), "interval": "95 % Student t of the mean", "cells": rows}, indent=2)
