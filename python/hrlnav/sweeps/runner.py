@@ -111,7 +111,8 @@ def _ray() -> Any:
         import ray
     except ImportError:
         raise ValueError(
-            "hrlnav sweep runs its trials on Ray, which is not installed: pip install 'hrlnav[ray]'"
+            "hrlnav sweep runs its trials on Ray, which is not installed: pip install '.[ray]' in the checkout "
+            "(ray==2.61.0)"
         ) from None
     return ray
 
@@ -145,7 +146,9 @@ def _check_capacity(ray: Any, trials: list[Trial]) -> None:
 def _run(ray: Any, trials: list[Trial], out: Path, digest: str, progress: Progress, outcome: Outcome) -> None:
     """Submits every trial and follows their events until each is done or failed."""
     plan = str(out / PLAN)
-    remote = ray.remote(max_calls=1)(trial_task)  # a fresh worker process per trial
+    # A fresh worker process per trial; a trial whose process or node dies is reported
+    # as failed, not retried behind the progress lines: the next start resumes it.
+    remote = ray.remote(max_calls=1, max_retries=0)(trial_task)
     pending: dict[Any, Trial] = {}
     for trial in trials:
         task = remote.options(num_cpus=trial.threads, name=trial.name)
