@@ -68,6 +68,8 @@ def run_trial(trial: Trial, folder: Path) -> dict[str, Any]:
     seconds: dict[str, float] = {}
     with (folder / LOG).open("a") as log, contextlib.redirect_stdout(log), contextlib.redirect_stderr(log):
         where = stage(folder)
+        if log.tell():  # a killed start may have left its last progress line open
+            print()
         print(f"--- {trial.name}: {where} on {platform.node()} at {time.strftime('%Y-%m-%d %H:%M:%S')}", flush=True)
         try:
             start = time.perf_counter()
