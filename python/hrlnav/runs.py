@@ -1,17 +1,23 @@
 """What every trainer's run folder shares: the rule for taking one, its progress log
-(``progress.csv``, TensorBoard scalars, the progress line) and the step a resume starts
-from. The hierarchy's trainer and the learned baselines' use the same ones."""
+(``progress.csv``, TensorBoard scalars and hparams, the progress line) with the one
+vocabulary every trainer logs in, and the step a resume starts from. The hierarchy's
+trainer and the learned baselines' use the same ones."""
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 import signal
 import sys
 import threading
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
+
+import numpy as np
+import torch
 
 from hrlnav.atomic import remove_orphans, write_atomic
 
@@ -54,6 +60,164 @@ def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_F
     remove_orphans(out, run_files)
 
 
+# -- the logging vocabulary ----------------------------------------------------------------
+# Every trainer writes the same progress.csv columns where it measures the same thing, and
+# TensorBoard gets each column under one tag: ``train/`` (the training episodes and the
+# throughput), ``val/`` (the validations), and each method's own learning: ``low/`` and
+# ``high/`` (the hierarchy's levels; mono's one level is ``low/``), ``value/`` (cadrl,
+# lstm-rl, sarl) and ``ppo/`` (ppo-laser). docs/monitoring.md lists them.
+
+#: Training episodes the ``train/`` rates and means are taken over (the last ones).
+RECENT_EPISODES = 100
+#: The columns every trainer's progress.csv starts with: the counts, then the last
+#: ``RECENT_EPISODES`` training episodes' outcome shares, mean return and mean length.
+TRAIN_FIELDS = ("env_steps", "episodes", "success", "collision", "timeout", "episode_return", "episode_length")
+#: The columns of a validation's outcome shares (empty in rows without one).
+VAL_FIELDS = ("val_success", "val_collision", "val_timeout")
+#: The columns every trainer's progress.csv ends with: the wall clock since the (re)start.
+CLOCK_FIELDS = ("steps_per_s", "seconds")
+
+#: The TensorBoard tag of each column every trainer writes.
+RUN_TAGS: dict[str, str] = {
+    "episodes": "train/episodes",
+    "success": "train/success_rate",
+    "collision": "train/collision_rate",
+    "timeout": "train/timeout_rate",
+    "episode_return": "train/episode_return",
+    "episode_length": "train/episode_length",
+    "val_success": "val/success",
+    "val_collision": "val/collision",
+    "val_timeout": "val/timeout",
+    "steps_per_s": "train/env_steps_per_s",
+}
+#: The best validation success so far, beside ``val/success`` (TensorBoard only).
+BEST_VAL_TAG = "val/best_success"
+#: The hierarchy's and mono's own columns: each level's losses and mean Q on its batches.
+HRL_TAGS: dict[str, str] = {
+    "low_critic": "low/critic_loss",
+    "low_actor": "low/actor_loss",
+    "low_q": "low/q",
+    "high_critic": "high/critic_loss",
+    "high_actor": "high/actor_loss",
+    "high_q": "high/q",
+}
+#: The value baselines' own columns: exploration, regression loss, mean V on the batches.
+VALUE_TAGS: dict[str, str] = {"epsilon": "value/epsilon", "loss": "value/loss", "v": "value/v"}
+#: ppo-laser's own columns: the surrogate's and the value network's losses, the policy's
+#: entropy, the mean V over the rollout.
+PPO_TAGS: dict[str, str] = {
+    "policy_loss": "ppo/policy_loss",
+    "value_loss": "ppo/value_loss",
+    "entropy": "ppo/entropy",
+    "v": "ppo/v",
+}
+#: The columns TensorBoard does not get: its step axis, and a wall clock it keeps itself.
+UNTAGGED = ("env_steps", "seconds")
+#: The metrics the HParams dashboard shows beside a run's config (their latest values).
+HPARAM_METRICS = ("val/success", BEST_VAL_TAG)
+
+
+@dataclasses.dataclass(frozen=True)
+class Validation:
+    """The outcome shares of one validation's episodes."""
+
+    success: float
+    collision: float
+    timeout: float
+
+    @classmethod
+    def of(cls, outcomes: Iterable[str]) -> Validation:
+        seen = list(outcomes)
+        n = max(len(seen), 1)
+        return cls(seen.count("success") / n, seen.count("collision") / n, seen.count("timeout") / n)
+
+
+class RecentEpisodes:
+    """The last ``RECENT_EPISODES`` training episodes' outcomes, returns (the sum of the
+    reward the method trains on) and lengths (env steps), and each world's running return.
+    A checkpoint keeps the finished ones (``state_dict``); the running ones restart with
+    the worlds (``restart``)."""
+
+    def __init__(self, num_envs: int):
+        self.outcomes: list[str] = []
+        self.returns: list[float] = []
+        self.lengths: list[int] = []
+        self.running = np.zeros(num_envs)
+
+    def restart(self) -> None:
+        """Every world starts a fresh episode."""
+        self.running[:] = 0.0
+
+    def step(self, reward: np.ndarray, event: np.ndarray, ended: np.ndarray, info: dict[str, Any]) -> None:
+        """One step of every world (``BatchSim.step``'s ``info``): ``reward`` (B,) joins
+        the running returns but on the autoreset step, whose action was ignored; the
+        episodes ``ended`` (B,) are recorded with the length the world measured."""
+        self.running += np.where(event == "reset", 0.0, reward)
+        for i in np.flatnonzero(ended):
+            self.outcomes.append(str(event[i]))
+            self.returns.append(float(self.running[i]))
+            self.lengths.append(int(info["episode"]["steps"][i]))
+            self.running[i] = 0.0
+        del self.outcomes[:-RECENT_EPISODES], self.returns[:-RECENT_EPISODES], self.lengths[:-RECENT_EPISODES]
+
+    def rates(self) -> Validation:
+        """The outcome shares (all 0 before the first episode ends)."""
+        return Validation.of(self.outcomes)
+
+    def mean_return(self) -> float | None:
+        return math.fsum(self.returns) / len(self.returns) if self.returns else None
+
+    def mean_length(self) -> float | None:
+        return sum(self.lengths) / len(self.lengths) if self.lengths else None
+
+    def state_dict(self) -> dict[str, list]:
+        return {"outcomes": list(self.outcomes), "returns": list(self.returns), "lengths": list(self.lengths)}
+
+    def load_state_dict(self, state: dict[str, list] | list[str]) -> None:
+        """A ``state_dict``, or what older checkpoints kept: the outcomes alone."""
+        if isinstance(state, dict):
+            self.outcomes = [str(o) for o in state["outcomes"]]
+            self.returns = [float(r) for r in state["returns"]]
+            self.lengths = [int(n) for n in state["lengths"]]
+        else:
+            self.outcomes, self.returns, self.lengths = [str(o) for o in state], [], []
+
+
+class IntervalMeans:
+    """Means over one logging interval of values the updates computed anyway (losses, Q):
+    an update adds its scalar tensors as they are, so a GPU is never waited for; a row
+    reads them all in one transfer (``take``). The means are exact sums (``math.fsum``),
+    so a resumed run, which restores the interval's values (``state_dict``), logs the
+    uninterrupted run's means."""
+
+    def __init__(self) -> None:
+        self.values: dict[str, list[torch.Tensor | float]] = {}
+
+    def add(self, **values: torch.Tensor) -> None:
+        for name, value in values.items():
+            self.values.setdefault(name, []).append(value.detach())
+
+    def _floats(self) -> dict[str, list[float]]:
+        tensors = [v for vs in self.values.values() for v in vs if isinstance(v, torch.Tensor)]
+        read = iter(torch.stack(tensors).tolist() if tensors else [])
+        return {
+            name: [next(read) if isinstance(v, torch.Tensor) else v for v in vs] for name, vs in self.values.items()
+        }
+
+    def take(self) -> dict[str, float]:
+        """Each value's mean since the last ``take``; starts the next interval."""
+        floats, self.values = self._floats(), {}
+        return {name: math.fsum(vs) / len(vs) for name, vs in floats.items() if vs}
+
+    def state_dict(self) -> dict[str, list[float]]:
+        return self._floats()
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """A ``state_dict``; what older checkpoints kept (each loss's last value) starts
+        the interval afresh."""
+        self.values = {str(k): [float(x) for x in v] for k, v in state.items() if isinstance(v, list)}
+
+
 def print_progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
     width = 30
     filled = int(width * done / total)
@@ -69,11 +233,11 @@ def print_progress(done: int, total: int, success: float, collision: float, rate
     )
 
 
-def log_up_to(path: Path, env_steps: int, fields: tuple[str, ...]) -> None:
+def log_up_to(path: Path, env_steps: int, fields: tuple[str, ...]) -> list[dict[str, str]]:
     """Rewrites progress.csv (atomically, header first) with its rows up to ``env_steps``,
-    the step the run (re)starts from: a resumed run drops the rows its killed self wrote
-    after the checkpoint and writes them again; a fresh run gets the header alone. Rows
-    a kill cut short are dropped too."""
+    the step the run (re)starts from, and returns them: a resumed run drops the rows its
+    killed self wrote after the checkpoint and writes them again; a fresh run gets the
+    header alone. Rows a kill cut short are dropped too."""
     rows = []
     if path.exists():
         with path.open(newline="") as f:
@@ -92,6 +256,7 @@ def log_up_to(path: Path, env_steps: int, fields: tuple[str, ...]) -> None:
             log.writerows(rows)
 
     write_atomic(path, write)
+    return rows
 
 
 def tensorboard_writer(out: Path, env_steps: int = 0):
@@ -104,45 +269,109 @@ def tensorboard_writer(out: Path, env_steps: int = 0):
     return SummaryWriter(str(out / "tensorboard"), purge_step=env_steps + 1 if env_steps else None)
 
 
-class ProgressLog:
-    """A run's ``progress.csv`` (columns ``fields``), TensorBoard scalars and progress
-    line, from the step ``env_steps`` it (re)starts at: rows a killed run wrote after its
-    checkpoint are dropped and written again. ``namespace`` prefixes the scalars' names
-    (``sarl/loss``), so runs of several methods can share one TensorBoard."""
+def hparams_of(config: dict[str, Any]) -> dict[str, float | str]:
+    """A run's nested config (``as_dict``) as the HParams dashboard's values, by
+    ``section.field``: numbers and text as they are, flags as ``true``/``false``, a
+    non-finite number as text; unset fields (None) are left out."""
+    flat: dict[str, float | str] = {}
+    for section, fields in config.items():
+        for name, value in fields.items():
+            if value is None:
+                continue
+            if isinstance(value, bool):
+                value = str(value).lower()
+            elif isinstance(value, (int, float)) and not math.isfinite(value):
+                value = str(value)
+            elif not isinstance(value, (int, float, str)):
+                value = str(value)
+            flat[f"{section}.{name}"] = value
+    return flat
 
-    def __init__(self, out: Path, env_steps: int, fields: tuple[str, ...], total: int, namespace: str = ""):
+
+def write_hparams(writer: Any, config: dict[str, Any]) -> None:
+    """The run's config as hparams, with ``HPARAM_METRICS`` as its metrics: the dashboard
+    reads their latest scalars, so a run shows its final and best validation success as
+    it goes. A resumed run writes the same again, which the dashboard reads as one."""
+    from torch.utils.tensorboard.summary import hparams
+
+    experiment, start, _ = hparams(hparams_of(config), dict.fromkeys(HPARAM_METRICS, 0.0))
+    writer.file_writer.add_summary(experiment)
+    writer.file_writer.add_summary(start)
+
+
+class ProgressLog:
+    """A run's ``progress.csv`` (columns ``fields``: ``TRAIN_FIELDS``, the method's own,
+    ``VAL_FIELDS``, ``CLOCK_FIELDS``), its TensorBoard scalars (each column under its tag in
+    ``RUN_TAGS`` or the method's ``tags``) and hparams (``config``, the run's nested config),
+    and the progress line, from the step ``env_steps`` it (re)starts at: rows a killed run
+    wrote after its checkpoint are dropped and written again."""
+
+    def __init__(
+        self,
+        out: Path,
+        env_steps: int,
+        fields: tuple[str, ...],
+        total: int,
+        tags: dict[str, str],
+        config: dict[str, Any],
+    ):
+        self.tags = {**RUN_TAGS, **tags}
+        untagged = [f for f in fields if f not in self.tags and f not in UNTAGGED]
+        if untagged:
+            raise ValueError(f"progress.csv columns without a TensorBoard tag: {', '.join(untagged)}")
         path = Path(out) / "progress.csv"
-        log_up_to(path, env_steps, fields)
+        kept = log_up_to(path, env_steps, fields)
+        self.best_val = max((float(row["val_success"]) for row in kept if row.get("val_success")), default=None)
         self.file = path.open("a", newline="")
         self.csv = csv.DictWriter(self.file, fieldnames=fields)
         self.writer = tensorboard_writer(Path(out), env_steps)
+        if self.writer is not None:
+            write_hparams(self.writer, config)
         self.start, self.steps_at_start = time.perf_counter(), env_steps
-        self.total, self.namespace = total, namespace
+        self.total = total
 
     def write(
-        self, env_steps: int, episodes: int, success: float, collision: float, val: float | None, **values: Any
+        self, env_steps: int, episodes: int, recent: RecentEpisodes, val: Validation | None, **values: float
     ) -> None:
-        """One row: the counts, the last 100 training episodes' rates, a validation (or
-        None), the method's own ``values``, and the wall clock since the (re)start."""
+        """One row: the counts, the ``recent`` training episodes' outcome shares, mean
+        return and length, the method's own ``values``, a validation (or None), and the
+        wall clock since the (re)start."""
         elapsed = time.perf_counter() - self.start
         rate = round((env_steps - self.steps_at_start) / max(elapsed, 1e-9), 1)
+        rates, mean_return, mean_length = recent.rates(), recent.mean_return(), recent.mean_length()
         row = dict(
             env_steps=env_steps,
             episodes=episodes,
-            success=round(success, 4),
-            collision=round(collision, 4),
-            val_success=val,
+            success=round(rates.success, 4),
+            collision=round(rates.collision, 4),
+            timeout=round(rates.timeout, 4),
+            episode_return=None if mean_return is None else round(mean_return, 4),
+            episode_length=None if mean_length is None else round(mean_length, 2),
+            **values,
+            val_success=None if val is None else val.success,
+            val_collision=None if val is None else val.collision,
+            val_timeout=None if val is None else val.timeout,
             steps_per_s=rate,
             seconds=round(elapsed, 1),
-            **values,
         )
         self.csv.writerow(row)
         self.file.flush()
+        if val is not None:
+            self.best_val = val.success if self.best_val is None else max(self.best_val, val.success)
         if self.writer is not None:
             for k, v in row.items():
-                if isinstance(v, (int, float)) and k != "env_steps":
-                    self.writer.add_scalar(self.namespace + k, v, env_steps)
-        print_progress(min(env_steps, self.total), self.total, success, collision, rate, val)
+                if isinstance(v, (int, float)) and k in self.tags:
+                    self.writer.add_scalar(self.tags[k], v, env_steps)
+            if val is not None:
+                self.writer.add_scalar(BEST_VAL_TAG, self.best_val, env_steps)
+        print_progress(
+            min(env_steps, self.total),
+            self.total,
+            rates.success,
+            rates.collision,
+            rate,
+            None if val is None else val.success,
+        )
 
     def close(self) -> None:
         self.file.close()
@@ -179,12 +408,6 @@ def resume_point(out: Path, steps: int | None, config_of) -> tuple[Any, dict[str
                 f"continues from there (steps counts them too)"
             )
     return config, payload
-
-
-def outcome_rates(recent: list[str]) -> tuple[float, float]:
-    """The success and collision shares of the recent training episodes' outcomes."""
-    n = max(len(recent), 1)
-    return recent.count("success") / n, recent.count("collision") / n
 
 
 class Interrupted(Exception):

@@ -42,7 +42,18 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import (
+    CLOCK_FIELDS,
+    PPO_TAGS,
+    TRAIN_FIELDS,
+    VAL_FIELDS,
+    ProgressLog,
+    RecentEpisodes,
+    StopSignals,
+    Validation,
+    claim_run_folder,
+    resume_point,
+)
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -336,18 +347,8 @@ class PPOLaserPolicy:
 
 # -- training ------------------------------------------------------------------------------
 
-LOG_FIELDS = (
-    "env_steps",
-    "episodes",
-    "success",
-    "collision",
-    "policy_loss",
-    "value_loss",
-    "entropy",
-    "val_success",
-    "steps_per_s",
-    "seconds",
-)
+# A row per rollout: its update's mean losses, the entropy after it, the rollout's mean V.
+LOG_FIELDS = (*TRAIN_FIELDS, *PPO_TAGS, *VAL_FIELDS, *CLOCK_FIELDS)
 
 
 @dataclasses.dataclass
@@ -398,7 +399,7 @@ class PPOTrainer:
         self.last_validation = 0
         self.last_checkpoint = 0
         self.next_episode_seed = self.sim.seed
-        self.recent: list[str] = []  # outcomes of the last 100 training episodes
+        self.recent = RecentEpisodes(c.run.num_envs)  # the last training episodes
         self.losses: dict[str, float] = {}
         if resume is not None:
             self._restore(resume)
@@ -413,6 +414,7 @@ class PPOTrainer:
         self.next_episode_seed += n
         self.obs = net_inputs(self.sim.reset(seeds))
         self.distance = self._goal_distance()
+        self.recent.restart()
 
     def _goal_distance(self) -> np.ndarray:
         state = self.sim.state()
@@ -446,6 +448,7 @@ class PPOTrainer:
             terminal[t], ended[t], valid[t] = term, term | trunc, event != "reset"
             self.distance, self.obs = distance, net_inputs(obs)
             self._count(event, ended[t])
+            self.recent.step(rewards[t], event, ended[t], info)
         scans[horizon], vector[horizon] = self.obs
         with torch.no_grad():
             values[horizon] = self.net.value(torch.from_numpy(self.obs[0]), torch.from_numpy(self.obs[1])).numpy()
@@ -453,9 +456,7 @@ class PPOTrainer:
 
     def _count(self, event: np.ndarray, ended: np.ndarray) -> None:
         self.env_steps += int(np.sum(event != "reset"))
-        for i in np.flatnonzero(ended):
-            self.episodes += 1
-            self.recent = (self.recent + [str(event[i])])[-100:]
+        self.episodes += int(np.sum(ended))
 
     # -- learning ----------------------------------------------------------------------
 
@@ -489,6 +490,7 @@ class PPOTrainer:
         self.updates += 1
         self.losses = {k: v / max(batches, 1) for k, v in sums.items()}
         self.losses["entropy"] = self._entropy()
+        self.losses["v"] = float(rollout.values[:-1][rollout.valid].mean())
 
     def _step(
         self,
@@ -524,9 +526,10 @@ class PPOTrainer:
     def policy(self) -> PPOLaserPolicy:
         return PPOLaserPolicy(self.net.actor)
 
-    def validate(self) -> float:
+    def validate(self) -> Validation:
         c = self.config
-        rate = validate(self.policy(), c.world, c.run.val_episodes)
+        result = validate(self.policy(), c.world, c.run.val_episodes)
+        rate = result.success
         self.net.train()
         if rate > self.best_val:
             self.best_val = rate
@@ -534,7 +537,7 @@ class PPOTrainer:
                 {"config": c.as_dict(), "actors": self._actors(), "val_success": rate, "env_steps": self.env_steps},
                 self.out / "best.pt",
             )
-        return rate
+        return result
 
     def _actors(self) -> dict[str, Any]:
         return {"laser_range": self.laser_range, "v_pref": self.v_pref, "policy": self.net.actor.state_dict()}
@@ -556,7 +559,7 @@ class PPOTrainer:
             "actors": self._actors(),
             "nets": {"net": self.net.state_dict(), "opt": self.opt.state_dict()},
             "counters": {k: getattr(self, k) for k in self.COUNTERS},
-            "recent": list(self.recent),
+            "recent": self.recent.state_dict(),
             "losses": dict(self.losses),
             "numpy_rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
@@ -568,7 +571,7 @@ class PPOTrainer:
             self.opt.load_state_dict(payload["nets"]["opt"])
             for k in self.COUNTERS:
                 setattr(self, k, payload["counters"][k])
-            self.recent = list(payload["recent"])
+            self.recent.load_state_dict(payload["recent"])
             self.losses = {str(k): float(v) for k, v in payload.get("losses", {}).items()}
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
@@ -589,7 +592,7 @@ class PPOTrainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{NAME}/")
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, PPO_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:
                 while self.env_steps < stop and signals.received is None:
@@ -598,7 +601,7 @@ class PPOTrainer:
                     if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                         val, self.last_validation = self.validate(), self.env_steps
                     losses = {k: round(v, 5) for k, v in self.losses.items()}
-                    log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
+                    log.write(self.env_steps, self.episodes, self.recent, val, **losses)
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
                 signals.checkpoint_if_stopped(self, stop)

@@ -619,7 +619,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         bearing=r.bearing,
         loss=r.loss,
     )
-    val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes)
+    val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes).success
     actors = {
         "laser_range": laser_range,
         "low_scale": v_pref,

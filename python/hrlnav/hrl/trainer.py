@@ -51,27 +51,29 @@ from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import WIDTH, Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
-from hrlnav.policies.harness import play, success_rate
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, steps_of
+from hrlnav.policies.harness import play
+from hrlnav.runs import (
+    CLOCK_FIELDS,
+    HRL_TAGS,
+    TRAIN_FIELDS,
+    VAL_FIELDS,
+    IntervalMeans,
+    ProgressLog,
+    RecentEpisodes,
+    StopSignals,
+    Validation,
+    claim_run_folder,
+    resume_point,
+    steps_of,
+)
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
-LOG_FIELDS = (
-    "env_steps",
-    "episodes",
-    "success",
-    "collision",
-    "low_critic",
-    "low_actor",
-    "high_critic",
-    "high_actor",
-    "val_success",
-    "steps_per_s",
-    "seconds",
-)
+# Each level's losses and mean Q are means over the updates since the last row.
+LOG_FIELDS = (*TRAIN_FIELDS, *HRL_TAGS, *VAL_FIELDS, *CLOCK_FIELDS)
 # The columns of progress.csv that measure the wall clock, not the run: a resumed run's
 # log equals the uninterrupted one's in every other column.
-WALL_CLOCK_FIELDS = ("steps_per_s", "seconds")
+WALL_CLOCK_FIELDS = CLOCK_FIELDS
 EPISODE_ENDS = ("success", "collision", "timeout")  # the events (``EVENT_NAMES``) that end an episode
 
 # The networks of a run, in the order they are made: the torch generator's draws follow
@@ -189,8 +191,8 @@ class Trainer:
         self.update_credit = 0.0
         self.high_credit = 0.0
         self.episodes = 0
-        self.recent: list[str] = []  # outcomes of the last 100 training episodes
-        self.losses: dict[str, float] = {}
+        self.recent = RecentEpisodes(c.run.num_envs)  # the last training episodes
+        self.means = IntervalMeans()  # the updates' losses and Q since the last progress row
         self.best_val = -1.0
         self.next_episode_seed = self.sim.seed
         if resume is not None:
@@ -205,6 +207,7 @@ class Trainer:
         seeds = np.arange(self.next_episode_seed, self.next_episode_seed + n)
         self.next_episode_seed += n
         obs = self.sim.reset(seeds)
+        self.recent.restart()
         self.option_steps: list[list[tuple]] = [[] for _ in range(n)]
         self.pending_high: list[tuple | None] = [None] * n
         self.awaiting_next: list[tuple[Any, ...] | None] = [None] * n  # finished, next start unknown
@@ -278,7 +281,7 @@ class Trainer:
                 finished_options += 1
             if terminated[i] or truncated[i]:
                 self.episodes += 1
-                self.recent = (self.recent + [str(event[i])])[-100:]
+        self.recent.step(reward, event, terminated | truncated, info)
         self.env_steps += int(np.sum(event != "reset"))
         replan = replan_mask(terminated, truncated, info)
         if replan.any():
@@ -334,7 +337,8 @@ class Trainer:
                 b["next_laser"], b["next_vector"], next_action
             )
         features = self.critic.features(b["laser"])
-        critic_loss = nn.functional.mse_loss(self.critic.value(features, b["vector"], b["action"]), target)
+        q = self.critic.value(features, b["vector"], b["action"])
+        critic_loss = nn.functional.mse_loss(q, target)
         self.critic_opt.zero_grad()
         critic_loss.backward()
         self.critic_opt.step()
@@ -349,8 +353,7 @@ class Trainer:
         soft_update(self.actor_target, self.actor, c.tau)
         soft_update(self.critic_target, self.critic, c.tau)
         self.updates += 1
-        self.losses["low_critic"] = critic_loss.item()
-        self.losses["low_actor"] = actor_loss.item()
+        self.means.add(low_critic=critic_loss, low_actor=actor_loss, low_q=q.detach().mean())
 
     def update_high(self) -> None:
         c = self.config.high
@@ -362,7 +365,8 @@ class Trainer:
                 target = target + c.gamma * (1 - b["end"]) * self.high_critic_target(
                     b["next_laser"], b["next_vector"], next_offset
                 )
-        critic_loss = nn.functional.mse_loss(self.high_critic(b["laser"], b["vector"], b["offset"]), target)
+        q = self.high_critic(b["laser"], b["vector"], b["offset"])
+        critic_loss = nn.functional.mse_loss(q, target)
         self.high_critic_opt.zero_grad()
         critic_loss.backward()
         self.high_critic_opt.step()
@@ -380,11 +384,11 @@ class Trainer:
             self.high_actor_opt.zero_grad()
             actor_loss.backward()
             self.high_actor_opt.step()
-            self.losses["high_actor"] = actor_loss.item()
+            self.means.add(high_actor=actor_loss)
         self.high_updates += 1
         if self.high_updates % c.target_every == 0:
             hard_update(self.high_critic_target, self.high_critic)
-        self.losses["high_critic"] = critic_loss.item()
+        self.means.add(high_critic=critic_loss, high_q=q.detach().mean())
 
     def learn(self, finished_options: int) -> None:
         c = self.config
@@ -409,9 +413,10 @@ class Trainer:
             self.actor, self.high_actor if self.hierarchical else None, self.config.run.policy, self.guard, self.rule
         )
 
-    def validate(self) -> float:
+    def validate(self) -> Validation:
         c = self.config
-        rate = validate(self.policy(), c.world, c.run.val_episodes)
+        result = validate(self.policy(), c.world, c.run.val_episodes)
+        rate = result.success
         self.actor.train(), self.high_actor.train()
         if rate > self.best_val:
             self.best_val = rate
@@ -419,7 +424,7 @@ class Trainer:
                 {"config": c.as_dict(), "actors": self._actors(), "val_success": rate, "env_steps": self.env_steps},
                 self.out / "best.pt",
             )
-        return rate
+        return result
 
     def _actors(self) -> dict[str, Any]:
         return {
@@ -460,8 +465,8 @@ class Trainer:
                     "last_checkpoint",
                 )
             },
-            "recent": list(self.recent),
-            "losses": dict(self.losses),  # the next progress row shows them until the next update
+            "recent": self.recent.state_dict(),
+            "losses": self.means.state_dict(),  # the next progress row's means include them
             "numpy_rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
         }
@@ -477,8 +482,8 @@ class Trainer:
             for k in ("last_validation", "last_log", "last_checkpoint"):
                 if k not in payload["counters"]:  # older checkpoints: the schedule counts from here
                     setattr(self, k, self.env_steps)
-            self.recent = list(payload["recent"])
-            self.losses = {str(k): float(v) for k, v in payload.get("losses", {}).items()}
+            self.recent.load_state_dict(payload["recent"])
+            self.means.load_state_dict(payload.get("losses", {}))
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
         # The optimizers and the low memory come back with the values they were saved
@@ -512,7 +517,7 @@ class Trainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps)
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, HRL_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:
                 while self.env_steps < stop and signals.received is None:
@@ -521,8 +526,8 @@ class Trainer:
                     if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                         val, self.last_validation = self.validate(), self.env_steps
                     if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                        losses = {k: round(v, 5) for k, v in self.losses.items()}
-                        log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **losses)
+                        means = {k: round(v, 5) for k, v in self.means.take().items()}
+                        log.write(self.env_steps, self.episodes, self.recent, val, **means)
                         self.last_log = self.env_steps
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
@@ -531,19 +536,18 @@ class Trainer:
             log.close()
 
 
-def validate(policy: Policy, world, episodes: int) -> float:
-    """Success rate on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
-    return success_rate(
-        play(
-            policy,
-            world.scene,
-            size=world.size,
-            episodes=episodes,
-            stream="val",
-            robot_visible=world.robot_visible,
-            num_envs=min(50, episodes),
-        )
+def validate(policy: Policy, world, episodes: int) -> Validation:
+    """Outcome shares on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
+    played = play(
+        policy,
+        world.scene,
+        size=world.size,
+        episodes=episodes,
+        stream="val",
+        robot_visible=world.robot_visible,
+        num_envs=min(50, episodes),
     )
+    return Validation.of(e.outcome for e in played)
 
 
 def train(config: TrainConfig, out: Path, device: str = "cpu") -> Trainer:

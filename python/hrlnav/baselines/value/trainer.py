@@ -40,22 +40,25 @@ from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import validate
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import (
+    CLOCK_FIELDS,
+    TRAIN_FIELDS,
+    VAL_FIELDS,
+    VALUE_TAGS,
+    IntervalMeans,
+    ProgressLog,
+    RecentEpisodes,
+    StopSignals,
+    Validation,
+    claim_run_folder,
+    resume_point,
+)
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
-LOG_FIELDS = (
-    "env_steps",
-    "episodes",
-    "success",
-    "collision",
-    "epsilon",
-    "loss",
-    "val_success",
-    "steps_per_s",
-    "seconds",
-)
+# The loss and the mean V are means over the minibatches since the last row.
+LOG_FIELDS = (*TRAIN_FIELDS, *VALUE_TAGS, *VAL_FIELDS, *CLOCK_FIELDS)
 #: Seeds of the demonstrations on the train stream, after the run's RL seeds' first half million.
 DEMO_SEED_OFFSET = 500_000
 
@@ -155,8 +158,8 @@ class ValueTrainer:
         self.update_credit = 0.0
         self.imitated = False
         self.best_val = -1.0
-        self.recent: list[str] = []
-        self.loss = math.nan
+        self.recent = RecentEpisodes(c.run.num_envs)  # the last training episodes
+        self.means = IntervalMeans()  # the minibatches' losses and V since the last progress row
         self.next_episode_seed = self.sim.seed
         if resume is not None:
             self._restore(resume)
@@ -179,9 +182,10 @@ class ValueTrainer:
             total = 0.0
             for k in range(0, len(order), c.value.batch_size):
                 idx = order[k : k + c.value.batch_size]
-                total += self._fit(
+                fit, _ = self._fit(
                     opt, torch.from_numpy(self.memory.states[idx]), torch.from_numpy(self.memory.targets[idx])
-                ) * len(idx)
+                )
+                total += float(fit) * len(idx)
             loss = total / max(len(order), 1)
         self.target.load_state_dict(self.net.state_dict())
         self.imitated = True
@@ -224,12 +228,16 @@ class ValueTrainer:
                             yield np.stack([s for s, _ in runs[i]]), np.array([r for _, r in runs[i]]), str(event[i])
                     runs[i] = []
 
-    def _fit(self, opt: torch.optim.Optimizer, states: torch.Tensor, targets: torch.Tensor) -> float:
-        loss = nn.functional.mse_loss(self.net(states), targets)
+    def _fit(
+        self, opt: torch.optim.Optimizer, states: torch.Tensor, targets: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """One gradient step; returns its loss and the mean value it fitted, detached."""
+        v = self.net(states)
+        loss = nn.functional.mse_loss(v, targets)
         opt.zero_grad()
         loss.backward()
         opt.step()
-        return loss.item()
+        return loss.detach(), v.detach().mean()
 
     # -- reinforcement learning ------------------------------------------------------------
 
@@ -238,6 +246,7 @@ class ValueTrainer:
         n = self.config.run.num_envs
         self.sim.reset(np.arange(self.next_episode_seed, self.next_episode_seed + n))
         self.next_episode_seed += n
+        self.recent.restart()
         self.trajectories: list[list[tuple[np.ndarray, float]]] = [[] for _ in range(n)]
 
     def epsilon(self) -> float:
@@ -268,6 +277,7 @@ class ValueTrainer:
             if terminated[i] or truncated[i]:
                 self._finish_episode(i, str(event[i]), final[i] if truncated[i] and final is not None else None)
                 finished += 1
+        self.recent.step(rewards, event, terminated | truncated, info)
         self.env_steps += int(np.sum(event != "reset"))
         return finished
 
@@ -276,7 +286,6 @@ class ValueTrainer:
         timed-out episode reached (a terminal one's last label needs none)."""
         run, self.trajectories[i] = self.trajectories[i], []
         self.episodes += 1
-        self.recent = (self.recent + [outcome])[-100:]
         terminal = outcome in ("success", "collision")
         if terminal or (self.config.value.store_timeouts and final is not None):
             states = np.stack([s for s, _ in run])
@@ -291,7 +300,8 @@ class ValueTrainer:
     def learn(self) -> None:
         v = self.config.value
         while self.update_credit >= 1.0 and len(self.memory) > 0:
-            self.loss = self._fit(self.opt, *self.memory.sample(v.batch_size, self.rng))
+            loss, value = self._fit(self.opt, *self.memory.sample(v.batch_size, self.rng))
+            self.means.add(loss=loss, v=value)
             self.update_credit -= 1.0
 
     # -- validating, logging, saving ---------------------------------------------------------
@@ -300,9 +310,10 @@ class ValueTrainer:
         c = self.config
         return ValuePolicy(self.net, c.run.policy, gamma=c.value.gamma, reward=c.reward)
 
-    def validate(self) -> float:
+    def validate(self) -> Validation:
         c = self.config
-        rate = validate(self.policy(), c.world, c.run.val_episodes)
+        result = validate(self.policy(), c.world, c.run.val_episodes)
+        rate = result.success
         self.net.train()
         if rate > self.best_val:
             self.best_val = rate
@@ -310,7 +321,7 @@ class ValueTrainer:
                 {**policy_payload(c, self.net), "val_success": rate, "env_steps": self.env_steps},
                 self.out / "best.pt",
             )
-        return rate
+        return result
 
     COUNTERS = (
         "env_steps",
@@ -322,7 +333,6 @@ class ValueTrainer:
         "imitated",
         "best_val",
         "next_episode_seed",
-        "loss",
     )
 
     def state(self) -> dict[str, Any]:
@@ -332,7 +342,8 @@ class ValueTrainer:
             "optimizer": self.opt.state_dict(),
             "memory": self.memory.state_dict(),
             "counters": {k: getattr(self, k) for k in self.COUNTERS},
-            "recent": list(self.recent),
+            "recent": self.recent.state_dict(),
+            "losses": self.means.state_dict(),
             "numpy_rng": self.rng.bit_generator.state,
             "torch_rng": torch.get_rng_state(),
         }
@@ -344,8 +355,10 @@ class ValueTrainer:
             self.opt.load_state_dict(payload["optimizer"])
             self.memory.load_state_dict(checkpoint.from_storable(payload["memory"]))
             for k, v in payload["counters"].items():
-                setattr(self, k, v)
-            self.recent = list(payload["recent"])
+                if k in self.COUNTERS:  # older checkpoints also kept the last loss
+                    setattr(self, k, v)
+            self.recent.load_state_dict(payload["recent"])
+            self.means.load_state_dict(payload.get("losses", {}))
             self.rng.bit_generator.state = payload["numpy_rng"]
             torch.set_rng_state(payload["torch_rng"])
 
@@ -362,7 +375,7 @@ class ValueTrainer:
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
         write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
-        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, namespace=f"{c.policy}/")
+        log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, VALUE_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:
                 if not self.imitated:
@@ -376,8 +389,10 @@ class ValueTrainer:
                     if self.env_steps - self.last_validation >= c.val_every or self.env_steps >= c.steps:
                         val, self.last_validation = self.validate(), self.env_steps
                     if self.env_steps - self.last_log >= LOG_EVERY or val is not None:
-                        extra = {"epsilon": round(self.epsilon(), 4), "loss": round(self.loss, 6)}
-                        log.write(self.env_steps, self.episodes, *outcome_rates(self.recent), val, **extra)
+                        means = {k: round(v, 6) for k, v in self.means.take().items()}
+                        log.write(
+                            self.env_steps, self.episodes, self.recent, val, epsilon=round(self.epsilon(), 4), **means
+                        )
                         self.last_log = self.env_steps
                     if self.env_steps - self.last_checkpoint >= c.checkpoint_every or self.env_steps >= c.steps:
                         self.save_checkpoint()
