@@ -8,6 +8,7 @@
 (GIF or MP4).
 ``hrlnav export``: a run's actors as a small file to ship under ``hrlnav/policies``, or
 (``--format onnx``) as ONNX files to run without Python (``hrlnav.policies.onnx_export``).
+``hrlnav plot``: training curves of run folders, several runs on one figure (PNG and PDF).
 ``hrlnav clone-route``: a scripted route copied into a hierarchy's high actor
 (``hrlnav.baselines.route``).
 ``hrlnav sweep``: scenes x methods x seeds, each trained, exported and evaluated, as Ray
@@ -312,6 +313,13 @@ def cmd_render(args: argparse.Namespace) -> None:
     print(f"wrote {figure} and {animation}")
 
 
+def cmd_plot(args: argparse.Namespace) -> None:
+    from hrlnav.evaluation.plots import plot
+
+    png, pdf = plot(args.runs, args.out)
+    print(f"wrote {png} and {pdf}")
+
+
 def cmd_export(args: argparse.Namespace) -> None:
     from hrlnav.hrl.config import TrainConfig
     from hrlnav.methods import export_run
@@ -572,9 +580,18 @@ def main(argv: list[str] | None = None) -> None:
         action="store_true",
         help="also evaluate each cell's shipped policy (policies/SCENE-METHOD.pt) on the same test episodes",
     )
+    pl = sub.add_parser(
+        "plot",
+        help="draw run folders' training curves on one figure",
+        description="Validation success, validation collision and the training return against env steps, "
+        "one panel each, a line per run, from each run folder's progress.csv; written as PNG and PDF.",
+    )
+    pl.add_argument("runs", nargs="+", metavar="RUN", help="a run folder (holding progress.csv)")
+    pl.add_argument("--out", default="curves", help="output path without extension (.png and .pdf)")
     args = parser.parse_args(argv)
     commands = {
         "export": cmd_export,
+        "plot": cmd_plot,
         "train": cmd_train,
         "eval": cmd_eval,
         "table": cmd_table,
