@@ -50,8 +50,10 @@ def hrl_run(tmp_path_factory) -> Path:
 def value_run(tmp_path_factory) -> Path:
     run = tmp_path_factory.mktemp("value") / "cadrl"
     with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(value_trainer, "LOG_EVERY", 100)
-        value_trainer.train(tiny_value("cadrl", **{"run.steps": 300}), run)
+        mp.setattr(value_trainer, "LOG_EVERY", 200)
+        # Stored timeouts: the tiny run's episodes all time out, and each stored one earns updates.
+        t = value_trainer.train(tiny_value("cadrl", **{"value.store_timeouts": True}), run)
+    assert t.episodes > 0
     return run
 
 
@@ -167,6 +169,8 @@ def test_interval_means_are_the_means_since_the_last_row_and_a_resume_continues_
     assert straight.take() == {}, "the next interval starts empty"
     resumed.load_state_dict({"loss": 0.5})  # older checkpoints: each loss's last value
     assert resumed.take() == {}
+    resumed.values = {"loss": [0.25, torch.tensor(0.5), torch.tensor(1.0)]}  # a GPU's, kept as tensors
+    assert resumed.state_dict() == {"loss": [0.25, 0.5, 1.0]} and resumed.take() == {"loss": 1.75 / 3}
 
 
 # -- hrlnav plot -----------------------------------------------------------------------

@@ -184,18 +184,20 @@ class RecentEpisodes:
 
 
 class IntervalMeans:
-    """Means over one logging interval of values the updates computed anyway (losses, Q):
-    an update adds its scalar tensors as they are, so a GPU is never waited for; a row
-    reads them all in one transfer (``take``). The means are exact sums (``math.fsum``),
-    so a resumed run, which restores the interval's values (``state_dict``), logs the
-    uninterrupted run's means."""
+    """Means over one logging interval of values the updates computed anyway (losses, Q).
+    An update adds its scalar tensors: a GPU's are kept as they are, so it is never
+    waited for, and a row reads them all in one transfer (``take``); a CPU's are read at
+    once, which costs less than gathering them later. The means are exact sums
+    (``math.fsum``), so a resumed run, which restores the interval's values
+    (``state_dict``), logs the uninterrupted run's means."""
 
     def __init__(self) -> None:
         self.values: dict[str, list[torch.Tensor | float]] = {}
 
     def add(self, **values: torch.Tensor) -> None:
         for name, value in values.items():
-            self.values.setdefault(name, []).append(value.detach())
+            value = value.detach()
+            self.values.setdefault(name, []).append(value.item() if value.device.type == "cpu" else value)
 
     def _floats(self) -> dict[str, list[float]]:
         tensors = [v for vs in self.values.values() for v in vs if isinstance(v, torch.Tensor)]

@@ -17,6 +17,7 @@ import csv
 import dataclasses
 import math
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -156,8 +157,12 @@ def write_figure(fig: Figure, stem: str | os.PathLike[str]) -> tuple[Path, Path]
         fig.savefig(buffer, format=path.suffix[1:])
         drawn.append(buffer.getvalue())
     for path, data in zip(files, drawn):
-        write_atomic(path, lambda tmp, data=data: Path(tmp).write_bytes(data))
+        write_atomic(path, _writer(data))
     return files
+
+
+def _writer(data: bytes) -> Callable[[str], object]:
+    return lambda tmp: Path(tmp).write_bytes(data)
 
 
 def plot(runs: list[str | os.PathLike[str]], stem: str | os.PathLike[str]) -> tuple[Path, Path]:
