@@ -223,4 +223,5 @@ def test_plot_refuses_bad_runs_in_one_line_naming_them_and_writes_nothing(hrl_ru
     (bad / "progress.csv").write_text("env_steps,val_success,val_collision,episode_return\n")
     assert "has no rows yet" in one_line_error(str(bad), "--out", out)
     assert "folder" in one_line_error(str(hrl_run), "--out", str(tmp_path / "nowhere" / "curves"))
+    assert "--out takes a path without extension" in one_line_error(str(hrl_run), "--out", out + ".png")
     assert list((tmp_path / "out").iterdir()) == [], "a refused plot writes nothing"

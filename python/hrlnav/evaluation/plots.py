@@ -7,8 +7,9 @@ so runs of any method share a figure; a return is the sum of the reward its meth
 trains on, so returns compare runs of one method. A run that is still training plots
 as far as it got.
 
-The figure is written as PNG and PDF, each atomically (``hrlnav.atomic``). Matplotlib
-(Agg, without pyplot) is imported only when drawing.
+The figure is written as PNG and PDF together (``hrlnav.atomic.write_atomic_together``):
+both files are new, or both as they were. Matplotlib (Agg, without pyplot) is imported
+only when drawing.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from hrlnav.atomic import write_atomic
+from hrlnav.atomic import write_atomic_together
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -132,37 +133,35 @@ def figure(runs: list[Curves]) -> Figure:
     return fig
 
 
+#: The files a figure is written as, by extension.
+FORMATS = ("png", "pdf")
+
+
 def targets(stem: str | os.PathLike[str]) -> tuple[Path, Path]:
-    """The PNG and PDF files of ``stem`` (a ``.png`` or ``.pdf`` it ends in is dropped);
-    ``ValueError`` when its folder does not exist or it is a folder."""
+    """The PNG and PDF files of ``stem``, a path without extension (as ``hrlnav render
+    --out``); ``ValueError`` when it has one of theirs, is a folder, or its folder does
+    not exist."""
     base = Path(stem)
-    if base.suffix.lower() in (".png", ".pdf"):
-        base = base.with_suffix("")
+    if base.suffix.lower().lstrip(".") in FORMATS:
+        raise ValueError(f"--out takes a path without extension, got {os.fspath(stem)!r}: it writes .png and .pdf")
     if base.is_dir():
-        raise ValueError(f"--out {stem} is a folder: give a file name without extension, e.g. {base / 'curves'}")
+        raise ValueError(f"--out {os.fspath(stem)} is a folder: give a path without extension, e.g. {base / 'curves'}")
     if not base.parent.is_dir():
         raise ValueError(f"cannot write {base}.png: folder {base.parent} does not exist")
-    return Path(f"{base}.png"), Path(f"{base}.pdf")
+    png, pdf = (base.with_name(f"{base.name}.{ext}") for ext in FORMATS)
+    return png, pdf
 
 
 def write_figure(fig: Figure, stem: str | os.PathLike[str]) -> tuple[Path, Path]:
-    """Writes ``fig`` as ``stem``.png and ``stem``.pdf: both drawn first, then each
-    written atomically, so a drawing error leaves neither file touched."""
-    import io
-
+    """Writes ``fig`` as ``stem``.png and ``stem``.pdf, together: both new, or (on any
+    error) both as they were."""
     files = targets(stem)
-    drawn = []
-    for path in files:
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format=path.suffix[1:])
-        drawn.append(buffer.getvalue())
-    for path, data in zip(files, drawn):
-        write_atomic(path, _writer(data))
+    write_atomic_together({path: _saver(fig, path.suffix[1:]) for path in files})
     return files
 
 
-def _writer(data: bytes) -> Callable[[str], object]:
-    return lambda tmp: Path(tmp).write_bytes(data)
+def _saver(fig: Figure, fmt: str) -> Callable[[str], object]:
+    return lambda tmp: fig.savefig(tmp, format=fmt)
 
 
 def plot(runs: list[str | os.PathLike[str]], stem: str | os.PathLike[str]) -> tuple[Path, Path]:
