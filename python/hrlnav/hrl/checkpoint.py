@@ -8,6 +8,7 @@ code from the file.
 from __future__ import annotations
 
 import contextlib
+import zipfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -65,6 +66,9 @@ def load(path: Path) -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"checkpoint {path} does not exist")
+    damage = zip_damage(path)
+    if damage is not None:
+        raise ValueError(f"checkpoint {path} is truncated or corrupt ({damage})")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=True)
     except Exception as e:  # torch raises many types for a damaged zip or pickle
@@ -72,6 +76,20 @@ def load(path: Path) -> dict[str, Any]:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise ValueError(f"{path} is not an hrlnav checkpoint (expected format {FORMAT!r})")
     return payload
+
+
+def zip_damage(path: Path) -> str | None:
+    """What is wrong with the zip archive that ``torch.save`` wrote to ``path``, or None:
+    torch checks no CRC, so without this a flipped byte loads as wrong weights, and its
+    own words for a cut file run to paragraphs of advice."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            bad = archive.testzip()
+    except zipfile.BadZipFile:
+        return "not a whole zip archive, which torch.save writes"
+    except (OSError, EOFError, zipfile.LargeZipFile, NotImplementedError, ValueError) as e:
+        return f"{type(e).__name__}: {first_line(e)}"
+    return None if bad is None else f"its {bad.split('/', 1)[-1]} fails its CRC check"
 
 
 def load_run(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -88,12 +106,12 @@ def load_run(path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
 def _reason(error: BaseException) -> str:
     """What went wrong reading a file, without torch's advice: a weights-only refusal
     names its cause after "WeightsUnpickler error:" (a foreign pickle, or bytes that are
-    no pickle at all), anything else on its first line."""
+    no pickle at all), anything else in its first sentence."""
     text = str(error)
     if "WeightsUnpickler error:" in text:
         cause = " ".join(text.split("WeightsUnpickler error:", 1)[1].split("Check the documentation")[0].split())
         return f"not plain tensors and numbers: {cause}" if cause else "not plain tensors and numbers"
-    return first_line(error)
+    return first_line(error).split(". ")[0]
 
 
 def first_line(error: BaseException, limit: int = 200) -> str:
