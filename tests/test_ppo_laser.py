@@ -29,6 +29,7 @@ from hrlnav.baselines.ppo_laser import (
 )
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import WALL_CLOCK_FIELDS
+from hrlnav.runs import with_threads_resolved
 from hrlnav.sim.batch import BatchSim
 
 # 4 worlds x 32 steps: rollouts of 128 steps (less the autoreset steps), about 127 env steps.
@@ -150,13 +151,14 @@ def test_gae_bootstraps_a_timeout_from_its_last_observation_but_not_a_terminal_s
 def test_a_tiny_run_writes_its_files_and_trains_unguarded(straight):
     for name in ("config.toml", "progress.csv", "checkpoint.pt", "best.pt"):
         assert (straight / name).exists(), name
-    assert PPOConfig.from_toml(straight / "config.toml") == tiny()
+    ran = with_threads_resolved(tiny())  # what the run saves: its threads as a number
+    assert PPOConfig.from_toml(straight / "config.toml") == ran
     with (straight / "progress.csv").open(newline="") as f:
         table = list(csv.DictReader(f))
     assert tuple(table[0]) == LOG_FIELDS and len(table) >= 3, "a row per rollout"
     assert table[-1]["val_success"] != "" and int(table[-1]["env_steps"]) >= 384, "validated at the end"
     best = checkpoint.load(straight / "best.pt")
-    assert best["config"] == tiny().as_dict() and set(best) >= {"actors", "val_success", "env_steps"}
+    assert best["config"] == ran.as_dict() and set(best) >= {"actors", "val_success", "env_steps"}
     assert PPOTrainer(tiny(), straight.parent / "probe").sim.config["orca_protection"] is False
 
 
@@ -186,7 +188,7 @@ def test_resume_refuses_a_step_total_already_reached(tmp_path, straight):
 
 def test_a_checkpoint_and_its_export_act_alike(tmp_path, straight):
     meta = export(straight / "best.pt", tmp_path / "small.pt")
-    assert meta["config"] == tiny().as_dict() and meta["env_steps"] > 0
+    assert meta["config"] == with_threads_resolved(tiny()).as_dict() and meta["env_steps"] > 0
     assert (tmp_path / "small.pt").stat().st_size < (straight / "best.pt").stat().st_size * 0.55, "float16 weights"
     full, small = PPOLaserPolicy.load(straight / "best.pt"), PPOLaserPolicy.load(tmp_path / "small.pt")
     assert small.name == "ppo-laser" and small.guard == UNGUARDED

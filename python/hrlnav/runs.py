@@ -1,6 +1,7 @@
 """What every trainer's run folder shares: the rule for taking one, its progress log
-(``progress.csv``, TensorBoard scalars, the progress line) and the step a resume starts
-from. The hierarchy's trainer and the learned baselines' use the same ones."""
+(``progress.csv``, TensorBoard scalars, the progress line), the step a resume starts
+from, the threads a run trains on, and the policy file a folder stands for
+(``checkpoint_file``). The hierarchy's trainer and the learned baselines' use the same ones."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from hrlnav.atomic import remove_orphans, write_atomic
+from hrlnav.devices import usable_cores
 
 # What a run folder holds. A run folder is a folder holding any of these; its run reached
 # a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
@@ -52,6 +54,20 @@ def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_F
     else:
         raise ValueError(f"purpose must be new or resume, got {purpose!r}")
     remove_orphans(out, run_files)
+
+
+def checkpoint_file(source: Path) -> Path:
+    """The file that ``--checkpoint SOURCE`` (eval, render, export) names: SOURCE itself,
+    or, for a run folder, its ``best.pt``: the best validation, which is what ships. A
+    folder without one is refused, saying what to pass instead."""
+    source = Path(source)
+    if not source.is_dir():
+        return source
+    if (source / "best.pt").is_file():
+        return source / "best.pt"
+    if (source / "checkpoint.pt").is_file():
+        raise ValueError(f"{source} holds no best.pt yet (no validation): pass {source / 'checkpoint.pt'} for its latest")
+    raise ValueError(f"{source} is a folder without best.pt or checkpoint.pt: not a run folder")
 
 
 def print_progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
@@ -179,6 +195,16 @@ def resume_point(out: Path, steps: int | None, config_of) -> tuple[Any, dict[str
                 f"continues from there (steps counts them too)"
             )
     return config, payload
+
+
+def with_threads_resolved(config: Any) -> Any:
+    """``config`` (any trainer's) with ``run.torch_threads`` 0 made the cores this process
+    may use (``usable_cores``, at most the field's bound), so that the config a run saves,
+    which its resume and its branches read, names the threads it ran on."""
+    if config.run.torch_threads != 0:
+        return config
+    bound = config.RANGES["run.torch_threads"].high
+    return config.updated({"run.torch_threads": min(usable_cores(), int(bound))}, "run.torch_threads = 0")
 
 
 def outcome_rates(recent: list[str]) -> tuple[float, float]:

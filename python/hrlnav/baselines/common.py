@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from hrlnav.hrl.config import SEEDS, Range
+from hrlnav.hrl.config import RANGES, SEEDS, Range
 from hrlnav.sim.guard import Guard
 
 #: The learned baselines act on the world directly, as published.
@@ -29,8 +29,8 @@ class BaselineRun:
     """Environment steps of reinforcement learning, summed over all envs."""
     num_envs: int = 16
     """Worlds stepped together."""
-    torch_threads: int = 1
-    """CPU threads for torch."""
+    torch_threads: int = 0
+    """CPU threads for torch (0: every core this process may use; the run saves the number)."""
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""
     val_episodes: int = 500
@@ -44,7 +44,7 @@ RUN_RANGES: dict[str, Range] = {
     "run.seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
     "run.steps": Range(1, 10**12),
     "run.num_envs": Range(1, 4096),
-    "run.torch_threads": Range(1, 256),
+    "run.torch_threads": RANGES["run.torch_threads"],
     "run.val_every": Range(1),
     "run.val_episodes": Range(1, 1_000_000),
     "run.checkpoint_every": Range(1),

@@ -42,7 +42,7 @@ from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, with_threads_resolved
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -62,15 +62,15 @@ class PPO:
     """PPO's settings and Long et al.'s reward."""
 
     gamma: float = 0.99
-    """Discount per step (Long et al.)."""
+    """Discount per step."""
     gae_lambda: float = 0.95
-    """GAE's lambda (Long et al.)."""
+    """GAE's lambda."""
     clip: float = 0.1
-    """Clip range of the probability ratio in the surrogate (Long et al.)."""
+    """Clip range of the probability ratio in the surrogate."""
     lr: float = 5e-5
-    """Adam learning rate of both networks (Long et al.)."""
+    """Adam learning rate of both networks."""
     horizon: int = 128
-    """Steps per world per rollout (Long et al.)."""
+    """Steps per world per rollout."""
     epochs: int = 4
     """Passes over each rollout's samples."""
     minibatch: int = 1024
@@ -84,11 +84,11 @@ class PPO:
     log_std_init: float = -0.5
     """Initial log standard deviation of the actions (m/s; -0.5 is a spread of 0.6 m/s)."""
     progress_weight: float = 2.5
-    """Reward per metre of progress toward the goal (Long et al.'s w_g)."""
+    """Reward per metre of progress toward the goal."""
     arrival_reward: float = 15.0
-    """Reward on reaching the goal, in place of that step's progress (Long et al.)."""
+    """Reward on reaching the goal, in place of that step's progress."""
     collision_reward: float = -15.0
-    """Reward added on a collision (Long et al.)."""
+    """Reward added on a collision."""
 
 
 _SAMPLE_BYTES = 3 * 360 * 4  # a sample's scans, float32
@@ -361,7 +361,7 @@ class PPOTrainer:
 
     def __init__(self, config: PPOConfig, out: Path, resume: dict[str, Any] | None = None):
         config.validate()  # a config made without ``updated`` is checked here
-        self.config = c = config
+        self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)

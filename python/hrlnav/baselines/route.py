@@ -107,8 +107,8 @@ class Start:
     """Policy file or checkpoint whose actors the copy starts from (its low actor drives)."""
     seed: int = 0
     """Seeds torch (minibatch order) and the train-stream seeds of the route's episodes."""
-    torch_threads: int = 1
-    """CPU threads for torch."""
+    torch_threads: int = 0
+    """CPU threads for torch (0: every core this process may use; the run saves the number)."""
     val_episodes: int = 500
     """Episodes of the val stream that validate the copy."""
 
@@ -574,9 +574,10 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     before the start is loaded, as ``hrlnav train`` did, so its generator draws the
     minibatches that run drew."""
     from hrlnav.hrl.trainer import make_networks, validate
-    from hrlnav.runs import claim_run_folder
+    from hrlnav.runs import claim_run_folder, with_threads_resolved
 
     config.validate()
+    config = with_threads_resolved(config)
     out = Path(out)
     claim_run_folder(out, "new", RUN_FILES)
     out.mkdir(parents=True, exist_ok=True)

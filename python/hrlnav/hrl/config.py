@@ -27,6 +27,7 @@ from typing import Any
 from hrlnav.sim.guard import Guard
 
 SCENES = ("squeeze", "circle", "square", "concentric")
+MAX_THREADS = 256  # torch threads a run may ask for
 SEEDS = 2**32  # a run's seed is in [0, SEEDS): its train stream starts at seed * 1e6, the world's seeds are u64
 
 
@@ -35,11 +36,11 @@ class World:
     """The scene a policy trains and validates on."""
 
     scene: str = "circle"
-    """Training scene: squeeze, circle, square or concentric."""
+    """Training scene."""
     size: float = 8.0
     """Scene size in metres (circle diameter or square side)."""
     robot_visible: bool = False
-    """Whether humans see the robot (the CrowdNav benchmark convention is not)."""
+    """Whether humans see the robot."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,7 +48,7 @@ class Low:
     """The low level's DDPG (velocities toward the sub-goal)."""
 
     gamma: float = 0.6
-    """Discount (the paper: collisions need not matter far ahead)."""
+    """Discount per step."""
     tau: float = 0.005
     """Soft target-update rate."""
     actor_lr: float = 1e-4
@@ -59,12 +60,11 @@ class Low:
     replay_size: int = 60_000
     """Replay capacity in transitions (success and fail memories together)."""
     success_share: float = 0.6
-    """Share of each batch drawn from non-collision options (paper: 0.6)."""
+    """Share of each batch drawn from non-collision options."""
     learning_starts: int = 2_000
     """Transitions collected before updates begin."""
     updates_per_step: float = 0.03125
-    """Gradient updates per environment step (0: the low level never learns). Updates bound
-    training on CPU: 1/8 of the first recipes' 0.25, at which Table 1's targets still hold."""
+    """Gradient updates per environment step (0: the low level never learns)."""
     noise_start: float = 0.4
     """Std of Gaussian exploration noise on actions (m/s) at the start of training..."""
     noise_end: float = 0.05
@@ -86,7 +86,7 @@ class High:
     learning_starts: int = 500
     """Options collected before updates begin."""
     updates_per_option: float = 0.25
-    """Updates per finished option (1/8 of the first recipes' 2, with the low level's rate)."""
+    """Gradient updates per finished option."""
     target_every: int = 200
     """Updates between copies of the critic into its target."""
     noise: float = 1.0
@@ -115,8 +115,8 @@ class Run:
     """Environment steps to train for, summed over all envs."""
     num_envs: int = 16
     """Worlds stepped together."""
-    torch_threads: int = 2
-    """CPU threads for torch."""
+    torch_threads: int = 0
+    """CPU threads for torch (0: every core this process may use; the run saves the number)."""
     val_every: int = 50_000
     """Environment steps between validations on the val stream."""
     val_episodes: int = 500
@@ -124,7 +124,7 @@ class Run:
     checkpoint_every: int = 50_000
     """Environment steps between checkpoints."""
     fresh_seeds_after_checkpoint: bool = True
-    """After a checkpoint the worlds restart at unused seeds (False: as the shipped runs did)."""
+    """After a checkpoint the worlds restart at unused seeds (false: at seeds already trained on)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -228,7 +228,7 @@ RANGES: dict[str, Range] = {
     "run.seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
     "run.steps": Range(1, 10**12),
     "run.num_envs": Range(1, 4096),
-    "run.torch_threads": Range(1, 256),
+    "run.torch_threads": Range(0, MAX_THREADS, note=" (0: every core this process may use)"),
     "run.val_every": _AT_LEAST_1,
     "run.val_episodes": Range(1, 1_000_000),
     "run.checkpoint_every": _AT_LEAST_1,

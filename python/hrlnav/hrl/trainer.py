@@ -52,7 +52,15 @@ from hrlnav.hrl.nets import Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play, success_rate
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, steps_of
+from hrlnav.runs import (
+    ProgressLog,
+    StopSignals,
+    claim_run_folder,
+    outcome_rates,
+    resume_point,
+    steps_of,
+    with_threads_resolved,
+)
 from hrlnav.sim.batch import BatchSim
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
@@ -138,7 +146,7 @@ class Trainer:
         """``device``: where torch runs (``hrlnav.devices``); a run's own setting, not its
         config's, as it changes the bits but not what the run is."""
         config.validate()  # a config made without ``updated`` is checked here
-        self.config = c = config
+        self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
@@ -578,7 +586,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     payload, saved = checkpoint.load_run(path)
     parent = TrainConfig.of_saved(saved, str(path), resuming=True)
     config = parent.updated(read_toml(toml), str(toml), typed=True) if toml is not None else parent
-    config = config.updated(changes, "command line")
+    config = with_threads_resolved(config.updated(changes, "command line"))
     kept = [
         f"{name} ({parent.get(name)!r} -> {config.get(name)!r})"
         for name in KEPT_BY_A_BRANCH

@@ -19,8 +19,7 @@ class Value:
     gamma: float = 0.9
     """Discount per second at v_pref: a step is discounted by ``gamma^(dt v_pref)``."""
     train_humans: int | None = None
-    """Humans per training world (None: 1 for CADRL, which CrowdNav trains with one; the
-    scene's count for the others). Validation and tests use the scene's count."""
+    """Humans per training world (none: 1 for cadrl, the scene's for the others; validation: the scene's)."""
     demo_episodes: int = 3_000
     """ORCA demonstrations imitated before RL (0: none)."""
     demo_safety_space: float = 0.15
@@ -48,8 +47,7 @@ class Value:
     epsilon_episodes: int = 4_000
     """...over this many training episodes."""
     store_timeouts: bool = False
-    """Also learn from episodes that timed out, their last state bootstrapped from the
-    state it reached (CrowdNav keeps only successes and collisions: False)."""
+    """Also learn from episodes that timed out, their last state bootstrapped from the state it reached."""
 
     def humans_for(self, policy: str) -> int | None:
         """The training worlds' human count for ``policy`` (None: the scene's)."""

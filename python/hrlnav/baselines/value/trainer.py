@@ -40,7 +40,7 @@ from hrlnav.baselines.value.nets import NETWORKS
 from hrlnav.baselines.value.policy import ValuePolicy, policy_payload
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.trainer import validate
-from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point
+from hrlnav.runs import ProgressLog, StopSignals, claim_run_folder, outcome_rates, resume_point, with_threads_resolved
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
 
@@ -124,7 +124,7 @@ class ValueTrainer:
 
     def __init__(self, config: ValueConfig, out: Path, resume: dict[str, Any] | None = None):
         config.validate()
-        self.config = c = config
+        self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
