@@ -59,16 +59,18 @@ def demo(agents: int, radius: float, steps: int) -> int:
 
 
 def load_policy(
-    kind: str,
+    kind: str | None,
     checkpoint: str | None,
     scene: str,
     guard_changes: dict | None = None,
     guarded: bool = False,
     device: str = "cpu",
 ):
-    """The policy to evaluate: the ORCA baseline, a checkpoint, or the shipped one, under
-    its own guard (with ``guarded``, the hierarchy's: ``Guard()``) with ``guard_changes``
-    (``Guard`` fields) applied; a hierarchy's or mono's actors run on ``device``."""
+    """The policy to evaluate: the ORCA baseline, the shipped ``kind`` (default hrl), or
+    the file ``checkpoint``, which says what it holds (``kind``, when given, must agree),
+    under its own guard (with ``guarded``, the hierarchy's: ``Guard()``) with
+    ``guard_changes`` (``Guard`` fields) applied; a hierarchy's or mono's actors run on
+    ``device``."""
     import dataclasses
 
     from hrlnav.devices import torch_device
@@ -77,16 +79,18 @@ def load_policy(
 
     if kind in ("orca", "wait-go") and checkpoint is not None:
         raise SystemExit(f"error: --checkpoint is for learned policies, not {kind}")
-    policy = shipped_policy(kind, scene) if checkpoint is None else load_policy_file(Path(checkpoint))
-    source = checkpoint or f"the shipped {scene}-{kind}.pt"
-    if isinstance(policy, LearnedPolicy):
-        if (policy.high is not None) != (kind in HIERARCHICAL_KINDS):
-            raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
-    elif checkpoint is not None and policy.name != kind:
-        raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind}")
+    if checkpoint is None:
+        kind = kind or "hrl"
+        policy = shipped_policy(kind, scene)
+    else:
+        policy = load_policy_file(Path(checkpoint))
+    # A route copy's file is a hierarchy's (run.policy hrl): --policy route asks for one.
+    if kind is not None and kind != policy.name and not (kind in HIERARCHICAL_KINDS and policy.name == "hrl"):
+        source = checkpoint or f"the shipped {scene}-{kind}.pt"
+        raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind} (leave out --policy to run it)")
     if device != "cpu":
         if not isinstance(policy, LearnedPolicy):
-            raise SystemExit(f"error: --device is for hrl, route and mono policies; {kind} runs on the CPU")
+            raise SystemExit(f"error: --device is for hrl, route and mono policies; {policy.name} runs on the CPU")
         policy.to(torch_device(device))
     if guarded:
         policy.guard = Guard()
@@ -95,8 +99,9 @@ def load_policy(
     return policy
 
 
-def add_world_flags(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--humans", type=int, metavar="N", help="humans in the world (default: the scene's)")
+def add_world_flags(parser: argparse._ActionsContainer) -> None:
+    """``--humans`` and ``--world`` on ``parser`` (a parser or one of its groups)."""
+    parser.add_argument("--humans", type=int, help="humans in the world (default: the scene's)")
     parser.add_argument(
         "--world",
         action="append",
@@ -146,12 +151,12 @@ def episode_world(args: argparse.Namespace) -> dict[str, Any]:
     return {"size": args.size, "stream": args.stream, "robot_visible": args.robot_visible, **world_flags(args)}
 
 
-def policy_file(kind: str, checkpoint: str | None, scene: str) -> dict[str, str] | None:
+def policy_file(kind: str | None, checkpoint: str | None, scene: str) -> dict[str, str] | None:
     """The file a policy was read from, with its digest (None for the scripted ones)."""
     from hrlnav.evaluation.evaluate import file_record
     from hrlnav.policies.learned import shipped_file
 
-    path = Path(checkpoint) if checkpoint is not None else shipped_file(kind, scene)
+    path = Path(checkpoint) if checkpoint is not None else shipped_file(kind or "hrl", scene)
     return file_record(path) if path.exists() else None
 
 
@@ -161,22 +166,76 @@ def guard_flags(args: argparse.Namespace) -> dict:
     return {name: value for name, value in given.items() if value is not None}
 
 
+class _Help(argparse.HelpFormatter):
+    """Help that names each flag's type as its value (``INT``, ``FLOAT``; choices as
+    ``{a,b}``, as argparse does) and shows its default. The two methods are the ones
+    argparse's own ``ArgumentDefaultsHelpFormatter`` and ``MetavarTypeHelpFormatter`` change."""
+
+    def _get_default_metavar_for_optional(self, action: argparse.Action) -> str:
+        return {int: "INT", float: "FLOAT"}.get(action.type, action.dest.upper())  # type: ignore[call-overload]
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if not action.option_strings or self.unset(action) or "(default" in text:
+            return text
+        return f"{text} (default: %(default)s)"
+
+    @staticmethod
+    def unset(action: argparse.Action) -> bool:
+        """Whether a flag's default is no value worth showing (off, none, empty)."""
+        return action.default is None or action.default is False or action.default in ([], argparse.SUPPRESS)
+
+
+#: The groups of ``hrlnav train --help`` and ``clone-route --help``, by config section.
+SECTION_TITLES = {"low": "low level", "high": "high level", "ppo": "PPO"}
+
+
+def setting_text(value: Any) -> str:
+    """A setting's value as a flag takes it: true/false, none, a number or text."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "none"
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def setting_metavar(name: str, field_type: Any, kind) -> str:
+    """What a config flag takes: its choices (``kind.CHOICES``) or its type's name."""
+    import typing
+
+    if name in kind.CHOICES:
+        return "{" + ",".join(kind.CHOICES[name]) + "}"
+    base = next(t for t in (typing.get_args(field_type) or (field_type,)) if t is not type(None))
+    return {bool: "{true,false}", int: "INT", float: "FLOAT"}.get(base, "TEXT")
+
+
 def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
-    """One ``--flag`` per field of ``kind`` (``TrainConfig``, ``RouteConfig``): the
-    field's flat name (``kind.flat_name``), its ``section.field`` and docstring as the help."""
+    """One ``--flag`` per field of ``kind`` (``TrainConfig``, ``RouteConfig``), in a group
+    per section: the field's flat name (``kind.flat_name``), its type or choices, and its
+    docstring with its default as the help. ``run.policy`` is left to the command, which
+    names the method with it."""
     from hrlnav.hrl.config import field_docs
 
-    docs = {
-        f"{section}.{name}": doc for section, cls in kind.sections().items() for name, doc in field_docs(cls).items()
-    }
-    for flat, name in kind.flat_names().items():
-        parser.add_argument(
-            "--" + flat.replace("_", "-"),
-            dest=name,
-            default=None,
-            metavar="VALUE",
-            help=f"[{name}] " + docs.get(name, "").replace("%", "%%"),
+    defaults, types, flats = kind(), kind.field_types(), kind.flat_names()
+    for section, section_type in kind.sections().items():
+        docs = field_docs(section_type)
+        about = " ".join((section_type.__doc__ or "").split()).split(". ")[0].rstrip(".").replace("``", "")
+        prefixed = [f for f, name in flats.items() if name.startswith(section + ".") and f != name.split(".")[1]]
+        how = f"; --{section}-NAME sets its NAME" if prefixed else ""
+        group = parser.add_argument_group(
+            f"{SECTION_TITLES.get(section, section)} ([{section}] of --config)", f"{about}{how}.".replace("%", "%%")
         )
+        for flat, name in flats.items():
+            if not name.startswith(section + ".") or name == "run.policy":
+                continue
+            doc = docs.get(name.split(".")[1], "").replace("``", "").rstrip(".")
+            group.add_argument(
+                "--" + flat.replace("_", "-"),
+                dest=name,
+                default=None,
+                metavar=setting_metavar(name, types[name], kind),
+                help=f"{doc} (default: {setting_text(defaults.get(name))})".replace("%", "%%"),
+            )
 
 
 def given_flags(args: argparse.Namespace, kind) -> dict:
@@ -330,7 +389,21 @@ def _setting(text: str) -> tuple[str, str]:
 
 
 class _Parser(argparse.ArgumentParser):
-    """Command-line mistakes as one line, as every other error of ``main`` is."""
+    """Command-line mistakes as one line, as every other error of ``main`` is; help with
+    types and defaults (``_Help``), for every subcommand (argparse makes them of this class)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _Help)
+        super().__init__(*args, **kwargs)
+
+    def add_argument(self, *args: Any, **kwargs: Any) -> argparse.Action:
+        """A flag without a help text still shows its default (argparse skips a flag's
+        help line, default included, when it has no text)."""
+        kwargs.setdefault("help", "")
+        action = super().add_argument(*args, **kwargs)
+        if not action.help and action.option_strings and not _Help.unset(action):
+            action.help = "(default: %(default)s)"
+        return action
 
     def error(self, message: str):
         self.exit(2, f"error: {message} (see {self.prog} --help)\n")
@@ -355,85 +428,104 @@ def main(argv: list[str] | None = None) -> None:
     t = sub.add_parser(
         "train",
         help="train a policy: the hierarchy (hrl), mono, or a learned baseline",
-        description=f"Trains --policy ({', '.join(METHODS)}) into a run folder. The flags below are "
-        f"{trained}'s; hrlnav train --policy NAME --help lists another's.",
+        usage="%(prog)s (--out RUN | --resume RUN | --branch RUN --out NEW)\n"
+        "                    [--policy NAME] [--config TOML] [options]",
+        description=f"Trains --policy into a run folder. The settings below are {trained}'s, with "
+        f"{train_config.__name__}'s defaults (a --config file's or a resumed run's values come "
+        "before the flags); hrlnav train --policy NAME --help lists another method's.",
     )
     t.set_defaults(method=trained)
-    t.add_argument("--out", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
-    t.add_argument(
-        "--config",
-        help=f"TOML file with {train_config.__name__}'s sections "
-        f"({', '.join(f'[{name}]' for name in train_config.sections())}); flags override it",
-    )
-    t.add_argument("--resume", metavar="RUN", help="continue the run in this folder")
-    t.add_argument(
-        "--device",
-        choices=DEVICES,
-        default="cpu",
-        help="where torch runs (hrl, mono; auto: cuda when present); only cpu gives the same bits every run",
-    )
+    t.add_argument("--out", metavar="RUN", help="run folder (config.toml, progress.csv, checkpoint.pt, best.pt)")
+    t.add_argument("--resume", metavar="RUN", help="continue the run in this folder (only --steps may change)")
     t.add_argument(
         "--branch",
         metavar="RUN",
         help="start a new run (--out) from this run's checkpoint (a folder or checkpoint file), with "
         "its settings changed by --config and flags; --steps counts its steps too",
     )
+    t.add_argument(
+        "--policy",
+        dest="run.policy",
+        choices=list(METHODS),
+        help="hrl: two levels; mono: the low level alone, aimed at the goal; or a learned baseline "
+        "(default: the --config file's [run] policy, the resumed run's, else hrl)",
+    )
+    t.add_argument(
+        "--config",
+        metavar="TOML",
+        help=f"file with {train_config.__name__}'s sections "
+        f"({', '.join(f'[{name}]' for name in train_config.sections())}); flags override it",
+    )
+    t.add_argument(
+        "--device",
+        choices=DEVICES,
+        default="cpu",
+        help="where torch runs (hrl, mono; auto: cuda when present); only cpu gives the same bits every run",
+    )
     add_config_flags(t, train_config)
     for name, helptext in (("eval", "evaluate a policy on the test set"), ("render", "draw one episode")):
-        e = sub.add_parser(name, help=helptext)
-        e.add_argument(
+        e = sub.add_parser(name, help=helptext, usage="%(prog)s [--policy NAME] [--checkpoint PATH] [options]")
+        which = e.add_argument_group("policy")
+        which.add_argument(
             "--policy",
             choices=["hrl", "route", "mono", *BASELINE_KINDS, "wait-go", "orca"],
-            default="hrl",
-            help="route: the concentric hierarchy whose high actor began as a scripted route's copy; "
-            "cadrl, lstm-rl, sarl, ppo-laser: the learned baselines (SPEC 7); "
-            "wait-go: stand still for the scene's wait, then straight for the goal",
+            metavar="NAME",
+            help="hrl, route (the concentric hierarchy whose high actor began as a scripted route's copy), mono, "
+            f"{', '.join(BASELINE_KINDS)} (the learned baselines, SPEC 7), wait-go (stand still for the "
+            "scene's wait, then straight for the goal) or orca (default: what --checkpoint holds, else hrl)",
         )
-        e.add_argument(
-            "--guarded",
-            action="store_true",
-            help="run the policy under the hierarchy's ORCA guard instead of its own (the learned "
-            "baselines' own is none, as they trained)",
+        which.add_argument(
+            "--checkpoint",
+            metavar="PATH",
+            help="a policy file, a run's checkpoint, or a run folder (its best.pt) (default: the shipped policy)",
         )
-        e.add_argument("--checkpoint", help="checkpoint.pt or best.pt of a run (default: the shipped policy)")
-        e.add_argument(
+        which.add_argument(
             "--device",
             choices=DEVICES,
             default="cpu",
             help="where a hierarchy's or mono's actors run (auto: cuda when present); only cpu gives the same "
             "bits on every run",
         )
-        e.add_argument("--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"])
-        e.add_argument("--size", type=float, default=8.0)
-        e.add_argument("--stream", default="test", choices=["train", "val", "test"])
-        e.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
-        add_world_flags(e)
-        e.add_argument(
+        world = e.add_argument_group("world")
+        world.add_argument(
+            "--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"], help="the scene"
+        )
+        world.add_argument("--size", type=float, default=8.0, help="scene size in metres")
+        world.add_argument("--stream", default="test", choices=["train", "val", "test"], help="the episodes' seeds")
+        world.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+        add_world_flags(world)
+        guard = e.add_argument_group("guard", "The policy's ORCA protection: its own unless changed here.")
+        guard.add_argument(
+            "--guarded",
+            action="store_true",
+            help="the hierarchy's guard instead of the policy's own (the learned baselines' own is none, "
+            "as they trained)",
+        )
+        guard.add_argument(
             "--orca-safety-margin",
             type=float,
-            metavar="M",
-            help="run the policy with this ORCA margin (m) instead of its own (learned policies: the one "
+            help="this ORCA margin (m) instead of the policy's own (learned policies: the one "
             f"they trained with; orca: {Guard().orca_safety_margin:g})",
         )
-        e.add_argument(
+        guard.add_argument(
             "--orca-imminent-horizon",
             type=float,
-            metavar="S",
-            help="run the policy with contact this many seconds ahead ruled out instead of its own "
-            f"horizon (0: plain ORCA; orca: {Guard().orca_imminent_horizon:g})",
+            help="contact this many seconds ahead ruled out, instead of the policy's own horizon "
+            f"(0: plain ORCA; orca: {Guard().orca_imminent_horizon:g})",
         )
         if name == "eval":
-            e.add_argument("--episodes", type=int, default=500)
-            e.add_argument("--json", help="also write the report and every episode here")
+            e.add_argument("--episodes", type=int, default=500, help="test episodes (seeds 0.. of --stream)")
+            e.add_argument("--json", metavar="PATH", help="also write the report and every episode here")
         else:
             e.add_argument("--seed", type=int, default=0)
             e.add_argument("--out", default="episode", help="output path without extension (.png and .gif)")
     tb = sub.add_parser("table", help="rerun one of the paper's Tables 1-3 on the shipped policies")
-    tb.add_argument("number", type=int, choices=[1, 2, 3])
+    tb.add_argument("number", type=int, choices=[1, 2, 3], help="the paper's table")
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
-    tb.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
-    add_world_flags(tb)
-    tb.add_argument("--json", help="also write every cell's summary here")
+    tb.add_argument("--json", metavar="PATH", help="also write every cell's summary here")
+    table_world = tb.add_argument_group("world")
+    table_world.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
+    add_world_flags(table_world)
     tb.add_argument(
         "--row",
         action="append",
@@ -473,9 +565,11 @@ def main(argv: list[str] | None = None) -> None:
         "clone-route": cmd_clone_route,
     }
     if args.command in commands:
-        from hrlnav.runs import Interrupted
+        from hrlnav.runs import Interrupted, checkpoint_file
 
         try:
+            if getattr(args, "checkpoint", None) is not None:  # a run folder stands for its best.pt
+                args.checkpoint = str(checkpoint_file(Path(args.checkpoint)))
             commands[args.command](args)
         except (ValueError, OSError) as e:  # bad input, or a file that cannot be written: one line
             raise SystemExit(f"error: {' '.join(str(e).split())}") from None
