@@ -65,8 +65,9 @@ def checkpoint_file(source: Path) -> Path:
         return source
     if (source / "best.pt").is_file():
         return source / "best.pt"
-    if (source / "checkpoint.pt").is_file():
-        raise ValueError(f"{source} holds no best.pt yet (no validation): pass {source / 'checkpoint.pt'} for its latest")
+    latest = source / "checkpoint.pt"
+    if latest.is_file():
+        raise ValueError(f"{source} holds no best.pt yet (no validation): pass {latest} for its latest weights")
     raise ValueError(f"{source} is a folder without best.pt or checkpoint.pt: not a run folder")
 
 
