@@ -1,7 +1,8 @@
 """What every trainer's run folder shares: the rule for taking one, its progress log
 (``progress.csv``, TensorBoard scalars and hparams, the progress line) with the one
-vocabulary every trainer logs in, and the step a resume starts from. The hierarchy's
-trainer and the learned baselines' use the same ones."""
+vocabulary every trainer logs in, the step a resume starts from, the threads a run
+trains on, and the policy file a folder stands for (``checkpoint_file``). The
+hierarchy's trainer and the learned baselines' use the same ones."""
 
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import numpy as np
 import torch
 
 from hrlnav.atomic import remove_orphans, write_atomic
+from hrlnav.devices import usable_cores
 
 # What a run folder holds. A run folder is a folder holding any of these; its run reached
 # a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
@@ -220,6 +222,21 @@ class IntervalMeans:
         self.values = {str(k): [float(x) for x in v] for k, v in state.items() if isinstance(v, list)}
 
 
+def checkpoint_file(source: Path) -> Path:
+    """The file that ``--checkpoint SOURCE`` (eval, render, export) names: SOURCE itself,
+    or, for a run folder, its ``best.pt``: the best validation, which is what ships. A
+    folder without one is refused, saying what to pass instead."""
+    source = Path(source)
+    if not source.is_dir():
+        return source
+    if (source / "best.pt").is_file():
+        return source / "best.pt"
+    latest = source / "checkpoint.pt"
+    if latest.is_file():
+        raise ValueError(f"{source} holds no best.pt yet (no validation): pass {latest} for its latest weights")
+    raise ValueError(f"{source} is a folder without best.pt or checkpoint.pt: not a run folder")
+
+
 def print_progress(done: int, total: int, success: float, collision: float, rate: float, val: float | None) -> None:
     width = 30
     filled = int(width * done / total)
@@ -410,6 +427,16 @@ def resume_point(out: Path, steps: int | None, config_of) -> tuple[Any, dict[str
                 f"continues from there (steps counts them too)"
             )
     return config, payload
+
+
+def with_threads_resolved(config: Any) -> Any:
+    """``config`` (any trainer's) with ``run.torch_threads`` 0 made the cores this process
+    may use (``usable_cores``, at most the field's bound), so that the config a run saves,
+    which its resume and its branches read, names the threads it ran on."""
+    if config.run.torch_threads != 0:
+        return config
+    bound = config.RANGES["run.torch_threads"].high
+    return config.updated({"run.torch_threads": min(usable_cores(), int(bound))}, "run.torch_threads = 0")
 
 
 class Interrupted(Exception):

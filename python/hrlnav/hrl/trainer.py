@@ -65,6 +65,7 @@ from hrlnav.runs import (
     claim_run_folder,
     resume_point,
     steps_of,
+    with_threads_resolved,
 )
 from hrlnav.sim.batch import BatchSim
 
@@ -140,7 +141,7 @@ class Trainer:
         """``device``: where torch runs (``hrlnav.devices``); a run's own setting, not its
         config's, as it changes the bits but not what the run is."""
         config.validate()  # a config made without ``updated`` is checked here
-        self.config = c = config
+        self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
@@ -584,7 +585,7 @@ def branch(source: Path, out: Path, changes: dict[str, Any], toml: Path | None =
     payload, saved = checkpoint.load_run(path)
     parent = TrainConfig.of_saved(saved, str(path), resuming=True)
     config = parent.updated(read_toml(toml), str(toml), typed=True) if toml is not None else parent
-    config = config.updated(changes, "command line")
+    config = with_threads_resolved(config.updated(changes, "command line"))
     kept = [
         f"{name} ({parent.get(name)!r} -> {config.get(name)!r})"
         for name in KEPT_BY_A_BRANCH

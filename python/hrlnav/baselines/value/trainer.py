@@ -52,6 +52,7 @@ from hrlnav.runs import (
     Validation,
     claim_run_folder,
     resume_point,
+    with_threads_resolved,
 )
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
@@ -127,7 +128,7 @@ class ValueTrainer:
 
     def __init__(self, config: ValueConfig, out: Path, resume: dict[str, Any] | None = None):
         config.validate()
-        self.config = c = config
+        self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)
         torch.set_num_threads(c.run.torch_threads)
