@@ -120,15 +120,15 @@ HPARAM_METRICS = ("val/success", BEST_VAL_TAG)
 
 
 @dataclasses.dataclass(frozen=True)
-class Validation:
-    """The outcome shares of one validation's episodes."""
+class Outcomes:
+    """The outcome shares of a set of episodes (a validation's, the recent training ones)."""
 
     success: float
     collision: float
     timeout: float
 
     @classmethod
-    def of(cls, outcomes: Iterable[str]) -> Validation:
+    def of(cls, outcomes: Iterable[str]) -> Outcomes:
         seen = list(outcomes)
         n = max(len(seen), 1)
         return cls(seen.count("success") / n, seen.count("collision") / n, seen.count("timeout") / n)
@@ -162,9 +162,9 @@ class RecentEpisodes:
             self.running[i] = 0.0
         del self.outcomes[:-RECENT_EPISODES], self.returns[:-RECENT_EPISODES], self.lengths[:-RECENT_EPISODES]
 
-    def rates(self) -> Validation:
+    def rates(self) -> Outcomes:
         """The outcome shares (all 0 before the first episode ends)."""
-        return Validation.of(self.outcomes)
+        return Outcomes.of(self.outcomes)
 
     def mean_return(self) -> float | None:
         return math.fsum(self.returns) / len(self.returns) if self.returns else None
@@ -350,7 +350,7 @@ class ProgressLog:
         self.total = total
 
     def write(
-        self, env_steps: int, episodes: int, recent: RecentEpisodes, val: Validation | None, **values: float
+        self, env_steps: int, episodes: int, recent: RecentEpisodes, val: Outcomes | None, **values: float
     ) -> None:
         """One row: the counts, the ``recent`` training episodes' outcome shares, mean
         return and length, the method's own ``values``, a validation (or None), and the

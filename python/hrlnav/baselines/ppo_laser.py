@@ -47,10 +47,10 @@ from hrlnav.runs import (
     PPO_TAGS,
     TRAIN_FIELDS,
     VAL_FIELDS,
+    Outcomes,
     ProgressLog,
     RecentEpisodes,
     StopSignals,
-    Validation,
     claim_run_folder,
     resume_point,
     with_threads_resolved,
@@ -527,7 +527,7 @@ class PPOTrainer:
     def policy(self) -> PPOLaserPolicy:
         return PPOLaserPolicy(self.net.actor)
 
-    def validate(self) -> Validation:
+    def validate(self) -> Outcomes:
         c = self.config
         result = validate(self.policy(), c.world, c.run.val_episodes)
         rate = result.success

@@ -58,10 +58,10 @@ from hrlnav.runs import (
     TRAIN_FIELDS,
     VAL_FIELDS,
     IntervalMeans,
+    Outcomes,
     ProgressLog,
     RecentEpisodes,
     StopSignals,
-    Validation,
     claim_run_folder,
     resume_point,
     steps_of,
@@ -414,7 +414,7 @@ class Trainer:
             self.actor, self.high_actor if self.hierarchical else None, self.config.run.policy, self.guard, self.rule
         )
 
-    def validate(self) -> Validation:
+    def validate(self) -> Outcomes:
         c = self.config
         result = validate(self.policy(), c.world, c.run.val_episodes)
         rate = result.success
@@ -537,7 +537,7 @@ class Trainer:
             log.close()
 
 
-def validate(policy: Policy, world, episodes: int) -> Validation:
+def validate(policy: Policy, world, episodes: int) -> Outcomes:
     """Outcome shares on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
     played = play(
         policy,
@@ -548,7 +548,7 @@ def validate(policy: Policy, world, episodes: int) -> Validation:
         robot_visible=world.robot_visible,
         num_envs=min(50, episodes),
     )
-    return Validation.of(e.outcome for e in played)
+    return Outcomes.of(e.outcome for e in played)
 
 
 def train(config: TrainConfig, out: Path, device: str = "cpu") -> Trainer:

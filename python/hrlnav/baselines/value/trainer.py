@@ -46,10 +46,10 @@ from hrlnav.runs import (
     VAL_FIELDS,
     VALUE_TAGS,
     IntervalMeans,
+    Outcomes,
     ProgressLog,
     RecentEpisodes,
     StopSignals,
-    Validation,
     claim_run_folder,
     resume_point,
     with_threads_resolved,
@@ -311,7 +311,7 @@ class ValueTrainer:
         c = self.config
         return ValuePolicy(self.net, c.run.policy, gamma=c.value.gamma, reward=c.reward)
 
-    def validate(self) -> Validation:
+    def validate(self) -> Outcomes:
         c = self.config
         result = validate(self.policy(), c.world, c.run.val_episodes)
         rate = result.success
