@@ -103,12 +103,12 @@ class LearnedPolicy:
         try:
             nets = payload["actors"]
             saved = deployed_config(payload, str(path))
-            # Files from before the width was a setting hold no width: theirs is WIDTH.
-            low = Actor(nets["laser_range"], nets["low_scale"], width=nets.get("width", WIDTH))
+            width = nets.get("width", WIDTH)  # files from before the width was a setting: WIDTH
+            low = Actor(nets["laser_range"], nets["low_scale"], width=width)
             low.load_state_dict(nets["low"])
             high = None
             if nets.get("high") is not None:
-                high = subgoal_actor(nets["laser_range"], nets["high_scale"], width=nets.get("width", WIDTH))
+                high = subgoal_actor(nets["laser_range"], nets["high_scale"], width=width)
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
