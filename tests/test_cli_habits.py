@@ -5,6 +5,7 @@ refused in one short line."""
 
 import json
 import random
+import re
 import shutil
 import subprocess
 import sys
@@ -89,7 +90,7 @@ def test_train_help_groups_every_setting_by_section_with_its_type_and_default(ca
     titles = [f"([{section}] of --config):" for section in kind.sections()]
     at = [text.find(title) for title in titles]
     assert -1 not in at and at == sorted(at), "a group per section, in the config's order"
-    assert "VALUE" not in text
+    assert re.search(r"(?<!KEY=)VALUE", text) is None, "no flag shows a bare VALUE"
     settings = [n for n in kind.field_types() if n != "run.policy"]
     assert text.count("(default: ") >= len(settings), "every setting shows its default"
     for word in EVIDENCE:

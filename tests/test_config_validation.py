@@ -1,7 +1,8 @@
 """``TrainConfig.validate``: every field has a type and a range, and a value outside
 them is refused where it comes in (TOML, flags, a branch, a Trainer), naming the
 field (``low.tau``), the value and what it may be. And the config's shape: nested
-sections, at most 41 fields (the nesting's 40 and the networks' width), one docstring
+sections, at most 43 fields (the nesting's 40, the networks' width, and the world's
+human count and other settings), one docstring
 line each, old flat files migrated."""
 
 import dataclasses
@@ -13,6 +14,8 @@ from hrlnav.hrl.config import CHOICES, RANGES, SEEDS, TrainConfig, field_docs, m
 
 TYPES = TrainConfig.field_types()
 FREE_TEXT: set[str] = set()
+#: Tables of settings that the world checks itself (tests/test_train_world.py).
+TABLES = {"world.settings"}
 
 
 def replaced(config, name, value):
@@ -21,9 +24,9 @@ def replaced(config, name, value):
     return dataclasses.replace(config, **{section: dataclasses.replace(getattr(config, section), **{leaf: value})})
 
 
-def test_the_config_is_nested_in_five_sections_of_at_most_41_fields_with_one_line_docs():
+def test_the_config_is_nested_in_five_sections_of_at_most_43_fields_with_one_line_docs():
     assert list(TrainConfig.sections()) == ["world", "guard", "low", "high", "run"]
-    assert len(TYPES) <= 41, f"{len(TYPES)} fields"
+    assert len(TYPES) <= 43, f"{len(TYPES)} fields"
     for section, kind in TrainConfig.sections().items():
         docs = field_docs(kind)
         for field in dataclasses.fields(kind):
@@ -87,6 +90,8 @@ def bad_values(name: str) -> list:
     """Values ``name`` must refuse: of the wrong type, and just outside its range."""
     kind = base(TYPES[name])
     values: list = [[1, 2]]
+    if name in TABLES:
+        return values + [5, "x", {"a": [1]}, {1: 2.0}]
     if kind is bool:
         return values + ["maybe", 1, 0.0]
     if kind is str:
@@ -107,7 +112,7 @@ def bad_values(name: str) -> list:
 
 def test_every_field_has_a_type_and_a_range_or_choices():
     for name, kind in TYPES.items():
-        if name in FREE_TEXT or base(kind) is bool:
+        if name in FREE_TEXT or name in TABLES or base(kind) is bool:
             continue
         assert name in RANGES or name in CHOICES, f"{name} has no range"
     assert set(RANGES) | set(CHOICES) <= set(TYPES)
@@ -126,6 +131,10 @@ def test_every_field_refuses_bad_values_by_name(name):
 @pytest.mark.parametrize("name", sorted(RANGES))
 def test_the_ends_of_each_range_are_accepted(name):
     r, kind = RANGES[name], base(TYPES[name])
+    if name == "world.humans":  # the simulator's own bound; 10,000 humans need a larger world
+        assert TrainConfig().updated({name: 10_000, "scene": "square", "size": 400.0}, "test").get(name) == 10_000
+        assert TrainConfig().updated({name: 0}, "test").get(name) == 0
+        return
     for end, is_open, inward in ((r.low, r.low_open, 1), (r.high, r.high_open, -1)):
         if end is None:
             continue

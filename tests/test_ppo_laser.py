@@ -245,7 +245,8 @@ def test_the_config_round_trips_through_toml_and_every_field_has_a_range_or_choi
     assert PPOConfig.from_toml_text(config.to_toml()) == config
     assert config.to_toml().startswith('[world]\nscene = "square"\n')
     for name, kind in PPOConfig.field_types().items():
-        assert kind is bool or name in PPOConfig.RANGES or name in PPOConfig.CHOICES, name
+        table = name == "world.settings"  # the world checks its own settings (tests/test_train_world.py)
+        assert kind is bool or table or name in PPOConfig.RANGES or name in PPOConfig.CHOICES, name
 
 
 @pytest.mark.parametrize("scene", ["squeeze", "circle", "square", "concentric"])

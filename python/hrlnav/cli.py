@@ -21,6 +21,7 @@ checked by eye: every agent should arrive and the smallest gap should stay >= 0.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 from pathlib import Path
@@ -77,7 +78,6 @@ def load_policy(
     under its own guard (with ``guarded``, the hierarchy's: ``Guard()``) with
     ``guard_changes`` (``Guard`` fields) applied; a hierarchy's or mono's actors run on
     ``device``."""
-    import dataclasses
 
     from hrlnav.devices import torch_device
     from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_policy
@@ -127,17 +127,24 @@ def world_value(text: str) -> Any:
     return {"true": True, "false": False}.get(text.lower(), text)
 
 
-def world_flags(args: argparse.Namespace) -> dict[str, Any]:
-    """The world settings of ``--world KEY=VALUE`` and ``--humans N``: ``BatchSim``
-    keywords, which ``BatchSim`` checks by name when the policy runs."""
+def world_pairs(items: list[str], own_flags: tuple[str, ...]) -> dict[str, Any]:
+    """``--world KEY=VALUE`` items as settings by name; a KEY that is one of ``own_flags``
+    (the command's own flags, by setting name) is refused with that flag."""
     world: dict[str, Any] = {}
-    for item in args.world:
+    for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise SystemExit(f"error: --world takes KEY=VALUE (a BatchSim setting), got {item!r}")
-        if key in ("scene", "size", "robot_visible", "stream", "seed"):
+        if key in own_flags:
             raise SystemExit(f"error: --world {key}=...: use --{key.replace('_', '-')}")
         world[key] = world_value(value)
+    return world
+
+
+def world_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """The world settings of ``--world KEY=VALUE`` and ``--humans N``: ``BatchSim``
+    keywords, which ``BatchSim`` checks by name when the policy runs."""
+    world = world_pairs(args.world, ("scene", "size", "robot_visible", "stream", "seed", "humans"))
     if args.humans is not None:
         world["humans"] = args.humans
     if world:
@@ -234,6 +241,16 @@ def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
         for flat, name in flats.items():
             if not name.startswith(section + ".") or name == "run.policy":
                 continue
+            if name == "world.settings":
+                group.add_argument(
+                    "--world",
+                    dest=name,
+                    action="append",
+                    metavar="KEY=VALUE",
+                    help="any other BatchSim world setting, e.g. human_v_pref=1.5 (repeatable; adds to "
+                    "the --config file's [world] settings) (default: none)",
+                )
+                continue
             doc = docs.get(name.split(".")[1], "").replace("``", "").rstrip(".")
             group.add_argument(
                 "--" + flat.replace("_", "-"),
@@ -245,8 +262,12 @@ def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
 
 
 def given_flags(args: argparse.Namespace, kind) -> dict:
-    """The config flags that were given, by ``section.field``."""
-    return {k: v for k, v in vars(args).items() if k in kind.field_types() and v is not None}
+    """The config flags that were given, by ``section.field`` (``--world``'s as a table)."""
+    flags = {k: v for k, v in vars(args).items() if k in kind.field_types() and v is not None}
+    if "world.settings" in flags:
+        world = kind.sections()["world"]
+        flags["world.settings"] = world_pairs(flags["world.settings"], tuple(f.name for f in dataclasses.fields(world)))
+    return flags
 
 
 def cmd_train(args: argparse.Namespace) -> None:
@@ -599,8 +620,16 @@ def main(argv: list[str] | None = None) -> None:
                 default="gif",
                 help="the animation's file format (mp4 needs imageio-ffmpeg: pip install 'hrlnav[video]')",
             )
-    tb = sub.add_parser("table", help="rerun one of the paper's Tables 1-3 on the shipped policies")
-    tb.add_argument("number", type=int, choices=[1, 2, 3], help="the paper's table")
+    tb = sub.add_parser(
+        "table", help="rerun one of the paper's Tables 1-3 on the shipped policies, or the resilience grid"
+    )
+    tb.add_argument(
+        "number",
+        type=lambda text: int(text) if text.isdigit() else text,
+        choices=[1, 2, 3, "resilience"],
+        metavar="{1,2,3,resilience}",
+        help="the paper's table, or resilience: every row in denser crowds",
+    )
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
     tb.add_argument("--json", metavar="PATH", help="also write every cell's summary here")
     table_world = tb.add_argument_group("world")

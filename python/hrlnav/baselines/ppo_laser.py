@@ -39,7 +39,7 @@ from torch import nn
 from hrlnav.atomic import write_atomic
 from hrlnav.baselines.common import RUN_RANGES, UNGUARDED, BaselineRun
 from hrlnav.hrl import checkpoint
-from hrlnav.hrl.config import RANGES, SCENES, Range, Sectioned, World
+from hrlnav.hrl.config import SCENES, WORLD_RANGES, Range, Sectioned, World
 from hrlnav.hrl.trainer import validate
 from hrlnav.policies.learned import INFERENCE_ROWS
 from hrlnav.runs import (
@@ -108,7 +108,7 @@ MAX_ROLLOUT = 1_000_000  # samples: 4.3 GB of scans
 
 #: Every numeric field's range, by ``section.field``.
 PPO_RANGES: dict[str, Range] = {
-    "world.size": RANGES["world.size"],
+    **WORLD_RANGES,
     "ppo.gamma": Range(0, 1, low_open=True, high_open=True),
     "ppo.gae_lambda": Range(0, 1),
     "ppo.clip": Range(0, 1, low_open=True),
@@ -383,8 +383,7 @@ class PPOTrainer:
         self.sim = BatchSim(
             c.world.scene,
             c.run.num_envs,
-            size=c.world.size,
-            robot_visible=c.world.robot_visible,
+            **c.world.sim_settings(),
             **UNGUARDED.sim_settings(),
             stream="train",
             seed=c.run.seed * 1_000_000,

@@ -45,7 +45,19 @@ import torch
 
 from hrlnav.atomic import write_atomic
 from hrlnav.hrl import checkpoint
-from hrlnav.hrl.config import RANGES, SCENES, Guard, High, Range, Run, Sectioned, TrainConfig, World, is_nested
+from hrlnav.hrl.config import (
+    RANGES,
+    SCENES,
+    WORLD_RANGES,
+    Guard,
+    High,
+    Range,
+    Run,
+    Sectioned,
+    TrainConfig,
+    World,
+    is_nested,
+)
 from hrlnav.hrl.nets import Actor, vector_of
 from hrlnav.policies import LearnedPolicy, SubgoalRule
 from hrlnav.policies.harness import run_episodes
@@ -116,7 +128,12 @@ class Start:
 ROUTE_RANGES: dict[str, Range] = {
     **{
         name: RANGES[name]
-        for name in ("world.size", "guard.orca_safety_margin", "guard.orca_imminent_horizon", "high.goal_snap_distance")
+        for name in (
+            *WORLD_RANGES,
+            "guard.orca_safety_margin",
+            "guard.orca_imminent_horizon",
+            "high.goal_snap_distance",
+        )
     },
     "route.via": Range(0, low_open=True),
     "route.starts": Range(0),
@@ -586,7 +603,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     torch.set_num_threads(c.run.torch_threads)
     torch.use_deterministic_algorithms(True)
     torch.manual_seed(c.run.seed)
-    sim = BatchSim(w.scene, 1, size=w.size, robot_visible=w.robot_visible, **c.guard.sim_settings())
+    sim = BatchSim(w.scene, 1, **w.sim_settings(), **c.guard.sim_settings())
     v_pref, laser_range, subgoal_radius = (
         float(sim.config["robot_v_pref"]),
         float(sim.config["laser_range"]),
@@ -608,7 +625,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         c.guard,
         rule,
         scene=w.scene,
-        sim_kwargs=dict(size=w.size, robot_visible=w.robot_visible),
+        sim_kwargs=w.sim_settings(),
         via=r.via,
         rounds=r.rounds,
         episodes=r.episodes,

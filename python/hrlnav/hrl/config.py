@@ -22,6 +22,7 @@ import os
 import tomllib
 import typing
 from pathlib import Path
+from types import UnionType
 from typing import Any
 
 from hrlnav.sim.guard import Guard
@@ -41,6 +42,29 @@ class World:
     """Scene size in metres (circle diameter or square side)."""
     robot_visible: bool = False
     """Whether humans see the robot."""
+    humans: int | None = None
+    """Humans per world (none: the scene's, 1 in squeeze, 5 in circle and square, 10 in concentric)."""
+    settings: dict[str, Any] = dataclasses.field(default_factory=dict)
+    """Any other BatchSim world setting by name (e.g. human_v_pref = 1.5), checked by BatchSim."""
+
+    def sim_settings(self) -> dict[str, Any]:
+        """This world as ``BatchSim`` keywords (the scene aside)."""
+        humans = {} if self.humans is None else {"humans": self.humans}
+        return {"size": self.size, "robot_visible": self.robot_visible, **humans, **self.settings}
+
+    def check(self) -> None:
+        """Refuses settings with a field of their own and any that one ``BatchSim`` world refuses."""
+        from hrlnav.sim.batch import BatchSim
+
+        own = {f.name: f"world.{f.name}" for f in dataclasses.fields(self)}
+        own.update({f.name: f"guard.{f.name}" for f in dataclasses.fields(Guard)}, orca_protection="guard.protect")
+        for key in self.settings:
+            if key in own:
+                raise ValueError(f"world.settings: {key} has a setting of its own, {own[key]}")
+        try:
+            BatchSim(self.scene, 1, **self.sim_settings())
+        except (TypeError, ValueError) as bad:
+            raise ValueError(f"world: {' '.join(str(bad).split())}") from None
 
 
 @dataclasses.dataclass(frozen=True)
@@ -175,14 +199,20 @@ class Range:
         raise ValueError(f"{name} must be {self.text(integer)}, got {value!r}")
 
 
+def _options(kind: Any) -> tuple[Any, ...]:
+    """The types a field takes: a union's members, else the type itself (``dict[str, Any]``)."""
+    return typing.get_args(kind) if typing.get_origin(kind) in (typing.Union, UnionType) else (kind,)
+
+
 def _base(kind: Any) -> type:
-    """The field's type without its None (``int | None`` -> int)."""
-    return next(t for t in (typing.get_args(kind) or (kind,)) if t is not type(None))
+    """The field's type without its None (``int | None`` -> int, ``dict[str, Any]`` -> dict)."""
+    base = next(t for t in _options(kind) if t is not type(None))
+    return typing.get_origin(base) or base
 
 
 def _check_type(name: str, value: Any, kind: Any) -> None:
     """Refuses a value the field's type does not take (bool is no number here)."""
-    if value is None and type(None) in typing.get_args(kind):
+    if value is None and type(None) in _options(kind):
         return
     base = _base(kind)
     ok = {
@@ -190,9 +220,17 @@ def _check_type(name: str, value: Any, kind: Any) -> None:
         int: lambda v: isinstance(v, int) and not isinstance(v, bool),
         float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
         str: lambda v: isinstance(v, str),
+        dict: _is_settings,
     }[base](value)
     if not ok:
         raise ValueError(f"{name} must be {base.__name__}, got {value!r}")
+
+
+def _is_settings(value: Any) -> bool:
+    """Whether ``value`` is a table of named scalar settings (what ``World.settings`` holds)."""
+    return isinstance(value, dict) and all(
+        isinstance(key, str) and isinstance(item, (bool, int, float, str)) for key, item in value.items()
+    )
 
 
 _SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
@@ -200,8 +238,10 @@ _COST, _AT_LEAST_0, _AT_LEAST_1 = Range(), Range(0), Range(1)
 _MEMORY = " (a transition holds two 9 x 360 float16 lasers, 13 kB: 1,000,000 is 13 GB)"
 # Every numeric field's range, by ``section.field``. The upper bounds of the fields that
 # size allocations (worlds, memories, batches, threads) keep a typo from asking for terabytes.
+#: The ranges of ``[world]``, which every method's config shares.
+WORLD_RANGES: dict[str, Range] = {"world.size": Range(0, low_open=True), "world.humans": Range(0, 10_000)}
 RANGES: dict[str, Range] = {
-    "world.size": Range(0, low_open=True),
+    **WORLD_RANGES,
     "guard.orca_safety_margin": _AT_LEAST_0,
     "guard.orca_imminent_horizon": _AT_LEAST_0,
     "low.gamma": Range(0, 1, low_open=True, high_open=True),
@@ -313,7 +353,10 @@ class Sectioned:
         changes: dict[str, dict[str, Any]] = {}
         for name, value in self.dotted(values, source, sections_only=typed).items():
             section, leaf = name.split(".")
-            changes.setdefault(section, {})[leaf] = _coerce(name, value, types[name], source, typed)
+            value = _coerce(name, value, types[name], source, typed)
+            if isinstance(value, dict):  # a table of settings: these ones change, the others stay
+                value = {**self.get(name), **changes.get(section, {}).get(leaf, {}), **value}
+            changes.setdefault(section, {})[leaf] = value
         out = dataclasses.replace(
             self,  # type: ignore[type-var]  # every Sectioned subclass is a dataclass
             **{section: dataclasses.replace(getattr(self, section), **change) for section, change in changes.items()},
@@ -337,6 +380,9 @@ class Sectioned:
                 raise ValueError(f"{name} must be {' or '.join(self.CHOICES[name])}, got {value!r}")
             if name in self.RANGES and value is not None:
                 self.RANGES[name].check(name, value, integer=_base(kind) is int)
+        world = getattr(self, "world", None)
+        if isinstance(world, World) and (world.humans is not None or world.settings):
+            world.check()
         self.check_rules()
 
     def check_rules(self) -> None:
@@ -432,9 +478,8 @@ SETTINGS_BEFORE_THEY_EXISTED: dict[str, Any] = {
 
 # Flat settings this version no longer has, each with the value that meant "off" (the
 # experiments of docs/experiments.md, the route copy's settings, now ``hrlnav
-# clone-route``'s, ``init_actors``, and ``humans``: always the scene's count).
+# clone-route``'s, and ``init_actors``).
 RETIRED: dict[str, Any] = {
-    "humans": None,
     "init_actors": "",
     "high_prior_toward": "straight",
     "high_via_spread": 0.0,
@@ -502,13 +547,20 @@ def toml_line(name: str, value: Any) -> str:
     """One setting as a TOML line (None, which TOML lacks, as a comment)."""
     if value is None:
         return f"# {name} = (none: the default rule)\n"
+    return f"{name} = {toml_value(value)}\n"
+
+
+def toml_value(value: Any) -> str:
+    """A value as TOML writes it; a dict as an inline table."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{key} = {toml_value(item)}" for key, item in value.items()) + "}"
     if isinstance(value, bool):
-        return f"{name} = {'true' if value else 'false'}\n"
+        return "true" if value else "false"
     if isinstance(value, str):  # JSON's escapes are TOML's: a path with quotes stays one string
-        return f"{name} = {json.dumps(value)}\n"
+        return json.dumps(value)
     if isinstance(value, float) and not math.isfinite(value):
-        return f"{name} = {'inf' if value > 0 else '-inf'}\n"
-    return f"{name} = {value!r}\n"
+        return "inf" if value > 0 else "-inf"
+    return repr(value)
 
 
 def read_toml(path: Path) -> dict[str, Any]:
@@ -531,12 +583,18 @@ def _coerce(name: str, value: Any, kind: Any, source: str, typed: bool = False) 
     """Converts a command-line string, or checks a TOML or Python value, to the field's
     type. ``typed``: ``value`` comes from a file that has types of its own (TOML), so a
     string is no number there (``tau = "0.1"`` is a mistake, not a float)."""
-    allowed = typing.get_args(kind) or (kind,)
+    allowed = _options(kind)
     if value is None or (isinstance(value, str) and value.lower() == "none"):
         if type(None) in allowed:
             return None
         raise ValueError(f"{source}: {name} cannot be none")
     base = _base(kind)
+    if base is dict:
+        if not _is_settings(value):
+            raise ValueError(
+                f"{source}: {name} must be a table of settings (name = number, true/false or text), got {value!r}"
+            )
+        return dict(value)
     try:
         if isinstance(value, str) and base is not str:
             if typed:

@@ -156,8 +156,7 @@ class Trainer:
         self.sim = BatchSim(
             c.world.scene,
             c.run.num_envs,
-            size=c.world.size,
-            robot_visible=c.world.robot_visible,
+            **c.world.sim_settings(),
             **self.guard.sim_settings(),
             stream="train",
             seed=c.run.seed * 1_000_000,
@@ -540,13 +539,7 @@ class Trainer:
 def validate(policy: Policy, world, episodes: int) -> Outcomes:
     """Outcome shares on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
     played = play(
-        policy,
-        world.scene,
-        size=world.size,
-        episodes=episodes,
-        stream="val",
-        robot_visible=world.robot_visible,
-        num_envs=min(50, episodes),
+        policy, world.scene, episodes=episodes, stream="val", num_envs=min(50, episodes), **world.sim_settings()
     )
     return Outcomes.of(e.outcome for e in played)
 

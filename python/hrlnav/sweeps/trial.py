@@ -115,19 +115,20 @@ def export(trial: Trial, folder: Path) -> None:
 
 
 def evaluate(trial: Trial, folder: Path, robot_visible: bool) -> dict[str, Any]:
-    """``policy.pt`` on the trial's test episodes at its training size, under its own guard
-    (``hrlnav eval --checkpoint policy.pt``); writes the report and returns its summary."""
+    """``policy.pt`` on the trial's test episodes in its training world (size, humans and
+    settings; visibility as asked), under its own guard (``hrlnav eval --checkpoint
+    policy.pt``); writes the report and returns its summary."""
     from hrlnav.evaluation.evaluate import evaluate as evaluate_policy
     from hrlnav.evaluation.evaluate import file_record
     from hrlnav.policies import load_policy_file
 
     path = folder / POLICY
+    world = trial.config.world  # type: ignore[attr-defined]  # every method's config has a [world]
     report = evaluate_policy(
         load_policy_file(path),
         trial.scene,
-        size=float(trial.config.get("world.size")),
         episodes=trial.episodes,
-        robot_visible=robot_visible,
+        **{**world.sim_settings(), "robot_visible": robot_visible},
     )
     report.policy_file = file_record(path)
     name = EVALUATIONS["visible" if robot_visible else "invisible"]

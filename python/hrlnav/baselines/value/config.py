@@ -9,7 +9,7 @@ from typing import Any
 from hrlnav.baselines.common import RUN_RANGES, BaselineRun
 from hrlnav.baselines.value.lookahead import CrowdNavReward
 from hrlnav.baselines.value.nets import NETWORKS
-from hrlnav.hrl.config import SCENES, Range, Sectioned, World
+from hrlnav.hrl.config import SCENES, WORLD_RANGES, Range, Sectioned, World
 
 
 @dataclasses.dataclass(frozen=True)
@@ -19,7 +19,7 @@ class Value:
     gamma: float = 0.9
     """Discount per second at v_pref: a step is discounted by ``gamma^(dt v_pref)``."""
     train_humans: int | None = None
-    """Humans per training world (none: 1 for cadrl, the scene's for the others; validation: the scene's)."""
+    """Humans per training world (none: 1 for cadrl, the world's for the others; validation: the world's)."""
     demo_episodes: int = 3_000
     """ORCA demonstrations imitated before RL (0: none)."""
     demo_safety_space: float = 0.15
@@ -49,16 +49,16 @@ class Value:
     store_timeouts: bool = False
     """Also learn from episodes that timed out, their last state bootstrapped from the state it reached."""
 
-    def humans_for(self, policy: str) -> int | None:
-        """The training worlds' human count for ``policy`` (None: the scene's)."""
-        if self.train_humans is not None:
-            return self.train_humans
-        return 1 if policy == "cadrl" else None
+    def train_world(self, world: World, policy: str) -> dict[str, Any]:
+        """``policy``'s training worlds as ``BatchSim`` keywords: ``world``'s, with
+        ``train_humans`` (cadrl's default: 1) in place of its human count."""
+        humans = self.train_humans if self.train_humans is not None else 1 if policy == "cadrl" else None
+        return {**world.sim_settings(), **({} if humans is None else {"humans": humans})}
 
 
 _SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
 RANGES: dict[str, Range] = {
-    "world.size": Range(0, low_open=True),
+    **WORLD_RANGES,
     "value.gamma": Range(0, 1, low_open=True, high_open=True),
     "value.train_humans": Range(1, 10_000),
     "value.demo_episodes": Range(0, 1_000_000),

@@ -135,13 +135,11 @@ class ValueTrainer:
         torch.use_deterministic_algorithms(True)
         torch.manual_seed(c.run.seed)
         self.rng = np.random.default_rng(c.run.seed)
-        self.humans = c.value.humans_for(c.run.policy)
+        self.train_world = c.value.train_world(c.world, c.run.policy)
         self.sim = BatchSim(
             c.world.scene,
             c.run.num_envs,
-            size=c.world.size,
-            humans=self.humans,
-            robot_visible=c.world.robot_visible,
+            **self.train_world,
             **UNGUARDED.sim_settings(),
             stream="train",
             seed=c.run.seed * 1_000_000,
@@ -198,9 +196,7 @@ class ValueTrainer:
         sim = BatchSim(
             self.config.world.scene,
             min(100, max(episodes, 1)),
-            size=self.config.world.size,
-            humans=self.humans,
-            robot_visible=self.config.world.robot_visible,
+            **self.train_world,
             **policy.guard.sim_settings(),
             stream="train",
             seed=seed,
