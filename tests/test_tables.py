@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from hrlnav.evaluation.tables import TABLES, format_table, run_table
+from hrlnav.evaluation.tables import TABLES, format_table, grid_average, run_table
 
 
 def test_every_table_names_its_cells_and_the_papers_figures():
@@ -56,7 +56,26 @@ def test_rows_can_be_picked_and_an_unknown_row_is_refused():
 
 
 def test_an_unknown_table_is_refused_by_name():
-    with pytest.raises(ValueError, match="Tables 1, 2 and 3, not 4"):
+    with pytest.raises(ValueError, match="the paper's 1, 2 and 3 and resilience, not 4"):
         run_table(4)
+
+
+def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_row():
+    cells = TABLES["resilience"][1]()
+    columns = {c.column: (c.scene, c.world) for c in cells}
+    assert columns["circle, 20 humans"] == ("circle", {"humans": 20})
+    assert columns["square, 5 humans"] == ("square", {"humans": 5})
+    assert {c.method for c in cells} >= {"hrl", "mono", "sarl", "ppo-laser, guarded", "wait-go", "orca"}
+    assert all(c.trained_on == c.scene and c.paper is None for c in cells)
+    results = run_table("resilience", episodes=3, methods=("orca", "wait-go"))
+    assert len(results) == 2 * 8
+    for cell, summary in results:
+        assert summary["record"]["world"]["humans"] == cell.world["humans"], cell.column
+    averages = grid_average(results)
+    orca = [s for c, s in results if c.method == "orca"]
+    assert averages["orca"]["success"] == pytest.approx(sum(s["success"]["rate"] for s in orca) / 8)
+    text = format_table("resilience", results, robot_visible=False)
+    assert "| circle, 15 humans | wait-go |" in text and "Average over the grid's columns" in text
+    assert f"| orca | {averages['orca']['success']:.3f} |" in text
     out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "table", "4"], capture_output=True, text=True)
     assert out.returncode != 0 and "invalid choice: 4" in out.stderr

@@ -1,4 +1,5 @@
-"""The paper's Tables 1-3, rerun on the shipped policies: ``hrlnav table N``.
+"""The paper's Tables 1-3, rerun on the shipped policies: ``hrlnav table N``; and the
+resilience grid beyond the paper, ``hrlnav table resilience``.
 
 Each table is a list of cells, one per (column, method); a cell names the shipped
 policy (``policies/SCENE-KIND.pt``, trained at size 8), the scene and size it is tested
@@ -16,6 +17,10 @@ The learned baselines (CADRL, LSTM-RL, SARL, Long et al.'s ``ppo-laser``, SPEC 7
 two rows each: ``NAME`` as they trained and as their authors ran them, with no ORCA
 protection (the paper's figures sit beside these), and ``NAME, guarded`` under the
 shipped hierarchy's guard, so that a row pair compares policies under the same guard.
+
+The resilience grid tests every row, each policy trained on its scene's own crowd, in
+denser crowds of circle and square (``RESILIENCE_CROWDS``); its columns have no paper
+figures, and its text ends with each row's average over the grid.
 """
 
 from __future__ import annotations
@@ -63,6 +68,8 @@ class Cell:
     scene: str
     size: float
     paper: PaperFigures | None = None
+    world: dict[str, Any] = dataclasses.field(default_factory=dict)
+    """``BatchSim`` settings of the cell's world beyond the scene's (``humans``, ...)."""
 
 
 def _table1() -> list[Cell]:
@@ -140,15 +147,32 @@ def _table3() -> list[Cell]:
     ]
 
 
-TABLES = {
+#: The resilience grid's columns: (column, scene, world settings), each scene's own crowd first.
+RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = tuple(
+    (f"{scene}, {humans} humans", scene, {"humans": humans})
+    for scene in ("circle", "square")
+    for humans in (5, 10, 15, 20)
+)
+
+
+def _resilience() -> list[Cell]:
+    return [
+        Cell(column, method, scene, scene, 8.0, None, world)
+        for column, scene, world in RESILIENCE_CROWDS
+        for method in METHODS
+    ]
+
+
+TABLES: dict[int | str, tuple[str, Any]] = {
     1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
     2: ("Table 2: train on size 8 m, test on another size or scene", _table2),
     3: ("Table 3: concentric, mono-layer vs hierarchical", _table3),
+    "resilience": ("Resilience: each scene's policies in denser crowds (size 8 m)", _resilience),
 }
 
 
 def run_table(
-    number: int,
+    number: int | str,
     *,
     episodes: int = 500,
     robot_visible: bool = False,
@@ -160,7 +184,7 @@ def run_table(
     keywords); returns each cell with its ``Report.summary()`` and ``record()``. A
     missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
-        raise ValueError(f"the paper has Tables 1, 2 and 3, not {number!r}")
+        raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
     cells = TABLES[number][1]()
     if methods is not None:
         rows = {c.method for c in cells}
@@ -179,7 +203,7 @@ def run_table(
             size=c.size,
             episodes=episodes,
             robot_visible=robot_visible,
-            **(world or {}),
+            **{**c.world, **(world or {})},
         )
         results.append((c, {**report.summary(), "record": report.record()}))
     return results
@@ -204,7 +228,7 @@ def _policy(method: str, trained_on: str) -> Policy:
 
 
 def format_table(
-    number: int, results: list[tuple[Cell, dict]], robot_visible: bool, world: dict[str, Any] | None = None
+    number: int | str, results: list[tuple[Cell, dict]], robot_visible: bool, world: dict[str, Any] | None = None
 ) -> str:
     """Markdown: our figures with 95 % intervals, the paper's beside them; ``world``, the
     world settings changed from the scenes' (``--humans``, ``--world``), said in the title."""
@@ -239,9 +263,33 @@ def format_table(
             + " | ".join(paper)
             + " |"
         )
+    if number == "resilience":
+        lines += [
+            "",
+            "Average over the grid's columns:",
+            "",
+            "| method | success | collision | timeout |",
+            "|---|---|---|---|",
+        ]
+        for method, shares in grid_average(results).items():
+            lines.append(f"| {method} | " + " | ".join(f"{shares[o]:.3f}" for o in OUTCOMES) + " |")
     return "\n".join(lines)
 
 
-def to_json(number: int, results: list[tuple[Cell, dict]]) -> str:
+OUTCOMES = ("success", "collision", "timeout")
+
+
+def grid_average(results: list[tuple[Cell, dict]]) -> dict[str, dict[str, float]]:
+    """Each row's outcome shares averaged over the columns it was run in (each column weighs the same)."""
+    by_method: dict[str, list[dict]] = {}
+    for cell, summary in results:
+        by_method.setdefault(cell.method, []).append(summary)
+    return {
+        method: {o: sum(s[o]["rate"] for s in summaries) / len(summaries) for o in OUTCOMES}
+        for method, summaries in by_method.items()
+    }
+
+
+def to_json(number: int | str, results: list[tuple[Cell, dict]]) -> str:
     rows: list[dict[str, Any]] = [{"cell": dataclasses.asdict(c), "summary": s} for c, s in results]
     return json.dumps({"table": number, "rows": rows}, indent=2)
