@@ -249,8 +249,8 @@ impl Batch {
         for i in 0..b {
             self.option_done[i] = false;
             if self.needs_reset[i] {
-                let (seed, layout) = fresh.next().expect("one layout per env that needs a reset");
-                self.worlds[i].start_layout(self.stream, seed, &layout);
+                let (seed, (layout, rng)) = fresh.next().expect("one layout per env that needs a reset");
+                self.worlds[i].start_layout(self.stream, seed, &layout, rng);
                 self.clear_outputs(i, seed);
             } else {
                 let action = Vec2::new(f64::from(actions[2 * i]), f64::from(actions[2 * i + 1]));

@@ -282,6 +282,24 @@ scene_config! {
         /// Humans' ORCA responsibility (RVO2's 0.5).
         human_responsibility: f64 = 0.5, [above, 0.0, 1.0];
 
+        /// Top of the range each human's preferred speed is drawn from, uniformly in
+        /// `[human_v_pref, human_v_pref_max)` per episode; `None`: every human walks at
+        /// `human_v_pref`. At least `human_v_pref` and at most `human_max_speed` (ORCA
+        /// must let every human reach its own preferred speed).
+        human_v_pref_max: Option<f64> = None, [closed, 0.0, 1e3];
+        /// Top of the range each human's radius is drawn from, uniformly in
+        /// `[human_radius, human_radius_max)` per episode; `None`: every human has
+        /// `human_radius`. At least `human_radius`. Placement, ORCA, collisions and the
+        /// laser all use each human's own radius.
+        human_radius_max: Option<f64> = None, [above, 0.0, 1e4];
+        /// Share of the humans that stand still: `round(standing_share * humans)` of them,
+        /// picked by a seeded partial shuffle. A standing human's goal is its start and
+        /// its preferred velocity zero; ORCA still moves it aside when pushed.
+        standing_share: f64 = 0.0, [closed, 0.0, 1.0];
+        /// Whether a walking human that reaches its goal (within its radius) takes a new
+        /// one by its scene's goal rule, so that the crowd never clears.
+        human_regoal: bool = false, [flag];
+
         /// Laser maximum range (m); a beam that hits nothing reads this.
         laser_range: f64 = 6.0, [above, 0.0, 1e4];
         /// Episode length limit (s); `None` means `25 * size / 8`. At most 1e6 steps of `dt`.
@@ -513,8 +531,10 @@ impl SceneConfig {
     }
 
     /// Checks every field against its range (see [`SceneConfig::RANGES`]), then the
-    /// rules between fields: `inner_humans <= humans`, `min_robot_travel < size *
-    /// sqrt(2)`, and at most [`MAX_EPISODE_STEPS`] steps of `dt` in the time limit.
+    /// rules between fields: `inner_humans <= humans`, `human_v_pref <=
+    /// human_v_pref_max <= human_max_speed`, `human_radius <= human_radius_max`,
+    /// `min_robot_travel < size * sqrt(2)`, and at most [`MAX_EPISODE_STEPS`] steps of
+    /// `dt` in the time limit.
     ///
     /// # Errors
     /// The first offending field as [`SimError::InvalidField`].
@@ -523,6 +543,20 @@ impl SceneConfig {
         if let Some(inner) = self.inner_humans {
             if inner > self.humans {
                 return Err(invalid("inner_humans", inner, "<= humans"));
+            }
+        }
+        if let Some(top) = self.human_v_pref_max {
+            if top < self.human_v_pref {
+                return Err(invalid("human_v_pref_max", Compact(top), ">= human_v_pref"));
+            }
+            if top > self.human_max_speed {
+                let expected = "<= human_max_speed (ORCA caps every human at that speed)";
+                return Err(invalid("human_v_pref_max", Compact(top), expected));
+            }
+        }
+        if let Some(top) = self.human_radius_max {
+            if top < self.human_radius {
+                return Err(invalid("human_radius_max", Compact(top), ">= human_radius"));
             }
         }
         if let Some(t) = self.min_robot_travel {

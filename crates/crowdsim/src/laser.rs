@@ -114,11 +114,23 @@ fn half_width_deg(z2: f64) -> f64 {
     rad.to_degrees()
 }
 
-/// Casts all [`BEAMS`] beams from the origin against equal discs and writes the ranges.
+/// Casts all [`BEAMS`] beams from the origin against equal discs and writes the ranges:
+/// [`scan_discs`] with every disc of `radius`.
 ///
 /// # Arguments
 /// * `centres` - disc centres in the local frame.
 /// * `radius` - the discs' radius.
+/// * `range` - the laser's maximum range; a beam that meets nothing reads this.
+/// * `out` - [`BEAMS`] readings, overwritten.
+pub fn scan(centres: impl IntoIterator<Item = Vec2>, radius: f64, range: f64, out: &mut [f32]) {
+    scan_discs(centres.into_iter().map(|c| (c, radius)), range, out);
+}
+
+/// Casts all [`BEAMS`] beams from the origin against discs of their own radii and
+/// writes the ranges.
+///
+/// # Arguments
+/// * `discs` - `(centre in the local frame, radius)` per disc.
 /// * `range` - the laser's maximum range; a beam that meets nothing reads this.
 /// * `out` - [`BEAMS`] readings, overwritten.
 ///
@@ -128,13 +140,13 @@ fn half_width_deg(z2: f64) -> f64 {
 /// the discs cover, not `BEAMS * discs`. Discs beyond the range cost one square root.
 /// The hit distance is `b - sqrt(b² - d² + r²)` with `b` the centre's projection on
 /// the beam, computed in `f64` and rounded once to `f32`.
-pub fn scan(centres: impl IntoIterator<Item = Vec2>, radius: f64, range: f64, out: &mut [f32]) {
+pub fn scan_discs(discs: impl IntoIterator<Item = (Vec2, f64)>, range: f64, out: &mut [f32]) {
     let out = &mut out[..BEAMS];
     out.fill(range as f32);
-    let r2 = radius * radius;
-    // A disc whose nearest point is at or beyond the range cannot lower a reading.
-    let reach_sq = (range + radius) * (range + radius);
-    for c in centres {
+    for (c, radius) in discs {
+        let r2 = radius * radius;
+        // A disc whose nearest point is at or beyond the range cannot lower a reading.
+        let reach_sq = (range + radius) * (range + radius);
         let (x, y) = (c.x, c.y);
         let d2 = x * x + y * y;
         if d2 <= r2 {

@@ -29,6 +29,7 @@
 
 mod batch;
 mod config;
+mod crowd;
 mod error;
 mod frame;
 mod laser;
@@ -44,10 +45,11 @@ pub use batch::{
     Batch, Target, EVENT_NAMES, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES,
     OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
+pub use crowd::standing_count;
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
-pub use laser::{scan, scan_unculled, BEAMS, BEAM_DIRECTIONS};
+pub use laser::{scan, scan_discs, scan_unculled, BEAMS, BEAM_DIRECTIONS};
 pub use metrics::{EpisodeMetrics, Outcome};
 pub use observation::{
     render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN,
@@ -55,7 +57,7 @@ pub use observation::{
 pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};
-pub use scene::{generate, Layout, MAX_LAYOUT_CHECKS};
+pub use scene::{generate, next_goal, Layout, MAX_LAYOUT_CHECKS};
 pub use world::{StepResult, World, MAX_INPUT_COORDINATE};
 
 /// The 2-D vector type used throughout (the `orca` crate's).

@@ -2,7 +2,7 @@
 //! humans) and a 5-number vector, all in one local frame.
 
 use crate::frame::LocalFrame;
-use crate::laser::{scan, BEAMS};
+use crate::laser::{scan_discs, BEAMS};
 use crate::Vec2;
 
 /// Frames of human positions kept: steps `t-5 ..= t`.
@@ -68,10 +68,9 @@ pub struct ObservationInput<'a> {
     pub goal: Vec2,
     /// Human position history.
     pub history: &'a History,
-    /// The humans now; their velocities give the predicted frames.
+    /// The humans now; their velocities give the predicted frames, their ORCA radii
+    /// the discs the laser sees.
     pub humans: &'a [orca::Agent],
-    /// Human disc radius.
-    pub human_radius: f64,
     /// Seconds per step, for the predicted frames.
     pub dt: f64,
     /// Laser range.
@@ -92,9 +91,8 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
     let frame = input.frame;
     for c in 0..HISTORY_FRAMES {
         let positions = input.history.frame(HISTORY_FRAMES - 1 - c);
-        scan(
-            positions.iter().map(|&p| frame.point_to_local(p)),
-            input.human_radius,
+        scan_discs(
+            positions.iter().zip(input.humans).map(|(&p, h)| (frame.point_to_local(p), h.params.radius)),
             input.laser_range,
             &mut laser[c * BEAMS..(c + 1) * BEAMS],
         );
@@ -103,9 +101,8 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
     for k in 1..=PREDICTED_FRAMES {
         let c = HISTORY_FRAMES + k - 1;
         let lead = k as f64 * input.dt;
-        scan(
-            now.iter().zip(input.humans).map(|(&p, h)| frame.point_to_local(p + h.velocity * lead)),
-            input.human_radius,
+        scan_discs(
+            now.iter().zip(input.humans).map(|(&p, h)| (frame.point_to_local(p + h.velocity * lead), h.params.radius)),
             input.laser_range,
             &mut laser[c * BEAMS..(c + 1) * BEAMS],
         );

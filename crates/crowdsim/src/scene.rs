@@ -1,10 +1,12 @@
 //! Starts and goals of the four scenes (SPEC section 2), drawn from the scenario's
-//! generator by bounded rejection sampling.
+//! generator by bounded rejection sampling, and each scene's rule for a human's next
+//! goal once it arrives (`human_regoal`).
 
+use crate::crowd::{draw_radii, draw_standing, draw_v_prefs};
 use crate::rng::SimRng;
 use crate::{SceneConfig, SceneKind, SimError, Vec2};
 
-/// Where everybody starts and is going.
+/// Where everybody starts and is going, and how each human walks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     /// Robot start.
@@ -13,19 +15,29 @@ pub struct Layout {
     pub robot_goal: Vec2,
     /// Human starts, in world index order.
     pub human_starts: Vec<Vec2>,
-    /// Human goals, same order.
+    /// Human goals, same order (a standing human's is its start).
     pub human_goals: Vec<Vec2>,
+    /// Human radii, same order.
+    pub human_radii: Vec<f64>,
+    /// Human preferred speeds, same order (0 for a standing human).
+    pub human_v_prefs: Vec<f64>,
+    /// Whether each human stands still, same order.
+    pub human_standing: Vec<bool>,
 }
 
 /// Draws the layout of `config`'s scene.
 ///
-/// Draw order (part of the determinism contract): the robot first, then each human in
-/// index order (concentric: inner humans, then outer). Circle rule for a human on a
+/// Draw order (part of the determinism contract): each human's radius in index order
+/// (only with `human_radius_max`); the robot; each human in index order (concentric:
+/// inner humans, then outer); each human's preferred speed in index order (only with
+/// `human_v_pref_max`); the standing humans' shuffle (only with some standing, see
+/// [`crate::crowd::standing_count`]). At their defaults the crowd fields draw nothing,
+/// so SPEC's layouts keep their bits. Circle rule for a human on a
 /// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
 /// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,
 /// `goal = -start`. Square rule: `start.x, start.y, goal.x, goal.y` each
 /// `uniform(-size/2, size/2)`. A candidate is rejected while its start is closer than
-/// `r_i + r_j + separation_margin` to an earlier start, or its goal to an earlier goal
+/// `r_i + r_j + separation_margin` (each agent's own radius) to an earlier start, or its goal to an earlier goal
 /// (the robot's square draw is also rejected while start and goal are closer than
 /// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails, and
 /// so it does once the layout has spent [`MAX_LAYOUT_CHECKS`] separation checks in all
@@ -34,6 +46,7 @@ pub struct Layout {
 /// # Errors
 /// [`SimError::TooDense`] when some agent cannot be placed.
 pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimError> {
+    let radii = draw_radii(config, rng);
     let mut placer = Placer {
         config,
         checks: 0,
@@ -45,29 +58,61 @@ pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimErr
     match config.scene {
         SceneKind::Squeeze | SceneKind::Circle => {
             placer.robot_on_circle(rng, half);
-            for _ in 0..config.humans {
-                placer.human_on_circle(rng, half)?;
+            for &radius in &radii {
+                placer.human_on_circle(rng, half, radius)?;
             }
         }
         SceneKind::Square => {
             placer.robot_in_square(rng, half)?;
-            for _ in 0..config.humans {
-                placer.human_in_square(rng, half)?;
+            for &radius in &radii {
+                placer.human_in_square(rng, half, radius)?;
             }
         }
         SceneKind::Concentric => {
             // The robot crosses the outer circle (diameter 2 * size).
             placer.robot_on_circle(rng, config.size);
             let inner = config.effective_inner_humans();
-            for i in 0..config.humans {
-                placer.human_on_circle(rng, if i < inner { half } else { config.size })?;
+            for (i, &radius) in radii.iter().enumerate() {
+                placer.human_on_circle(rng, if i < inner { half } else { config.size }, radius)?;
             }
         }
     }
     let Placer { mut starts, mut goals, .. } = placer;
     let human_starts = starts.split_off(1);
-    let human_goals = goals.split_off(1);
-    Ok(Layout { robot_start: starts[0], robot_goal: goals[0], human_starts, human_goals })
+    let mut human_goals = goals.split_off(1);
+    let mut human_v_prefs = draw_v_prefs(config, rng);
+    let human_standing = draw_standing(config, rng);
+    for (i, _) in human_standing.iter().enumerate().filter(|(_, &s)| s) {
+        human_goals[i] = human_starts[i];
+        human_v_prefs[i] = 0.0;
+    }
+    Ok(Layout {
+        robot_start: starts[0],
+        robot_goal: goals[0],
+        human_starts,
+        human_goals,
+        human_radii: radii,
+        human_v_prefs,
+        human_standing,
+    })
+}
+
+/// Human `index`'s next goal once it has reached its current one (`human_regoal`): its
+/// scene's goal rule without the layout's separation checks, since goals only steer
+/// and ORCA keeps the walkers apart. Squeeze and circle: a uniform point on the circle,
+/// `(size / 2) * unit_vector()` (2 draws per try, see [`SimRng::unit_vector`]);
+/// concentric: the same on the human's own circle (inner: diameter `size`, outer:
+/// `2 * size`); square: `x, y` each `uniform(-size/2, size/2)` (2 draws).
+pub fn next_goal(config: &SceneConfig, index: usize, rng: &mut SimRng) -> Vec2 {
+    let half = 0.5 * config.size;
+    match config.scene {
+        SceneKind::Squeeze | SceneKind::Circle => half * rng.unit_vector(),
+        SceneKind::Concentric => {
+            let rho = if index < config.effective_inner_humans() { half } else { config.size };
+            rho * rng.unit_vector()
+        }
+        SceneKind::Square => Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)),
+    }
 }
 
 /// Most start/goal separation checks one layout may spend (a few seconds): bounds the
@@ -129,9 +174,8 @@ impl Placer<'_> {
         Err(SimError::TooDense { field: "min_robot_travel", placed: 0, requested: 1, tries: self.config.max_tries })
     }
 
-    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64) -> Result<(), SimError> {
+    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64, radius: f64) -> Result<(), SimError> {
         let noise = self.config.start_noise;
-        let radius = self.config.human_radius;
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
                 return Err(self.too_dense(tries));
@@ -149,8 +193,7 @@ impl Placer<'_> {
         Err(self.too_dense(self.config.max_tries))
     }
 
-    fn human_in_square(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
-        let radius = self.config.human_radius;
+    fn human_in_square(&mut self, rng: &mut SimRng, half: f64, radius: f64) -> Result<(), SimError> {
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
                 return Err(self.too_dense(tries));

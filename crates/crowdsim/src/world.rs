@@ -6,8 +6,8 @@ use crate::frame::LocalFrame;
 use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
 use crate::reward::{clamp_offset, low_level_reward, with_norm, OptionEnd, OptionSummary, OptionTracker};
-use crate::rng::Fnv1a64;
-use crate::scene::{generate, Layout};
+use crate::rng::{Fnv1a64, SimRng};
+use crate::scene::{generate, next_goal, Layout};
 use crate::{Scenario, SceneConfig, SimError, Stream, Vec2};
 
 /// Largest accepted `|x|` or `|y|` (m) of a per-step point: a sub-goal or an
@@ -45,8 +45,10 @@ pub struct StepResult {
 ///
 /// Index 0 of the ORCA agents is the robot, humans follow in layout order. A step:
 /// 1. the action (a world-frame velocity) is clipped to `robot_v_pref` and becomes the
-///    robot's preferred velocity; each human prefers `human_v_pref` toward its goal, or
-///    rest once within `human_radius` of it;
+///    robot's preferred velocity; each human prefers its own preferred speed toward its
+///    goal, or rest once within its own radius of it (a standing human always rests);
+///    with `human_regoal`, a walking human within its radius of its goal first takes a
+///    new goal ([`next_goal`], drawn from the episode's generator in human index order);
 /// 2. ORCA computes every new velocity from the same snapshot (the robot is invisible
 ///    to the humans unless `robot_visible`); without `orca_protection` the robot's
 ///    executed velocity is the clipped action itself;
@@ -65,6 +67,10 @@ pub struct World {
     max_steps: u32,
     agents: Vec<Agent>,
     human_goals: Vec<Vec2>,
+    human_v_prefs: Vec<f64>,
+    human_standing: Vec<bool>,
+    /// The episode's generator after the layout's draws; only `human_regoal` draws on.
+    rng: SimRng,
     robot_goal: Vec2,
     heading: Vec2,
     subgoal: Vec2,
@@ -92,6 +98,9 @@ impl World {
             scenario,
             agents: Vec::with_capacity(config.humans + 1),
             human_goals: Vec::with_capacity(config.humans),
+            human_v_prefs: Vec::with_capacity(config.humans),
+            human_standing: Vec::with_capacity(config.humans),
+            rng: SimRng::new(0, 0),
             robot_goal: Vec2::zeros(),
             heading: Vec2::new(0.0, 1.0),
             subgoal: Vec2::zeros(),
@@ -124,20 +133,23 @@ impl World {
     /// # Errors
     /// [`SimError::TooDense`].
     pub fn reset_scenario(&mut self, stream: Stream, seed: u64) -> Result<(), SimError> {
-        let layout = self.layout_of(stream, seed)?;
-        self.start_layout(stream, seed, &layout);
+        let (layout, rng) = self.layout_of(stream, seed)?;
+        self.start_layout(stream, seed, &layout, rng);
         Ok(())
     }
 
     /// The layout of `(stream, seed)` under this world's config, without touching the
-    /// world: the fallible half of a reset.
-    pub(crate) fn layout_of(&self, stream: Stream, seed: u64) -> Result<Layout, SimError> {
-        generate(&self.config, &mut Scenario::new(&self.config, stream, seed).rng())
+    /// world: the fallible half of a reset. The generator comes back after the layout's
+    /// draws, for the episode's own.
+    pub(crate) fn layout_of(&self, stream: Stream, seed: u64) -> Result<(Layout, SimRng), SimError> {
+        let mut rng = Scenario::new(&self.config, stream, seed).rng();
+        let layout = generate(&self.config, &mut rng)?;
+        Ok((layout, rng))
     }
 
     /// Starts the episode of `(stream, seed)` from its layout (see [`World::layout_of`]):
     /// the infallible half of a reset.
-    pub(crate) fn start_layout(&mut self, stream: Stream, seed: u64, layout: &Layout) {
+    pub(crate) fn start_layout(&mut self, stream: Stream, seed: u64, layout: &Layout, rng: SimRng) {
         self.scenario = Scenario::new(&self.config, stream, seed);
         let human = self.config.human_params();
         self.agents.clear();
@@ -145,9 +157,16 @@ impl World {
             visible: self.config.robot_visible,
             ..Agent::new(layout.robot_start, self.config.robot_params())
         });
-        self.agents.extend(layout.human_starts.iter().map(|&p| Agent::new(p, human)));
+        self.agents.extend(
+            layout.human_starts.iter().zip(&layout.human_radii).map(|(&p, &radius)| Agent::new(p, orca::AgentParams { radius, ..human })),
+        );
         self.human_goals.clear();
         self.human_goals.extend_from_slice(&layout.human_goals);
+        self.human_v_prefs.clear();
+        self.human_v_prefs.extend_from_slice(&layout.human_v_prefs);
+        self.human_standing.clear();
+        self.human_standing.extend_from_slice(&layout.human_standing);
+        self.rng = rng;
         self.robot_goal = layout.robot_goal;
         let to_goal = layout.robot_goal - layout.robot_start;
         let n = to_goal.norm();
@@ -195,11 +214,16 @@ impl World {
 
         let pref = clip(action, cfg.robot_v_pref);
         self.agents[0].pref_velocity = pref;
-        let (human_radius, human_v_pref) = (cfg.human_radius, cfg.human_v_pref);
-        for (agent, goal) in self.agents[1..].iter_mut().zip(&self.human_goals) {
-            let d = goal - agent.position;
-            let n = d.norm();
-            agent.pref_velocity = if n < human_radius { Vec2::zeros() } else { d * (human_v_pref / n) };
+        for (i, agent) in self.agents[1..].iter_mut().enumerate() {
+            let radius = agent.params.radius;
+            let mut d = self.human_goals[i] - agent.position;
+            let mut n = d.norm();
+            if cfg.human_regoal && n < radius && !self.human_standing[i] {
+                self.human_goals[i] = next_goal(cfg, i, &mut self.rng);
+                d = self.human_goals[i] - agent.position;
+                n = d.norm();
+            }
+            agent.pref_velocity = if n < radius { Vec2::zeros() } else { d * (self.human_v_prefs[i] / n) };
         }
         compute_new_velocities(&self.agents, &self.obstacles, dt, &mut self.workspace, &mut self.new_velocities);
         if !cfg.orca_protection {
@@ -253,14 +277,17 @@ impl World {
         StepResult { reward, outcome, d_min: self.d_min, option }
     }
 
-    /// Smallest robot-human surface distance now (infinite without humans).
+    /// Smallest robot-human surface distance now, each human with its own radius
+    /// (infinite without humans). With equal radii this is the nearest centre's distance
+    /// minus both radii, to the bit: `sqrt` and subtraction are monotone.
     fn surface_distance(&self) -> f64 {
         let robot = &self.agents[0];
-        let mut best_sq = f64::INFINITY;
+        let mut best = f64::INFINITY;
         for h in &self.agents[1..] {
-            best_sq = best_sq.min((h.position - robot.position).norm_squared());
+            let gap = (h.position - robot.position).norm_squared().sqrt() - self.config.robot_radius - h.params.radius;
+            best = best.min(gap);
         }
-        best_sq.sqrt() - self.config.robot_radius - self.config.human_radius
+        best
     }
 
     /// Fixes the sub-goal (world coordinates) and starts a new option from the current
@@ -357,7 +384,6 @@ impl World {
             goal: self.robot_goal,
             history: &self.history,
             humans: &self.agents[1..],
-            human_radius: self.config.human_radius,
             dt: self.config.dt,
             laser_range: self.config.laser_range,
         };
@@ -366,7 +392,8 @@ impl World {
 
     /// FNV-1a 64 ([`Fnv1a64`]) over, in order: `steps` as `u64`, then the `f64` bit
     /// patterns of robot position x, y, velocity x, y, then of each human's position
-    /// x, y, velocity x, y. Goals are fixed by the layout and not included.
+    /// x, y, velocity x, y. Goals are not included: the layout fixes them (and, with
+    /// `human_regoal`, the episode's generator and the trajectory).
     pub fn state_digest(&self) -> u64 {
         let mut h = Fnv1a64::new();
         h.write_u64(u64::from(self.metrics.steps));
@@ -419,9 +446,18 @@ impl World {
     pub fn humans(&self) -> &[Agent] {
         &self.agents[1..]
     }
-    /// The humans' goals, same order.
+    /// The humans' current goals, same order.
     pub fn human_goals(&self) -> &[Vec2] {
         &self.human_goals
+    }
+    /// The humans' preferred speeds, same order (0 for a standing human); their radii
+    /// are their agents' `params.radius`.
+    pub fn human_v_prefs(&self) -> &[f64] {
+        &self.human_v_prefs
+    }
+    /// Whether each human stands still, same order.
+    pub fn human_standing(&self) -> &[bool] {
+        &self.human_standing
     }
     /// Simulated seconds since the episode began.
     pub fn time(&self) -> f64 {
