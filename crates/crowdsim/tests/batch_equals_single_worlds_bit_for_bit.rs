@@ -78,6 +78,18 @@ fn batch_of_64_square_with_visible_robot_equals_64_single_worlds() {
 }
 
 #[test]
+fn batch_of_64_circle_with_every_crowd_field_equals_64_single_worlds() {
+    let mut c = SceneConfig::new("circle").unwrap();
+    c.humans = 8;
+    c.human_max_speed = 1.4;
+    c.human_v_pref_max = Some(1.4);
+    c.human_radius_max = Some(0.45);
+    c.standing_share = 0.25;
+    c.human_regoal = true;
+    check(c, 2000);
+}
+
+#[test]
 fn a_world_does_not_depend_on_its_batch_position_or_size() {
     let config = SceneConfig::new("concentric").unwrap();
     let mut small = Batch::new(config.clone(), Stream::Val, 40, 1).unwrap();

@@ -166,16 +166,17 @@ proptest! {
     /// arithmetic finite (counts kept small so that layouts stay quick).
     #[test]
     fn all_fields_at_their_bounds_together(
-        picks in prop::collection::vec(0usize..3, 40),
+        picks in prop::collection::vec(0usize..3, 44),
         scene in prop::sample::select(vec!["circle", "square", "concentric", "squeeze"]),
         flags in prop::collection::vec(any::<bool>(), 3),
     ) {
         let mut config = SceneConfig::new(scene).unwrap();
         for (i, &field) in SceneConfig::FIELDS[1..].iter().enumerate() {
             let value = match field {
-                "robot_visible" | "orca_protection" | "orca_margin_scales_with_speed" => {
+                "robot_visible" | "orca_protection" | "orca_margin_scales_with_speed" | "human_regoal" => {
                     ConfigValue::Bool(flags[i % 3])
                 }
+                "human_v_pref_max" | "human_radius_max" if picks[i] == 0 => ConfigValue::Auto,
                 "humans" => ConfigValue::Number([0.0, 3.0, 12.0][picks[i]]),
                 "inner_humans" | "min_robot_travel" | "time_limit" if picks[i] == 0 => ConfigValue::Auto,
                 "inner_humans" => ConfigValue::Number(picks[i] as f64),

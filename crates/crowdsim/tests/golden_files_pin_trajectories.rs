@@ -60,6 +60,24 @@ fn cases() -> Vec<Case> {
     out.push((SceneKind::Circle, vec![("robot_visible", json!(true))], Stream::Test, 3));
     out.push((SceneKind::Squeeze, vec![("orca_protection", json!(false))], Stream::Test, 5));
     out.push((SceneKind::Circle, vec![("size", json!(16.0)), ("humans", json!(8))], Stream::Val, 2));
+    // The crowd fields (docs/worlds.md), each on its own, then all together.
+    let faster = vec![("human_max_speed", json!(1.5)), ("human_v_pref_max", json!(1.5))];
+    out.push((SceneKind::Circle, faster, Stream::Test, 4));
+    out.push((SceneKind::Circle, vec![("human_radius_max", json!(0.5))], Stream::Test, 6));
+    out.push((SceneKind::Square, vec![("standing_share", json!(0.4))], Stream::Val, 7));
+    // A slow robot, so that the humans arrive and take new goals within the 40 steps.
+    let regoal = vec![("human_regoal", json!(true)), ("robot_v_pref", json!(0.5))];
+    out.push((SceneKind::Square, regoal.clone(), Stream::Train, 8));
+    let seen = [("size", json!(6.0)), ("robot_visible", json!(true))];
+    out.push((SceneKind::Circle, [&regoal[..], &seen[..]].concat(), Stream::Test, 9));
+    let all = vec![
+        ("human_max_speed", json!(1.3)),
+        ("human_v_pref_max", json!(1.3)),
+        ("human_radius_max", json!(0.45)),
+        ("standing_share", json!(0.3)),
+        ("human_regoal", json!(true)),
+    ];
+    out.push((SceneKind::Concentric, all, Stream::Train, 10));
     out
 }
 
