@@ -1,5 +1,6 @@
 //! Env-steps per second of a batch with the full 9 x 360 observation in the low-level
-//! frame, and the laser alone. Run: `cargo bench -p crowdsim`.
+//! frame (SPEC's circle, and with 20 humans the crowd fields on: `crowd20`), and the
+//! laser alone. Run: `cargo bench -p crowdsim`.
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -9,6 +10,18 @@ use crowdsim::{scan, Batch, SceneConfig, Stream, Vec2, World, BEAMS};
 fn circle(humans: usize) -> SceneConfig {
     let mut config = SceneConfig::new("circle").unwrap();
     config.humans = humans;
+    config
+}
+
+/// `circle(humans)` with every crowd field on (docs/worlds.md): speeds in [1, 1.5),
+/// radii in [0.3, 0.35), a fifth of the humans standing, walkers re-goaling.
+fn crowd(humans: usize) -> SceneConfig {
+    let mut config = circle(humans);
+    config.human_max_speed = 1.5;
+    config.human_v_pref_max = Some(1.5);
+    config.human_radius_max = Some(0.35);
+    config.standing_share = 0.2;
+    config.human_regoal = true;
     config
 }
 
@@ -24,12 +37,13 @@ fn toward_goals(batch: &Batch, actions: &mut [f32]) {
 fn env_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("env_step_full_obs");
     let _ = group.measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
-    for &humans in &[5usize, 20] {
+    let worlds = [("circle", 5usize, circle(5)), ("circle", 20, circle(20)), ("crowd", 20, crowd(20))];
+    for (name, humans, config) in worlds {
         for &b in &[1usize, 64] {
             let _ = group.throughput(Throughput::Elements(b as u64));
-            let id = BenchmarkId::new(format!("circle{humans}"), format!("batch{b}"));
+            let id = BenchmarkId::new(format!("{name}{humans}"), format!("batch{b}"));
             let _ = group.bench_function(id, |bench| {
-                let mut batch = Batch::new(circle(humans), Stream::Train, 0, b).unwrap();
+                let mut batch = Batch::new(config.clone(), Stream::Train, 0, b).unwrap();
                 let mut actions = vec![0.0f32; 2 * b];
                 bench.iter(|| {
                     toward_goals(&batch, &mut actions);
