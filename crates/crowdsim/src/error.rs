@@ -119,7 +119,8 @@ impl fmt::Display for SimError {
             SimError::TooDense { field, placed, requested, tries } => write!(
                 f,
                 "{field}: too dense, placed {placed} of {requested} agents, the next failed {tries} tries; \
-                 lower humans, human_radius or robot_radius, or raise size (or lower separation_margin)"
+                 lower humans, human_radius (or human_radius_max) or robot_radius, or raise size \
+                 (or lower separation_margin)"
             ),
             SimError::NonFiniteInput { field, env } => {
                 write!(f, "{field} of env {env} must be finite (no NaN or inf)")

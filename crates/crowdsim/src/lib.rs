@@ -45,8 +45,8 @@ pub use batch::{
     Batch, Target, EVENT_NAMES, EVENT_RESET, HUMAN_STATE_LEN, MAX_BATCH_AGENTS, MAX_ENVS, OPTION_VALUES,
     OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
-pub use crowd::standing_count;
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
+pub use crowd::standing_count;
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_discs, scan_unculled, BEAMS, BEAM_DIRECTIONS};

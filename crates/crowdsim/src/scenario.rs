@@ -56,7 +56,10 @@ impl FromStr for Stream {
 /// what happens in the episode, not its layout; the layout rules themselves (radii,
 /// `start_noise`, `separation_margin`, `inner_humans`, `min_robot_travel`, `max_tries`)
 /// decide how the same random numbers become starts and goals, so changing one of
-/// them gives another layout under the same name.
+/// them gives another layout under the same name. The crowd fields (`human_radius_max`,
+/// `human_v_pref_max`, `standing_share`, `human_regoal`) draw from the same generator
+/// in a fixed order (see [`crate::generate`]), so they too give another episode under
+/// the same name, and none at their defaults.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Scenario {
     /// The scene.

@@ -31,7 +31,7 @@ pub struct Layout {
 /// (only with `human_radius_max`); the robot; each human in index order (concentric:
 /// inner humans, then outer); each human's preferred speed in index order (only with
 /// `human_v_pref_max`); the standing humans' shuffle (only with some standing, see
-/// [`crate::crowd::standing_count`]). At their defaults the crowd fields draw nothing,
+/// [`crate::standing_count`]). At their defaults the crowd fields draw nothing,
 /// so SPEC's layouts keep their bits. Circle rule for a human on a
 /// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
 /// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,

@@ -158,7 +158,11 @@ impl World {
             ..Agent::new(layout.robot_start, self.config.robot_params())
         });
         self.agents.extend(
-            layout.human_starts.iter().zip(&layout.human_radii).map(|(&p, &radius)| Agent::new(p, orca::AgentParams { radius, ..human })),
+            layout
+                .human_starts
+                .iter()
+                .zip(&layout.human_radii)
+                .map(|(&p, &radius)| Agent::new(p, orca::AgentParams { radius, ..human })),
         );
         self.human_goals.clear();
         self.human_goals.extend_from_slice(&layout.human_goals);

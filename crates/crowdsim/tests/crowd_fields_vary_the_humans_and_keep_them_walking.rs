@@ -80,7 +80,8 @@ fn drawn_radii_and_speeds_lie_in_their_ranges_and_differ_between_humans() {
         let speeds = w.human_v_prefs();
         assert!(radii.iter().all(|r| (0.3..0.5).contains(r)), "{radii:?}");
         assert!(speeds.iter().all(|v| (1.0..1.4).contains(v)), "{speeds:?}");
-        let spread = |x: &[f64]| x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min);
+        let spread =
+            |x: &[f64]| x.iter().cloned().fold(f64::MIN, f64::max) - x.iter().cloned().fold(f64::MAX, f64::min);
         assert!(spread(&radii) > 0.05 && spread(speeds) > 0.1, "seed {seed}: {radii:?} {speeds:?}");
         // Placement keeps each pair apart by their own radii plus the margin.
         let h = w.humans();
@@ -252,19 +253,19 @@ fn new_goals_follow_the_scenes_rule() {
 
 #[test]
 fn bad_crowd_values_are_refused_by_name() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut SceneConfig)>)> = vec![
-        ("human_v_pref_max", Box::new(|c| c.human_v_pref_max = Some(0.5))),
-        ("human_v_pref_max", Box::new(|c| c.human_v_pref_max = Some(1.5))), // above human_max_speed
-        ("human_v_pref_max", Box::new(|c| c.human_v_pref_max = Some(f64::NAN))),
-        ("human_radius_max", Box::new(|c| c.human_radius_max = Some(0.2))),
-        ("human_radius_max", Box::new(|c| c.human_radius_max = Some(f64::NAN))),
-        ("standing_share", Box::new(|c| c.standing_share = 1.5)),
-        ("standing_share", Box::new(|c| c.standing_share = -0.1)),
-        ("standing_share", Box::new(|c| c.standing_share = f64::NAN)),
+    let cases = [
+        ("human_v_pref_max", 0.5),
+        ("human_v_pref_max", 1.5), // above human_max_speed
+        ("human_v_pref_max", f64::NAN),
+        ("human_radius_max", 0.2),
+        ("human_radius_max", f64::NAN),
+        ("standing_share", 1.5),
+        ("standing_share", -0.1),
+        ("standing_share", f64::NAN),
     ];
-    for (field, bad) in cases {
+    for (field, value) in cases {
         let mut c = SceneConfig::new("circle").unwrap();
-        bad(&mut c);
+        c.set(field, value).unwrap(); // numbers are range-checked by validate
         let err = c.validate().unwrap_err();
         assert_eq!(err.field(), Some(field), "{err}");
         assert!(err.to_string().contains(field), "{err}");
