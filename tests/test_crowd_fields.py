@@ -99,3 +99,12 @@ def test_standing_humans_keep_their_start_as_their_goal():
     state = sim.state()
     at_start = np.all(state["human_goal"] == state["human_pos"], axis=-1)
     assert at_start.sum(axis=1).tolist() == [5, 5, 5, 5]
+
+
+def test_state_reports_each_humans_drawn_radius():
+    plain = BatchSim("circle", 2, seed=0).state()["human_radius"]
+    assert plain.shape == (2, 5) and np.all(plain == 0.3)
+    radii = BatchSim("circle", 3, seed=0, humans=8, human_radius_max=0.5).state()["human_radius"]
+    assert radii.shape == (3, 8)
+    assert np.all((radii >= 0.3) & (radii < 0.5))
+    assert len(np.unique(radii)) == radii.size  # drawn per human and per episode

@@ -542,6 +542,28 @@ impl Batch {
         Ok(())
     }
 
+    /// Writes per-env human radii, `B x N` `f64`: each human's own (all `human_radius`
+    /// unless `human_radius_max` draws them).
+    ///
+    /// # Errors
+    /// [`SimError::BufferLength`].
+    pub fn write_human_radii(&self, out: &mut [f64]) -> Result<(), SimError> {
+        let n = self.humans();
+        let expected = self.len() * n;
+        if out.len() != expected {
+            return Err(SimError::BufferLength { field: "human_radii", expected, got: out.len() });
+        }
+        if n == 0 {
+            return Ok(());
+        }
+        for (w, env) in self.worlds.iter().zip(out.chunks_exact_mut(n)) {
+            for (h, r) in w.humans().iter().zip(env) {
+                *r = h.params.radius;
+            }
+        }
+        Ok(())
+    }
+
     /// Writes per-env `[time, steps]` as `B x 2` `f64`.
     ///
     /// # Errors

@@ -222,6 +222,14 @@ impl PyBatch {
         PyArray1::from_vec(py, out).reshape([b, n, HUMAN_STATE_LEN])
     }
 
+    /// Each human's radius, float64 (B, N).
+    fn human_radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let (b, n) = (self.batch.len(), self.batch.humans());
+        let mut out = vec![0.0; b * n];
+        self.batch.write_human_radii(&mut out).map_err(sim_error)?;
+        PyArray1::from_vec(py, out).reshape([b, n])
+    }
+
     /// Per-env [time (s), steps], float64 (B, 2).
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let b = self.batch.len();

@@ -217,7 +217,8 @@ class BatchSim:
     def state(self) -> dict[str, np.ndarray]:
         """The world state, fresh float64 arrays: ``robot_pos``, ``robot_vel``,
         ``robot_goal``, ``subgoal`` (B, 2), ``theta`` (B,), ``human_pos``, ``human_vel``,
-        ``human_goal`` (B, N, 2), ``time`` (B,), ``steps`` (B,) and ``seed`` (B,)."""
+        ``human_goal`` (B, N, 2), ``human_radius`` (B, N; each human's own, see
+        ``human_radius_max``), ``time`` (B,), ``steps`` (B,) and ``seed`` (B,)."""
         robot = self._batch.robot_states()
         humans = self._batch.human_states()
         times = self._batch.times()
@@ -230,6 +231,7 @@ class BatchSim:
             "human_pos": humans[:, :, 0:2],
             "human_vel": humans[:, :, 2:4],
             "human_goal": humans[:, :, 4:6],
+            "human_radius": self._batch.human_radii(),
             "time": times[:, 0],
             "steps": times[:, 1].astype(np.int64),
             "seed": self._batch.seeds(),
