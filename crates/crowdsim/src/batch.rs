@@ -249,8 +249,8 @@ impl Batch {
         for i in 0..b {
             self.option_done[i] = false;
             if self.needs_reset[i] {
-                let (seed, layout) = fresh.next().expect("one layout per env that needs a reset");
-                self.worlds[i].start_layout(self.stream, seed, &layout);
+                let (seed, (layout, rng)) = fresh.next().expect("one layout per env that needs a reset");
+                self.worlds[i].start_layout(self.stream, seed, &layout, rng);
                 self.clear_outputs(i, seed);
             } else {
                 let action = Vec2::new(f64::from(actions[2 * i]), f64::from(actions[2 * i + 1]));
@@ -537,6 +537,28 @@ impl Batch {
         for (w, env) in self.worlds.iter().zip(out.chunks_exact_mut(n * HUMAN_STATE_LEN)) {
             for ((h, g), row) in w.humans().iter().zip(w.human_goals()).zip(env.chunks_exact_mut(HUMAN_STATE_LEN)) {
                 row.copy_from_slice(&[h.position.x, h.position.y, h.velocity.x, h.velocity.y, g.x, g.y]);
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes per-env human radii, `B x N` `f64`: each human's own (all `human_radius`
+    /// unless `human_radius_max` draws them).
+    ///
+    /// # Errors
+    /// [`SimError::BufferLength`].
+    pub fn write_human_radii(&self, out: &mut [f64]) -> Result<(), SimError> {
+        let n = self.humans();
+        let expected = self.len() * n;
+        if out.len() != expected {
+            return Err(SimError::BufferLength { field: "human_radii", expected, got: out.len() });
+        }
+        if n == 0 {
+            return Ok(());
+        }
+        for (w, env) in self.worlds.iter().zip(out.chunks_exact_mut(n)) {
+            for (h, r) in w.humans().iter().zip(env) {
+                *r = h.params.radius;
             }
         }
         Ok(())
