@@ -51,3 +51,10 @@ def test_bad_output_paths_are_refused(tmp_path):
         draw_figure(traj, tmp_path / "ep.jpg")
     with pytest.raises(ValueError, match="missing"):
         draw_animation(traj, tmp_path / "missing" / "ep.gif")
+
+
+def test_each_human_is_drawn_at_its_own_radius():
+    traj = record_episode(OrcaPolicy(), "circle", seed=1, human_radius_max=0.6)
+    radii = traj.human_radius
+    assert radii.shape == (traj.human_pos.shape[1],) and radii.min() >= 0.3 and radii.max() < 0.6
+    assert len(set(radii.tolist())) > 1

@@ -88,7 +88,7 @@ def test_frame_labels_keep_off_the_goal_even_with_humans_standing_on_it():
         robot_goal=goal,
         human_goal=np.full((len(humans), 2), 4.0),
         robot_radius=0.3,
-        human_radius=0.3,
+        human_radius=np.full(len(humans), 0.3),
         window=(-5.0, 5.0, -5.0, 5.0),
         title="humans on the goal",
     )
@@ -133,7 +133,7 @@ def walk_over_the_goal() -> Trajectory:
         robot_visible=False,
         dt=0.25,
         robot_radius=0.3,
-        human_radius=0.3,
+        human_radius=np.full(1, 0.3),
         times=times,
         robot_pos=robot,
         human_pos=human[:, None],

@@ -32,7 +32,8 @@ DT = 0.25
 
 def crowd(robot_pos, robot_vel, goal, human_pos, human_vel) -> Crowd:
     t = lambda x: torch.tensor(x, dtype=torch.float64)  # noqa: E731
-    return Crowd(t(robot_pos), t(robot_vel), t(goal), t(human_pos), t(human_vel), 1.0, 0.3, 0.3)
+    radii = torch.full(t(human_pos).shape[:-1], 0.3, dtype=torch.float64)
+    return Crowd(t(robot_pos), t(robot_vel), t(goal), t(human_pos), t(human_vel), 1.0, 0.3, radii)
 
 
 def test_the_joint_state_is_rotated_so_x_points_at_the_goal():
@@ -242,3 +243,18 @@ def test_the_policy_heads_for_the_goal_when_its_value_is_the_goal_distance():
     to_goal = state["robot_goal"] - state["robot_pos"]
     cos = (chosen * to_goal).sum(1) / np.linalg.norm(chosen, axis=1) / np.linalg.norm(to_goal, axis=1)
     assert (cos > math.cos(math.radians(11.25))).all() and np.allclose(np.linalg.norm(chosen, axis=1), 1.0)
+
+
+def test_the_joint_state_and_the_lookahead_use_each_humans_own_radius():
+    sim = BatchSim("circle", 2, human_radius_max=0.5, seed=3)
+    sim.reset()
+    state = sim.state()
+    radii = torch.from_numpy(state["human_radius"])
+    assert len(set(state["human_radius"].ravel().tolist())) > 1, "the radii differ between humans"
+    crowd = Crowd.of_sim(sim, state)
+    joint = rotated_joint_state(crowd)
+    assert torch.allclose(joint[..., 6 + 4].double(), radii, atol=1e-6), "the human's radius column"
+    assert torch.allclose(joint[..., 6 + 6].double(), radii + 0.3, atol=1e-6), "radius plus the robot's"
+    actions = holonomic_actions(1.0)
+    _, after = lookahead(crowd, actions, DT, CrowdNavReward())
+    assert torch.equal(after.human_radius, radii[:, None].expand(-1, len(actions), -1))

@@ -84,8 +84,8 @@ class Trajectory:
     """Time step in seconds."""
     robot_radius: float
     """Robot disc radius in metres."""
-    human_radius: float
-    """Human disc radius in metres."""
+    human_radius: np.ndarray
+    """(N,) each human's disc radius in metres."""
     times: np.ndarray
     """(T + 1,) simulation time of each row."""
     robot_pos: np.ndarray
@@ -176,6 +176,7 @@ def record_episode(
     state = sim.state()
     robot_goal = state["robot_goal"][0].copy()
     human_goal = state["human_goal"][0].copy()
+    human_radius = state["human_radius"][0].copy()
 
     times = [float(state["time"][0])]
     robot_pos = [state["robot_pos"][0].copy()]
@@ -223,7 +224,7 @@ def record_episode(
         robot_visible=bool(config["robot_visible"]),
         dt=float(config["dt"]),
         robot_radius=float(config["robot_radius"]),
-        human_radius=float(config["human_radius"]),
+        human_radius=human_radius,
         times=np.array(times),
         robot_pos=np.array(robot_pos),
         human_pos=np.array(human_pos).reshape(len(times), num_humans, 2),
@@ -269,7 +270,7 @@ def _window(traj: Trajectory) -> tuple[float, float, float, float]:
     """A square window around everything drawn."""
     points = [traj.robot_pos, traj.human_pos, traj.robot_goal, traj.human_goal, traj.subgoals]
     allp = np.concatenate([np.reshape(p, (-1, 2)) for p in points])
-    return window_around(allp, max(traj.robot_radius, traj.human_radius) + 0.6)
+    return window_around(allp, max(traj.robot_radius, float(np.max(traj.human_radius, initial=0.0))) + 0.6)
 
 
 def _title(traj: Trajectory) -> str:
@@ -346,7 +347,7 @@ def trajectory_figure(traj: Trajectory, *, time_marks: float = 2.0, dpi: int = 1
         ax.plot(p[:, 0], p[:, 1], "-", color=colour, lw=1.3, zorder=2)
         ax.plot(*p[0], "o", mfc="white", mec=colour, ms=5, mew=1.3, zorder=3)
         goals.append(ax.plot(*traj.human_goal[j], "*", color=colour, ms=10, mec="black", mew=0.4, zorder=5)[0])
-        ax.add_patch(Circle(tuple(p[-1]), traj.human_radius, fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4))
+        ax.add_patch(Circle(tuple(p[-1]), traj.human_radius[j], fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4))
         ax.plot(p[at, 0], p[at, 1], ".", color=colour, ms=3, zorder=3)
         for i in at:
             ax.annotate(

@@ -124,8 +124,8 @@ class Stage:
     """(N, 2) the humans' goals."""
     robot_radius: float
     """Robot disc radius in metres."""
-    human_radius: float
-    """Human disc radius in metres."""
+    human_radius: np.ndarray
+    """(N,) each human's disc radius in metres."""
     window: tuple[float, float, float, float]
     """(x0, x1, y0, y1) of the plot in metres."""
     title: str
@@ -183,8 +183,8 @@ class FrameDrawer:
         self._human_starts = [ax.plot([], [], "o", mfc="none", mec=c, ms=4, mew=1.0, zorder=2)[0] for c in colours]
         self._human_trails = [ax.plot([], [], "-", color=c, lw=1.0, zorder=2)[0] for c in colours]
         self._human_discs = []
-        for colour in colours:
-            disc = Circle((0.0, 0.0), stage.human_radius, fc=colour, ec="black", lw=0.5, zorder=4)
+        for colour, radius in zip(colours, stage.human_radius):
+            disc = Circle((0.0, 0.0), float(radius), fc=colour, ec="black", lw=0.5, zorder=4)
             ax.add_patch(disc)
             self._human_discs.append(disc)
         self._robot_start = ax.plot([], [], "o", mfc="none", mec=ROBOT_COLOUR, ms=5, mew=1.2, zorder=5)[0]
@@ -252,7 +252,7 @@ class FrameDrawer:
         ax.apply_aspect()
         self._renderer = self._canvas.get_renderer()
         points_per_metre = float(np.diff(ax.transData.transform([(0.0, 0.0), (1.0, 0.0)]), axis=0)[0, 0]) * 72 / _DPI
-        self._human_label_distance = stage.human_radius * points_per_metre + 1.5
+        self._human_label_distance = float(np.max(stage.human_radius, initial=0.0)) * points_per_metre + 1.5
         self._keep_out = [m.get_window_extent(self._renderer) for m in self._goal_markers]
         place_clear(self._goal_label, _ROBOT_GOAL_POINTS / 2 + 1.5, self._keep_out, self._renderer)
         self._keep_out.append(self._goal_label.get_window_extent(self._renderer))

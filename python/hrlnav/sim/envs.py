@@ -71,7 +71,7 @@ class _Film:
     episode's stage (its goals, and a window around every start and goal)."""
 
     def __init__(self, state: dict[str, np.ndarray], config: dict[str, Any], title: str) -> None:
-        robot_radius, human_radius = float(config["robot_radius"]), float(config["human_radius"])
+        robot_radius, human_radius = float(config["robot_radius"]), state["human_radius"][0].copy()
         ends = [state["robot_pos"][0], state["robot_goal"][0], state["human_pos"][0], state["human_goal"][0]]
         self._drawer = FrameDrawer(
             Stage(
@@ -79,7 +79,10 @@ class _Film:
                 human_goal=state["human_goal"][0].copy(),
                 robot_radius=robot_radius,
                 human_radius=human_radius,
-                window=window_around(np.concatenate([np.reshape(p, (-1, 2)) for p in ends]), human_radius + 1.0),
+                window=window_around(
+                    np.concatenate([np.reshape(p, (-1, 2)) for p in ends]),
+                    float(np.max(human_radius, initial=0.0)) + 1.0,
+                ),
                 title=title,
             )
         )

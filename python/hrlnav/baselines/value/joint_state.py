@@ -47,8 +47,8 @@ def holonomic_actions(v_pref: float) -> torch.Tensor:
 @dataclasses.dataclass(frozen=True)
 class Crowd:
     """The world as the value networks see it, float64 tensors: the robot's position,
-    velocity and goal (..., 2), the humans' positions and velocities (..., N, 2), and the
-    fixed radii and v_pref."""
+    velocity and goal (..., 2), the humans' positions and velocities (..., N, 2) and radii
+    (..., N: each human's own, as ``human_radius_max`` draws them), the robot's radius and v_pref."""
 
     robot_pos: torch.Tensor
     robot_vel: torch.Tensor
@@ -57,7 +57,7 @@ class Crowd:
     human_vel: torch.Tensor
     v_pref: float
     robot_radius: float
-    human_radius: float
+    human_radius: torch.Tensor
 
     @classmethod
     def of_sim(cls, sim: BatchSim, state: dict[str, np.ndarray] | None = None) -> Crowd:
@@ -66,7 +66,7 @@ class Crowd:
         config = sim.config
         t = {
             k: torch.from_numpy(np.ascontiguousarray(s[k]))
-            for k in ("robot_pos", "robot_vel", "robot_goal", "human_pos", "human_vel")
+            for k in ("robot_pos", "robot_vel", "robot_goal", "human_pos", "human_vel", "human_radius")
         }
         return cls(
             robot_pos=t["robot_pos"],
@@ -76,7 +76,7 @@ class Crowd:
             human_vel=t["human_vel"],
             v_pref=float(config["robot_v_pref"]),
             robot_radius=float(config["robot_radius"]),
-            human_radius=float(config["human_radius"]),
+            human_radius=t["human_radius"],
         )
 
     def replace(self, **changes: Any) -> Crowd:
@@ -113,7 +113,7 @@ def rotated_joint_state(crowd: Crowd) -> torch.Tensor:
     px, py = rotate(rel, c, s)
     hvx, hvy = rotate(crowd.human_vel, c, s)
     distance = torch.linalg.vector_norm(rel, dim=-1)
-    radius = torch.full_like(distance, crowd.human_radius)
+    radius = crowd.human_radius.expand_as(distance)
     human = torch.stack([px, py, hvx, hvy, radius, distance, radius + crowd.robot_radius], dim=-1)
     robot = robot[..., None, :].expand(*human.shape[:-1], ROBOT_FEATURES)
     return torch.cat([robot, human], dim=-1).float()

@@ -46,9 +46,9 @@ class CrowdNavReward:
         return torch.where(gap < 0, torch.full_like(gap, self.collision), arrived)
 
 
-def smallest_gap(robot_pos: torch.Tensor, human_pos: torch.Tensor, radius_sum: float) -> torch.Tensor:
+def smallest_gap(robot_pos: torch.Tensor, human_pos: torch.Tensor, radius_sum: torch.Tensor) -> torch.Tensor:
     """The smallest surface distance from the robot at ``robot_pos`` (..., 2) to the humans
-    at ``human_pos`` (..., N, 2)."""
+    at ``human_pos`` (..., N, 2), ``radius_sum`` (..., N) the robot's radius plus each human's."""
     return (torch.linalg.vector_norm(human_pos - robot_pos[..., None, :], dim=-1) - radius_sum).amin(dim=-1)
 
 
@@ -57,7 +57,8 @@ def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavRe
     (B,)) and every world-frame velocity of ``actions`` (A, 2)."""
     next_pos = crowd.robot_pos[:, None, :] + actions[None] * dt
     next_humans = (crowd.human_pos + crowd.human_vel * dt)[:, None].expand(-1, len(actions), -1, -1)
-    gap = smallest_gap(next_pos, next_humans, crowd.robot_radius + crowd.human_radius)
+    radii = crowd.human_radius[:, None].expand(-1, len(actions), -1)
+    gap = smallest_gap(next_pos, next_humans, crowd.robot_radius + radii)
     reached = torch.linalg.vector_norm(next_pos - crowd.goal[:, None, :], dim=-1) < crowd.robot_radius
     after = crowd.replace(
         robot_pos=next_pos,
@@ -65,6 +66,7 @@ def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavRe
         goal=crowd.goal[:, None, :].expand_as(next_pos),
         human_pos=next_humans,
         human_vel=crowd.human_vel[:, None].expand_as(next_humans),
+        human_radius=radii,
     )
     return reward(gap, reached, dt), after
 
