@@ -67,7 +67,9 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     assert columns["square, 5 humans"] == ("square", {"humans": 5})
     assert {c.method for c in cells} >= {"hrl", "mono", "sarl", "ppo-laser, guarded", "wait-go", "orca"}
     assert all(c.trained_on == c.scene and c.paper is None for c in cells)
-    results = run_table("resilience", episodes=3, methods=("orca", "wait-go"))
+    assert columns["circle, 10 varied humans"][1]["standing_share"] == 0.2
+    assert columns["square, 20 humans, never clearing"] == ("square", {"humans": 20, "human_regoal": True})
+    results = run_table("resilience", episodes=3, methods=("orca", "wait-go"), columns=tuple(list(columns)[:8]))
     assert len(results) == 2 * 8
     for cell, summary in results:
         assert summary["record"]["world"]["humans"] == cell.world["humans"], cell.column
@@ -77,5 +79,19 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     text = format_table("resilience", results, robot_visible=False)
     assert "| circle, 15 humans | wait-go |" in text and "Average over the grid's columns" in text
     assert f"| orca | {averages['orca']['success']:.3f} |" in text
+    with pytest.raises(ValueError, match="no column 'circle, 50 humans'"):
+        run_table("resilience", episodes=3, columns=("circle, 50 humans",))
+
+
+def test_the_varied_and_never_clearing_columns_build_their_worlds():
+    results = run_table(
+        "resilience",
+        episodes=2,
+        methods=("orca",),
+        columns=("square, 10 varied humans", "circle, 20 humans, never clearing"),
+    )
+    worlds = [s["record"]["world"] for _, s in results]
+    assert worlds[0]["standing_share"] == 0.2 and worlds[0]["human_radius_max"] == 0.4
+    assert worlds[1]["human_regoal"] is True and worlds[1]["humans"] == 20
     out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "table", "4"], capture_output=True, text=True)
     assert out.returncode != 0 and "invalid choice: 4" in out.stderr

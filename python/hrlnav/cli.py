@@ -355,9 +355,15 @@ def cmd_table(args: argparse.Namespace) -> None:
     from hrlnav.evaluation.tables import format_table, run_table, to_json
 
     methods = tuple(args.row) if args.row else None
+    columns = tuple(args.column) if args.column else None
     world = world_flags(args)
     results = run_table(
-        args.number, episodes=args.episodes, robot_visible=args.robot_visible, methods=methods, world=world
+        args.number,
+        episodes=args.episodes,
+        robot_visible=args.robot_visible,
+        methods=methods,
+        world=world,
+        columns=columns,
     )
     print(format_table(args.number, results, args.robot_visible, world))
     if args.json:
@@ -640,6 +646,12 @@ def main(argv: list[str] | None = None) -> None:
         action="append",
         metavar="METHOD",
         help="only this row (repeatable; e.g. --row sarl --row 'sarl, guarded'); default: every row",
+    )
+    tb.add_argument(
+        "--column",
+        action="append",
+        metavar="COLUMN",
+        help="only this column (repeatable; e.g. --column 'circle, 20 humans'); default: every column",
     )
     d = sub.add_parser("demo", help="ORCA circle-crossing demo")
     d.add_argument("--agents", type=int, default=20)

@@ -19,8 +19,9 @@ protection (the paper's figures sit beside these), and ``NAME, guarded`` under t
 shipped hierarchy's guard, so that a row pair compares policies under the same guard.
 
 The resilience grid tests every row, each policy trained on its scene's own crowd, in
-denser crowds of circle and square (``RESILIENCE_CROWDS``); its columns have no paper
-figures, and its text ends with each row's average over the grid.
+denser, varied and never-clearing crowds of circle and square (``RESILIENCE_CROWDS``,
+docs/worlds.md); its columns have no paper figures, and its text ends with each row's
+average over the grid.
 """
 
 from __future__ import annotations
@@ -147,11 +148,19 @@ def _table3() -> list[Cell]:
     ]
 
 
+#: Humans that differ: speeds 1-1.5 m/s, radii 0.3-0.4 m, a fifth of them standing.
+VARIED = {"human_v_pref_max": 1.5, "human_max_speed": 1.5, "human_radius_max": 0.4, "standing_share": 0.2}
+#: Humans that take a new goal at each goal reached, so the crowd never clears.
+NEVER_CLEARING = {"human_regoal": True}
 #: The resilience grid's columns: (column, scene, world settings), each scene's own crowd first.
-RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = tuple(
-    (f"{scene}, {humans} humans", scene, {"humans": humans})
-    for scene in ("circle", "square")
-    for humans in (5, 10, 15, 20)
+RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
+    *((f"{scene}, {n} humans", scene, {"humans": n}) for scene in ("circle", "square") for n in (5, 10, 15, 20)),
+    *((f"{scene}, 10 varied humans", scene, {"humans": 10, **VARIED}) for scene in ("circle", "square")),
+    *(
+        (f"{scene}, {n} humans, never clearing", scene, {"humans": n, **NEVER_CLEARING})
+        for scene in ("circle", "square")
+        for n in (10, 20)
+    ),
 )
 
 
@@ -178,11 +187,12 @@ def run_table(
     robot_visible: bool = False,
     methods: tuple[str, ...] | None = None,
     world: dict[str, Any] | None = None,
+    columns: tuple[str, ...] | None = None,
 ) -> list[tuple[Cell, dict]]:
-    """Evaluates every cell of Table ``number`` (of its rows in ``methods`` only, when
-    given) on ``episodes`` test episodes, in worlds changed by ``world`` (``BatchSim``
-    keywords); returns each cell with its ``Report.summary()`` and ``record()``. A
-    missing shipped policy raises ``ValueError``."""
+    """Evaluates every cell of Table ``number`` (of its rows in ``methods`` and its
+    columns in ``columns`` only, when given) on ``episodes`` test episodes, in worlds
+    changed by ``world`` (``BatchSim`` keywords); returns each cell with its
+    ``Report.summary()`` and ``record()``. A missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
         raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
     cells = TABLES[number][1]()
@@ -194,6 +204,14 @@ def run_table(
                 f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: {', '.join(METHODS)}"
             )
         cells = [c for c in cells if c.method in methods]
+    if columns is not None:
+        known = list(dict.fromkeys(c.column for c in cells))
+        unknown = [c for c in columns if c not in known]
+        if unknown:
+            raise ValueError(
+                f"Table {number} has no column {', '.join(map(repr, unknown))}; its columns: {', '.join(known)}"
+            )
+        cells = [c for c in cells if c.column in columns]
     policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
     results = []
     for c in cells:
