@@ -69,8 +69,16 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     assert all(c.trained_on == c.scene and c.paper is None for c in cells)
     assert columns["circle, 10 varied humans"][1]["standing_share"] == 0.2
     assert columns["square, 20 humans, never clearing"] == ("square", {"humans": 20, "human_regoal": True})
-    results = run_table("resilience", episodes=3, methods=("orca", "wait-go"), columns=tuple(list(columns)[:8]))
+    heard = []
+    results = run_table(
+        "resilience",
+        episodes=3,
+        methods=("orca", "wait-go"),
+        columns=tuple(list(columns)[:8]),
+        on_cell=lambda done, total, cell, s: heard.append((done, total, cell.column)),
+    )
     assert len(results) == 2 * 8
+    assert heard[0] == (1, 16, "circle, 5 humans") and heard[-1][:2] == (16, 16), "each cell is heard as it ends"
     for cell, summary in results:
         assert summary["record"]["world"]["humans"] == cell.world["humans"], cell.column
     averages = grid_average(results)

@@ -364,6 +364,11 @@ def cmd_table(args: argparse.Namespace) -> None:
         methods=methods,
         world=world,
         columns=columns,
+        on_cell=lambda done, total, cell, s: print(
+            f"[{done}/{total}] {cell.column}, {cell.method}: success {s['success']['rate']:.3f}",
+            file=sys.stderr,
+            flush=True,
+        ),
     )
     print(format_table(args.number, results, args.robot_visible, world))
     if args.json:

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from typing import Any
 
 from hrlnav.baselines.orca import OrcaPolicy
@@ -188,11 +189,13 @@ def run_table(
     methods: tuple[str, ...] | None = None,
     world: dict[str, Any] | None = None,
     columns: tuple[str, ...] | None = None,
+    on_cell: Callable[[int, int, Cell, dict], None] | None = None,
 ) -> list[tuple[Cell, dict]]:
     """Evaluates every cell of Table ``number`` (of its rows in ``methods`` and its
     columns in ``columns`` only, when given) on ``episodes`` test episodes, in worlds
     changed by ``world`` (``BatchSim`` keywords); returns each cell with its
-    ``Report.summary()`` and ``record()``. A missing shipped policy raises ``ValueError``."""
+    ``Report.summary()`` and ``record()``; ``on_cell(done, total, cell, summary)`` hears of
+    each as it ends. A missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
         raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
     cells = TABLES[number][1]()
@@ -224,6 +227,8 @@ def run_table(
             **{**c.world, **(world or {})},
         )
         results.append((c, {**report.summary(), "record": report.record()}))
+        if on_cell is not None:
+            on_cell(len(results), len(cells), c, results[-1][1])
     return results
 
 
