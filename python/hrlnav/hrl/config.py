@@ -236,10 +236,10 @@ def _is_settings(value: Any) -> bool:
 _SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
 _COST, _AT_LEAST_0, _AT_LEAST_1 = Range(), Range(0), Range(1)
 _MEMORY = " (a transition holds two 9 x 360 float16 lasers, 13 kB: 1,000,000 is 13 GB)"
-# Every numeric field's range, by ``section.field``. The upper bounds of the fields that
-# size allocations (worlds, memories, batches, threads) keep a typo from asking for terabytes.
 #: The ranges of ``[world]``, which every method's config shares.
 WORLD_RANGES: dict[str, Range] = {"world.size": Range(0, low_open=True), "world.humans": Range(0, 10_000)}
+# Every numeric field's range, by ``section.field``. The upper bounds of the fields that
+# size allocations (worlds, memories, batches, threads) keep a typo from asking for terabytes.
 RANGES: dict[str, Range] = {
     **WORLD_RANGES,
     "guard.orca_safety_margin": _AT_LEAST_0,
