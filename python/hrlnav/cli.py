@@ -639,7 +639,7 @@ def main(argv: list[str] | None = None) -> None:
         type=lambda text: int(text) if text.isdigit() else text,
         choices=[1, 2, 3, "resilience"],
         metavar="{1,2,3,resilience}",
-        help="the paper's table, or resilience: every row in denser crowds",
+        help="the paper's table, or resilience: every row in denser, varied and never-clearing crowds",
     )
     tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
     tb.add_argument("--json", metavar="PATH", help="also write every cell's summary here")

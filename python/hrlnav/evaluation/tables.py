@@ -177,7 +177,10 @@ TABLES: dict[int | str, tuple[str, Any]] = {
     1: ("Table 1: train and test on the same scene (size 8 m)", _table1),
     2: ("Table 2: train on size 8 m, test on another size or scene", _table2),
     3: ("Table 3: concentric, mono-layer vs hierarchical", _table3),
-    "resilience": ("Resilience: each scene's policies in denser crowds (size 8 m)", _resilience),
+    "resilience": (
+        "Resilience: each scene's policies in denser, varied and never-clearing crowds (size 8 m)",
+        _resilience,
+    ),
 }
 
 
