@@ -86,6 +86,8 @@ def test_spread_is_the_sample_std_and_t_interval_of_the_mean():
     half = t_quantile(0.975, 2) * statistics.stdev(values) / math.sqrt(3)
     assert s.ci95 == pytest.approx((s.mean - half, s.mean + half))
     assert spread([0.5]).std is None and spread([0.5]).mean == 0.5
+    wide = [0.978, 0.618, 0.986]  # a rate whose t-interval reaches past 1
+    assert spread(wide).ci95[1] > 1 and spread(wide, within=(0.0, 1.0)).ci95 == (spread(wide).ci95[0], 1.0)
     assert spread([]).mean is None
 
 

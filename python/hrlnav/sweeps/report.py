@@ -42,7 +42,9 @@ class Cell:
     """The shipped policy's metrics on the same episodes (``collect`` with ``shipped``)."""
 
     def spread(self, metric: str) -> Spread:
-        return spread([v for v in self.per_seed[metric].values() if v is not None])
+        """``metric`` over the seeds; a rate's interval within [0, 1]."""
+        within = None if metric == "nav_time" else (0.0, 1.0)
+        return spread([v for v in self.per_seed[metric].values() if v is not None], within)
 
 
 def metric(summary: dict[str, Any], name: str) -> float | None:
@@ -133,7 +135,8 @@ def format_markdown(out: Path, cells: list[Cell]) -> str:
     columns where ``collect`` evaluated them)."""
     shipped = any(c.shipped is not None for c in cells)
     lines = [
-        f"Sweep {Path(out).name}: mean ± standard deviation [95 % t-interval of the mean] over seeds; "
+        f"Sweep {Path(out).name}: mean ± standard deviation [95 % t-interval of the mean, rates' cut to "
+        "[0, 1]] over seeds; "
         "nav time over the seeds whose policy succeeded at least once",
         "",
         "| scene | method | robot | seeds | success | collision | timeout | nav time s | success per seed "
@@ -196,4 +199,7 @@ def to_json(out: Path, cells: list[Cell]) -> str:
                 "shipped": c.shipped,
             }
         )
-    return json.dumps({"sweep": str(Path(out)), "interval": "95 % Student t of the mean", "cells": rows}, indent=2)
+    return json.dumps(
+        {"sweep": str(Path(out)), "interval": "95 % Student t of the mean, a rate's cut to [0, 1]", "cells": rows},
+        indent=2,
+    )

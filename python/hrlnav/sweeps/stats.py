@@ -61,8 +61,9 @@ class Spread:
     ci95: tuple[float, float] | None
 
 
-def spread(values: Sequence[float]) -> Spread:
-    """The spread of ``values`` (one per seed)."""
+def spread(values: Sequence[float], within: tuple[float, float] | None = None) -> Spread:
+    """The spread of ``values`` (one per seed); the interval cut to ``within`` when given
+    (a rate's mean lies in [0, 1], and 3 seeds' t-interval easily reaches past it)."""
     n = len(values)
     if n == 0:
         return Spread(0, None, None, None)
@@ -71,4 +72,7 @@ def spread(values: Sequence[float]) -> Spread:
         return Spread(1, mean, None, None)
     std = math.sqrt(math.fsum((v - mean) ** 2 for v in values) / (n - 1))
     half = t_quantile(0.975, n - 1) * std / math.sqrt(n)
-    return Spread(n, mean, std, (mean - half, mean + half))
+    low, high = mean - half, mean + half
+    if within is not None:
+        low, high = max(low, within[0]), min(high, within[1])
+    return Spread(n, mean, std, (low, high))
