@@ -87,6 +87,9 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     text = format_table("resilience", results, robot_visible=False)
     assert "| circle, 15 humans | wait-go |" in text and "Average over the grid's columns" in text
     assert f"| orca | {averages['orca']['success']:.3f} |" in text
+    wait_go = next(s for c, s in results if c.column == "square, 20 humans" and c.method == "wait-go")
+    shares = f"{wait_go['success']['rate']:.2f} ({wait_go['collision']['rate']:.2f}, {wait_go['timeout']['rate']:.2f})"
+    assert "| column | wait-go | orca |" in text and "| square, 20 humans | " in text and shares in text
     with pytest.raises(ValueError, match="no column 'circle, 50 humans'"):
         run_table("resilience", episodes=3, columns=("circle, 50 humans",))
 

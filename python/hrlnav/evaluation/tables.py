@@ -299,7 +299,27 @@ def format_table(
         ]
         for method, shares in grid_average(results).items():
             lines.append(f"| {method} | " + " | ".join(f"{shares[o]:.3f}" for o in OUTCOMES) + " |")
+        lines += ["", "Success by column (collision, timeout):", "", *success_grid(results)]
     return "\n".join(lines)
+
+
+def success_grid(results: list[tuple[Cell, dict]]) -> list[str]:
+    """Markdown lines: a row per column, a column per method, each cell its success
+    (collision, timeout), so that a grid reads at a glance."""
+    methods = list(dict.fromkeys(c.method for c, _ in results))
+    by_column: dict[str, dict[str, dict]] = {}
+    for cell, summary in results:
+        by_column.setdefault(cell.column, {})[cell.method] = summary
+    lines = ["| column | " + " | ".join(methods) + " |", "|---" * (len(methods) + 1) + "|"]
+    for column, row in by_column.items():
+        texts = [
+            "-"
+            if m not in row
+            else f"{row[m]['success']['rate']:.2f} ({row[m]['collision']['rate']:.2f}, {row[m]['timeout']['rate']:.2f})"
+            for m in methods
+        ]
+        lines.append(f"| {column} | " + " | ".join(texts) + " |")
+    return lines
 
 
 OUTCOMES = ("success", "collision", "timeout")
