@@ -225,6 +225,7 @@ def test_eval_reaches_any_world_setting_and_its_json_is_enough_to_rerun_it(tmp_p
         (["--world", "size=4"], "use --size"),
         (["--world", "no_such_setting=1"], "no_such_setting"),
         (["--humans", "-1"], "humans"),
+        (["--world", "orca_safety_margin=0.1"], "guard.orca_safety_margin"),  # the guard's, not the world's
     ],
 )
 def test_bad_world_flags_are_named(flags, message):

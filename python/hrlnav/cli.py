@@ -143,19 +143,19 @@ def world_pairs(items: list[str], own_flags: tuple[str, ...]) -> dict[str, Any]:
 
 def world_flags(args: argparse.Namespace) -> dict[str, Any]:
     """The world settings of ``--world KEY=VALUE`` and ``--humans N``: ``BatchSim``
-    keywords, which ``BatchSim`` checks by name when the policy runs."""
-    world = world_pairs(args.world, ("scene", "size", "robot_visible", "stream", "seed", "humans"))
-    if args.humans is not None:
-        world["humans"] = args.humans
-    if world:
-        from hrlnav.sim.batch import BatchSim
+    keywords, checked as a training config's ``[world]`` is (``World.check``)."""
+    from hrlnav.hrl.config import World
 
-        scene = getattr(args, "scene", "circle")  # table: every scene takes the same keywords
-        try:
-            BatchSim(scene, 1, size=getattr(args, "size", 8.0), **world)
-        except (TypeError, ValueError) as bad:
-            raise SystemExit(f"error: {' '.join(str(bad).split())}") from None
-    return world
+    settings = world_pairs(args.world, ("scene", "size", "robot_visible", "stream", "seed", "humans"))
+    if args.humans is None and not settings:
+        return {}
+    scene = getattr(args, "scene", "circle")  # table: every scene takes the same keywords
+    world = World(scene, getattr(args, "size", 8.0), humans=args.humans, settings=settings)
+    try:
+        world.check()
+    except ValueError as bad:
+        raise SystemExit(f"error: {bad}") from None
+    return {**({} if args.humans is None else {"humans": args.humans}), **settings}
 
 
 def episode_world(args: argparse.Namespace) -> dict[str, Any]:

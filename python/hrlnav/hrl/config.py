@@ -355,7 +355,7 @@ class Sectioned:
             section, leaf = name.split(".")
             value = _coerce(name, value, types[name], source, typed)
             if isinstance(value, dict):  # a table of settings: these ones change, the others stay
-                value = {**self.get(name), **changes.get(section, {}).get(leaf, {}), **value}
+                value = {**self.get(name), **value}
             changes.setdefault(section, {})[leaf] = value
         out = dataclasses.replace(
             self,  # type: ignore[type-var]  # every Sectioned subclass is a dataclass
