@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from hrlnav import BatchSim
+from hrlnav.sim.batch import SCENES
 
 GOLDEN = json.loads((pathlib.Path(__file__).parent / "golden" / "crowdsim_scenarios.json").read_text())
 OUTCOMES = {"none": "running", "success": "success", "collision": "collision", "timeout": "timeout"}
@@ -81,5 +82,5 @@ def test_python_reproduces_the_golden_scenario(case):
 def test_the_golden_file_covers_every_scene_and_stream():
     scenes = {c["scenario"]["scene"] for c in GOLDEN["cases"]}
     streams = {c["scenario"]["stream"] for c in GOLDEN["cases"]}
-    assert scenes == {"squeeze", "circle", "square", "concentric"}
+    assert scenes == set(SCENES)
     assert streams == {"train", "val", "test"}

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from hrlnav.sim.batch import SCENES
 from hrlnav.sim.orca import Simulator
 
 
@@ -588,9 +589,7 @@ def main(argv: list[str] | None = None) -> None:
             "bits on every run",
         )
         world = e.add_argument_group("world")
-        world.add_argument(
-            "--scene", default="circle", choices=["squeeze", "circle", "square", "concentric"], help="the scene"
-        )
+        world.add_argument("--scene", default="circle", choices=SCENES, help="the scene")
         world.add_argument("--size", type=float, default=8.0, help="scene size in metres")
         world.add_argument("--stream", default="test", choices=["train", "val", "test"], help="the episodes' seeds")
         world.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")

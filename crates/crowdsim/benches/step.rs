@@ -1,6 +1,6 @@
 //! Env-steps per second of a batch with the full 9 x 360 observation in the low-level
-//! frame (SPEC's circle, and with 20 humans the crowd fields on: `crowd20`), and the
-//! laser alone. Run: `cargo bench -p crowdsim`.
+//! frame (SPEC's circle; with 20 humans the crowd fields on: `crowd20`; 20 humans among
+//! the pillars scene's 20 obstacle edges: `pillars20`), and the laser alone. Run: `cargo bench -p crowdsim`.
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -25,6 +25,14 @@ fn crowd(humans: usize) -> SceneConfig {
     config
 }
 
+/// The pillars scene (5 square pillars, 20 edges) with `humans` never-clearing walkers.
+fn pillars(humans: usize) -> SceneConfig {
+    let mut config = SceneConfig::new("pillars").unwrap();
+    config.humans = humans;
+    config.human_regoal = true;
+    config
+}
+
 /// The golden files' action rule: full speed straight at the final goal.
 fn toward_goals(batch: &Batch, actions: &mut [f32]) {
     for (w, a) in batch.worlds().iter().zip(actions.chunks_exact_mut(2)) {
@@ -37,7 +45,12 @@ fn toward_goals(batch: &Batch, actions: &mut [f32]) {
 fn env_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("env_step_full_obs");
     let _ = group.measurement_time(Duration::from_secs(4)).warm_up_time(Duration::from_secs(1));
-    let worlds = [("circle", 5usize, circle(5)), ("circle", 20, circle(20)), ("crowd", 20, crowd(20))];
+    let worlds = [
+        ("circle", 5usize, circle(5)),
+        ("circle", 20, circle(20)),
+        ("crowd", 20, crowd(20)),
+        ("pillars", 20, pillars(20)),
+    ];
     for (name, humans, config) in worlds {
         for &b in &[1usize, 64] {
             let _ = group.throughput(Throughput::Elements(b as u64));

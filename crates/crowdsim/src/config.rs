@@ -10,7 +10,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 
-/// The four scenes of SPEC section 2.
+/// The four scenes of SPEC section 2, and three with static obstacles beyond it
+/// (docs/worlds.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SceneKind {
@@ -22,11 +23,25 @@ pub enum SceneKind {
     Square,
     /// Robot crossing a circle of twice the size; humans crossing an inner and an outer circle.
     Concentric,
+    /// Robot walking up a corridor while humans cross it along another, between four blocks.
+    Crossing,
+    /// Robot and humans crossing a circle split by a wall with one door.
+    Doorway,
+    /// Square's starts and goals among five square pillars.
+    Pillars,
 }
 
 impl SceneKind {
     /// Every scene, in SPEC's order.
-    pub const ALL: [SceneKind; 4] = [SceneKind::Squeeze, SceneKind::Circle, SceneKind::Square, SceneKind::Concentric];
+    pub const ALL: [SceneKind; 7] = [
+        SceneKind::Squeeze,
+        SceneKind::Circle,
+        SceneKind::Square,
+        SceneKind::Concentric,
+        SceneKind::Crossing,
+        SceneKind::Doorway,
+        SceneKind::Pillars,
+    ];
 
     /// The scene's name, as used in scenario names and configs.
     pub fn name(self) -> &'static str {
@@ -35,14 +50,18 @@ impl SceneKind {
             SceneKind::Circle => "circle",
             SceneKind::Square => "square",
             SceneKind::Concentric => "concentric",
+            SceneKind::Crossing => "crossing",
+            SceneKind::Doorway => "doorway",
+            SceneKind::Pillars => "pillars",
         }
     }
 
-    /// SPEC's human count for the scene (concentric: 5 inner plus 5 outer).
+    /// SPEC's human count for the scene (concentric: 5 inner plus 5 outer; the obstacle
+    /// scenes take circle's and square's 5).
     pub fn default_humans(self) -> usize {
         match self {
             SceneKind::Squeeze => 1,
-            SceneKind::Circle | SceneKind::Square => 5,
+            SceneKind::Circle | SceneKind::Square | SceneKind::Crossing | SceneKind::Doorway | SceneKind::Pillars => 5,
             SceneKind::Concentric => 10,
         }
     }
@@ -122,6 +141,11 @@ macro_rules! scene_config {
         pub struct SceneConfig {
             /// Which scene lays out starts and goals.
             pub scene: SceneKind,
+            /// Static obstacles, each a closed ring (see [`crate::Ring`]); `None` means
+            /// the scene's own ([`crate::scene_obstacles`]: none in SPEC's four scenes).
+            /// Checked by [`SceneConfig::validate`].
+            #[serde(default)]
+            pub obstacles: Option<Vec<crate::Ring>>,
             $(
                 $(#[doc = $doc])*
                 #[doc = ""]
@@ -133,7 +157,7 @@ macro_rules! scene_config {
         impl SceneConfig {
             /// SPEC's defaults for `scene`.
             pub fn for_scene($scene: SceneKind) -> Self {
-                SceneConfig { scene: $scene, $($name: $default,)* }
+                SceneConfig { scene: $scene, obstacles: None, $($name: $default,)* }
             }
 
             /// The names [`SceneConfig::set`] accepts (and `scene`), in declaration order.
@@ -275,7 +299,7 @@ scene_config! {
         max_neighbors: usize = 10, [count, 0, 1000];
         /// ORCA time horizon for agents (s).
         time_horizon: f64 = 5.0, [closed, 1e-3, 1e3];
-        /// ORCA time horizon for obstacles (s); scenes have none, kept for completeness.
+        /// ORCA time horizon for obstacles (s): how far ahead humans and the guard avoid walls.
         time_horizon_obst: f64 = 5.0, [closed, 1e-3, 1e3];
         /// Human maximum speed (m/s).
         human_max_speed: f64 = 1.0, [closed, 0.0, 1e3];
@@ -481,6 +505,11 @@ impl SceneConfig {
         self.inner_humans.unwrap_or(self.humans - self.humans / 2)
     }
 
+    /// The world's obstacle rings: `obstacles`, or the scene's own.
+    pub fn effective_obstacles(&self) -> Vec<crate::Ring> {
+        self.obstacles.clone().unwrap_or_else(|| crate::scene_obstacles(self.scene, self.size))
+    }
+
     /// Square's minimum robot travel: `min_robot_travel`, or `size / 4`.
     pub fn effective_min_robot_travel(&self) -> f64 {
         self.min_robot_travel.unwrap_or(self.size / 4.0)
@@ -534,12 +563,22 @@ impl SceneConfig {
     /// rules between fields: `inner_humans <= humans`, `human_v_pref <=
     /// human_v_pref_max <= human_max_speed`, `human_radius <= human_radius_max`,
     /// `min_robot_travel < size * sqrt(2)`, and at most [`MAX_EPISODE_STEPS`] steps of
-    /// `dt` in the time limit.
+    /// `dt` in the time limit; then the obstacles ([`crate::Obstacles::new`]).
     ///
     /// # Errors
-    /// The first offending field as [`SimError::InvalidField`].
+    /// The first offending field as [`SimError::InvalidField`], a bad polygon as
+    /// [`SimError::InvalidObstacle`].
     pub fn validate(&self) -> Result<(), SimError> {
         self.check_ranges()?;
+        self.check_rules()?;
+        if let Some(rings) = &self.obstacles {
+            let _ = crate::Obstacles::new(rings)?;
+        }
+        Ok(())
+    }
+
+    /// The rules between scalar fields (see [`SceneConfig::validate`]).
+    fn check_rules(&self) -> Result<(), SimError> {
         if let Some(inner) = self.inner_humans {
             if inner > self.humans {
                 return Err(invalid("inner_humans", inner, "<= humans"));

@@ -15,7 +15,7 @@ pub enum SimError {
         /// What would have been accepted.
         expected: &'static str,
     },
-    /// A scene name that is none of `squeeze`, `circle`, `square`, `concentric`.
+    /// A scene name that is none of [`crate::SceneKind::ALL`].
     UnknownScene {
         /// The name given.
         name: String,
@@ -78,6 +78,13 @@ pub enum SimError {
     },
     /// [`crate::World::step`] was called after the episode ended; reset it first.
     EpisodeOver,
+    /// An obstacle polygon that is not a closed, simple ring of finite vertices.
+    InvalidObstacle {
+        /// Its index in the config's `obstacles`.
+        polygon: usize,
+        /// What is wrong with it (naming the vertex or edges).
+        problem: String,
+    },
 }
 
 impl SimError {
@@ -93,6 +100,7 @@ impl SimError {
             SimError::UnknownStream { .. } => Some("stream"),
             SimError::UnknownField { name } => Some(name),
             SimError::EnvIndex { .. } => Some("env"),
+            SimError::InvalidObstacle { .. } => Some("obstacles"),
             SimError::EpisodeOver => None,
         }
     }
@@ -105,7 +113,8 @@ impl fmt::Display for SimError {
                 write!(f, "{field} must be {expected}, got {value}")
             }
             SimError::UnknownScene { name } => {
-                write!(f, "scene: unknown name {name:?}; expected one of squeeze, circle, square, concentric")
+                let names: Vec<&str> = crate::SceneKind::ALL.iter().map(|k| k.name()).collect();
+                write!(f, "scene: unknown name {name:?}; expected one of {}", names.join(", "))
             }
             SimError::UnknownStream { name } => {
                 write!(f, "stream: unknown name {name:?}; expected one of train, val, test")
@@ -115,6 +124,11 @@ impl fmt::Display for SimError {
                 f,
                 "min_robot_travel: no robot start and goal that far apart in {tries} tries \
                  (placed {placed} of {requested}); lower min_robot_travel or raise size"
+            ),
+            SimError::TooDense { field, requested, tries, .. } if *field == "obstacles" => write!(
+                f,
+                "obstacles: no robot start and goal clear of the obstacles in {tries} tries \
+                 (placed 0 of {requested}); move the obstacles or change size"
             ),
             SimError::TooDense { field, placed, requested, tries } => write!(
                 f,
@@ -135,6 +149,7 @@ impl fmt::Display for SimError {
                 write!(f, "env index {index} out of range: there are {count} envs")
             }
             SimError::EpisodeOver => write!(f, "the episode has ended: reset the world before stepping"),
+            SimError::InvalidObstacle { polygon, problem } => write!(f, "obstacles[{polygon}]: {problem}"),
         }
     }
 }

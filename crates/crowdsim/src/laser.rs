@@ -1,8 +1,13 @@
-//! A 360-beam laser against discs, exact and culled.
+//! A 360-beam laser against discs and segments, exact and culled.
 //!
 //! Beam `k` leaves the origin at `k` degrees counter-clockwise from local `+y`, i.e.
-//! along `(-sin k°, cos k°)`. A beam reads the distance to the first disc it meets, or
-//! the range when it meets none within the range; from inside a disc every beam reads 0.
+//! along `(-sin k°, cos k°)`. A beam reads the distance to the first disc or segment it
+//! meets, or the range when it meets none within the range; from inside a disc every
+//! beam reads 0.
+
+use parry2d_f64::math::{Point, Vector};
+use parry2d_f64::query::{Ray, RayCast};
+use parry2d_f64::shape::Segment;
 
 use crate::Vec2;
 
@@ -178,6 +183,35 @@ pub fn scan_discs(discs: impl IntoIterator<Item = (Vec2, f64)>, range: f64, out:
             cast_run(x, y, gap, 0, end - BEAMS, out);
         }
     }
+}
+
+/// Lowers the readings of the beams that meet the segment from local `a` to local `b`
+/// within `range` to their hit distance (`parry`'s ray cast, endpoints included, a ray
+/// along the segment hitting its nearer end), rounded once to `f32`.
+///
+/// # Performance
+/// Only the beams between the endpoints' bearings (plus [`ANGLE_SLACK_DEG`] each side)
+/// are cast; a segment through or nearly through the origin, whose bearings are half a
+/// turn apart, gets every beam.
+pub(crate) fn cast_segment(a: Vec2, b: Vec2, range: f64, out: &mut [f32]) {
+    let segment = Segment::new(Point::new(a.x, a.y), Point::new(b.x, b.y));
+    let mut cast = |k: usize| {
+        let ray = Ray::new(Point::origin(), Vector::new(BEAM_X[k], BEAM_Y[k]));
+        if let Some(t) = segment.cast_local_ray(&ray, range, true) {
+            if (t as f32) < out[k] {
+                out[k] = t as f32;
+            }
+        }
+    };
+    let from = beam_angle_deg(a.x, a.y);
+    let turn = (beam_angle_deg(b.x, b.y) - from + 540.0).rem_euclid(360.0) - 180.0;
+    if turn.abs() > 179.0 {
+        (0..BEAMS).for_each(cast);
+        return;
+    }
+    let lo = ceil_i64(from.min(from + turn) - ANGLE_SLACK_DEG);
+    let hi = floor_i64(from.max(from + turn) + ANGLE_SLACK_DEG);
+    (lo..=hi).for_each(|k| cast(k.rem_euclid(BEAMS as i64) as usize));
 }
 
 /// Extra angle (degrees) added to each side of a disc's cone, beyond the approximation

@@ -1,7 +1,7 @@
 //! Deterministic crowd simulation for robot navigation among moving people.
 //!
 //! One robot and N ORCA-driven humans ([`World`]) in the four scenes of the hrlnav
-//! spec ([`SceneKind`]), observed through a 9 x 360 laser and a 5-number vector in a
+//! spec and three with static obstacles ([`SceneKind`], [`Obstacles`]), observed through a 9 x 360 laser and a 5-number vector in a
 //! local frame ([`render`]), scored by the hierarchy's rewards ([`low_level_reward`],
 //! [`OptionSummary`]) and per-episode metrics ([`EpisodeMetrics`]), and stepped B at a
 //! time through flat buffers ([`Batch`]). Every random draw comes from one PCG64
@@ -35,6 +35,7 @@ mod frame;
 mod laser;
 mod metrics;
 mod observation;
+mod obstacles;
 mod reward;
 mod rng;
 mod scenario;
@@ -54,10 +55,14 @@ pub use metrics::{EpisodeMetrics, Outcome};
 pub use observation::{
     render, History, ObservationInput, CHANNELS, HISTORY_FRAMES, LASER_LEN, PREDICTED_FRAMES, VECTOR_LEN,
 };
+pub use obstacles::{Obstacles, Ring, MAX_OBSTACLE_COORDINATE, MAX_OBSTACLE_VERTICES};
 pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, OptionTracker};
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};
-pub use scene::{generate, next_goal, Layout, MAX_LAYOUT_CHECKS};
+pub use scene::{
+    generate, next_goal, scene_obstacles, Layout, CROSSING_HALF_WIDTH, DOOR_HALF_WIDTH, MAX_LAYOUT_CHECKS, PILLAR_SIDE,
+    WALL_HALF_THICKNESS,
+};
 pub use world::{StepResult, World, MAX_INPUT_COORDINATE};
 
 /// The 2-D vector type used throughout (the `orca` crate's).

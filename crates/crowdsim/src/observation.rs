@@ -3,6 +3,7 @@
 
 use crate::frame::LocalFrame;
 use crate::laser::{scan_discs, BEAMS};
+use crate::obstacles::Obstacles;
 use crate::Vec2;
 
 /// Frames of human positions kept: steps `t-5 ..= t`.
@@ -71,6 +72,8 @@ pub struct ObservationInput<'a> {
     /// The humans now; their velocities give the predicted frames, their ORCA radii
     /// the discs the laser sees.
     pub humans: &'a [orca::Agent],
+    /// The static obstacles, the same in every channel.
+    pub obstacles: &'a Obstacles,
     /// Seconds per step, for the predicted frames.
     pub dt: f64,
     /// Laser range.
@@ -82,7 +85,8 @@ pub struct ObservationInput<'a> {
 /// # Arguments
 /// * `laser` - [`LASER_LEN`] floats, channel-major: channel `c` is
 ///   `laser[c * BEAMS..(c + 1) * BEAMS]`; channels `0..6` are the frames at `t-5..=t`,
-///   `6..9` the predictions `p + k * dt * v` for `k = 1, 2, 3`.
+///   `6..9` the predictions `p + k * dt * v` for `k = 1, 2, 3`; every channel also
+///   sees the obstacles.
 /// * `vector` - [`VECTOR_LEN`] floats.
 ///
 /// # Performance
@@ -106,6 +110,15 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
             input.laser_range,
             &mut laser[c * BEAMS..(c + 1) * BEAMS],
         );
+    }
+    if !input.obstacles.is_empty() {
+        let mut walls = [input.laser_range as f32; BEAMS];
+        input.obstacles.scan(&frame, input.laser_range, &mut walls);
+        for channel in laser[..CHANNELS * BEAMS].chunks_exact_mut(BEAMS) {
+            for (o, &w) in channel.iter_mut().zip(&walls) {
+                *o = o.min(w);
+            }
+        }
     }
     let target = frame.point_to_local(input.target);
     let velocity = frame.vector_to_local(input.robot_velocity);

@@ -1,10 +1,64 @@
-//! Starts and goals of the four scenes (SPEC section 2), drawn from the scenario's
-//! generator by bounded rejection sampling, and each scene's rule for a human's next
-//! goal once it arrives (`human_regoal`).
+//! Starts and goals of the four scenes (SPEC section 2) and of the three obstacle
+//! scenes (docs/worlds.md), drawn from the scenario's generator by bounded rejection
+//! sampling, each scene's rule for a human's next goal once it arrives
+//! (`human_regoal`), and the obstacle scenes' walls and pillars.
 
 use crate::crowd::{draw_radii, draw_standing, draw_v_prefs};
+use crate::obstacles::{Obstacles, Ring};
 use crate::rng::SimRng;
 use crate::{SceneConfig, SceneKind, SimError, Vec2};
+
+/// Crossing: the corridors' half-width as a share of `size` (1.5 m at 8 m).
+pub const CROSSING_HALF_WIDTH: f64 = 3.0 / 16.0;
+/// Doorway: the door's half-width as a share of `size` (1 m at 8 m: a robot and a
+/// human pass side by side, two humans hardly).
+pub const DOOR_HALF_WIDTH: f64 = 1.0 / 8.0;
+/// Doorway: the wall's half-thickness as a share of `size` (0.1 m at 8 m).
+pub const WALL_HALF_THICKNESS: f64 = 1.0 / 80.0;
+/// Pillars: each pillar's side as a share of `size` (0.6 m at 8 m).
+pub const PILLAR_SIDE: f64 = 0.075;
+/// Doorway: the smallest `|sin|` of the angle between a start's direction and the wall,
+/// so that nobody starts walking along it (30 degrees).
+const DOORWAY_MIN_SIN: f64 = 0.5;
+
+/// The scene's own obstacles at `size`, as closed counter-clockwise rings: none in
+/// SPEC's four scenes; crossing's four corner blocks reaching `size` out along both
+/// axes, leaving corridors of half-width `CROSSING_HALF_WIDTH * size` between them, doorway's wall along the
+/// x axis from `-size` to `size` with a door at the centre, pillars' five squares at
+/// the centre and at `(±size/4, ±size/4)`.
+pub fn scene_obstacles(scene: SceneKind, size: f64) -> Vec<Ring> {
+    match scene {
+        SceneKind::Squeeze | SceneKind::Circle | SceneKind::Square | SceneKind::Concentric => Vec::new(),
+        SceneKind::Crossing => {
+            let a = CROSSING_HALF_WIDTH * size;
+            [(1.0, 1.0), (-1.0, 1.0), (-1.0, -1.0), (1.0, -1.0)]
+                .iter()
+                .map(|&(sx, sy): &(f64, f64)| {
+                    let (x0, x1) = if sx > 0.0 { (a, size) } else { (-size, -a) };
+                    let (y0, y1) = if sy > 0.0 { (a, size) } else { (-size, -a) };
+                    rectangle(x0, y0, x1, y1)
+                })
+                .collect()
+        }
+        SceneKind::Doorway => {
+            let (door, t) = (DOOR_HALF_WIDTH * size, WALL_HALF_THICKNESS * size);
+            vec![rectangle(-size, -t, -door, t), rectangle(door, -t, size, t)]
+        }
+        SceneKind::Pillars => {
+            let half = 0.5 * PILLAR_SIDE * size;
+            let q = 0.25 * size;
+            [(0.0, 0.0), (q, q), (-q, q), (-q, -q), (q, -q)]
+                .iter()
+                .map(|&(x, y)| rectangle(x - half, y - half, x + half, y + half))
+                .collect()
+        }
+    }
+}
+
+/// The closed counter-clockwise ring of the rectangle `[x0, x1] x [y0, y1]`.
+fn rectangle(x0: f64, y0: f64, x1: f64, y1: f64) -> Ring {
+    vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]]
+}
 
 /// Where everybody starts and is going, and how each human walks.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,7 +79,7 @@ pub struct Layout {
     pub human_standing: Vec<bool>,
 }
 
-/// Draws the layout of `config`'s scene.
+/// Draws the layout of `config`'s scene among `obstacles` (the config's, validated).
 ///
 /// Draw order (part of the determinism contract): each human's radius in index order
 /// (only with `human_radius_max`); the robot; each human in index order (concentric:
@@ -43,12 +97,23 @@ pub struct Layout {
 /// so it does once the layout has spent [`MAX_LAYOUT_CHECKS`] separation checks in all
 /// (each try checks every agent placed before it), so that no config makes it hang.
 ///
+/// Obstacles: a start or goal is also rejected while its disc, grown by
+/// `separation_margin`, reaches an obstacle (the robot too, which without obstacles is
+/// never rejected on a circle). Crossing: the robot starts at `(uniform(-a/2, a/2),
+/// -size/2)` and ends at `(uniform(-a/2, a/2), size/2)` (`a` the corridor's
+/// half-width); a human draws a side `s = ±1` (`next_f64() < 0.5` for `+1`), then starts
+/// at `(s * uniform(a, size), uniform(-w, w))` and ends at `(-s * uniform(a, size),
+/// uniform(-w, w))`, `w = max(a - r - separation_margin, 0)`. Doorway: circle's rules,
+/// a try rejected while its unit vector's `|y| < 0.5` (starts within 30 degrees of the
+/// wall). Pillars: square's rules.
+///
 /// # Errors
 /// [`SimError::TooDense`] when some agent cannot be placed.
-pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimError> {
+pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Result<Layout, SimError> {
     let radii = draw_radii(config, rng);
     let mut placer = Placer {
         config,
+        obstacles,
         checks: 0,
         starts: Vec::with_capacity(config.humans + 1),
         goals: Vec::with_capacity(config.humans + 1),
@@ -56,13 +121,14 @@ pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimErr
     };
     let half = 0.5 * config.size;
     match config.scene {
-        SceneKind::Squeeze | SceneKind::Circle => {
-            placer.robot_on_circle(rng, half);
+        SceneKind::Squeeze | SceneKind::Circle | SceneKind::Doorway => {
+            let min_sin = if config.scene == SceneKind::Doorway { DOORWAY_MIN_SIN } else { 0.0 };
+            placer.robot_on_circle(rng, half, min_sin)?;
             for &radius in &radii {
-                placer.human_on_circle(rng, half, radius)?;
+                placer.human_on_circle(rng, half, radius, min_sin)?;
             }
         }
-        SceneKind::Square => {
+        SceneKind::Square | SceneKind::Pillars => {
             placer.robot_in_square(rng, half)?;
             for &radius in &radii {
                 placer.human_in_square(rng, half, radius)?;
@@ -70,10 +136,16 @@ pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimErr
         }
         SceneKind::Concentric => {
             // The robot crosses the outer circle (diameter 2 * size).
-            placer.robot_on_circle(rng, config.size);
+            placer.robot_on_circle(rng, config.size, 0.0)?;
             let inner = config.effective_inner_humans();
             for (i, &radius) in radii.iter().enumerate() {
-                placer.human_on_circle(rng, if i < inner { half } else { config.size }, radius)?;
+                placer.human_on_circle(rng, if i < inner { half } else { config.size }, radius, 0.0)?;
+            }
+        }
+        SceneKind::Crossing => {
+            placer.robot_in_crossing(rng, half)?;
+            for &radius in &radii {
+                placer.human_in_crossing(rng, config.size, radius)?;
             }
         }
     }
@@ -97,22 +169,62 @@ pub fn generate(config: &SceneConfig, rng: &mut SimRng) -> Result<Layout, SimErr
     })
 }
 
-/// Human `index`'s next goal once it has reached its current one (`human_regoal`): its
-/// scene's goal rule without the layout's separation checks, since goals only steer
-/// and ORCA keeps the walkers apart. Squeeze and circle: a uniform point on the circle,
-/// `(size / 2) * unit_vector()` (2 draws per try, see [`SimRng::unit_vector`]);
-/// concentric: the same on the human's own circle (inner: diameter `size`, outer:
-/// `2 * size`); square: `x, y` each `uniform(-size/2, size/2)` (2 draws).
-pub fn next_goal(config: &SceneConfig, index: usize, rng: &mut SimRng) -> Vec2 {
+/// Human `index`'s next goal once it has reached its current one (`human_regoal`) at
+/// `position` with its `radius`: its scene's goal rule without the layout's separation
+/// checks, since goals only steer and ORCA keeps the walkers apart. Squeeze and circle:
+/// a uniform point on the circle, `(size / 2) * unit_vector()` (2 draws per try, see
+/// [`SimRng::unit_vector`]); concentric: the same on the human's own circle (inner:
+/// diameter `size`, outer: `2 * size`); square and pillars: `x, y` each
+/// `uniform(-size/2, size/2)` (2 draws); crossing: the layout's goal rule toward the
+/// side away from `position.x`; doorway: circle's, on the wall's other side from
+/// `position.y`, tries with `|y| < 0.5` redrawn. Among obstacles a goal whose disc
+/// (grown by `separation_margin`) reaches one is redrawn, up to `max_tries` tries, the
+/// last try kept.
+pub fn next_goal(
+    config: &SceneConfig,
+    obstacles: &Obstacles,
+    index: usize,
+    position: Vec2,
+    radius: f64,
+    rng: &mut SimRng,
+) -> Vec2 {
     let half = 0.5 * config.size;
-    match config.scene {
-        SceneKind::Squeeze | SceneKind::Circle => half * rng.unit_vector(),
-        SceneKind::Concentric => {
-            let rho = if index < config.effective_inner_humans() { half } else { config.size };
-            rho * rng.unit_vector()
+    let clear = |goal: Vec2| obstacles.clearance(goal) >= radius + config.separation_margin;
+    let mut goal = Vec2::zeros();
+    for _ in 0..config.max_tries {
+        goal = match config.scene {
+            SceneKind::Squeeze | SceneKind::Circle => half * rng.unit_vector(),
+            SceneKind::Concentric => {
+                let rho = if index < config.effective_inner_humans() { half } else { config.size };
+                rho * rng.unit_vector()
+            }
+            SceneKind::Square | SceneKind::Pillars => Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)),
+            SceneKind::Crossing => {
+                let (a, w) = crossing_bounds(config, radius);
+                let side = if position.x > 0.0 { -1.0 } else { 1.0 };
+                Vec2::new(side * rng.uniform(a, config.size), rng.uniform(-w, w))
+            }
+            SceneKind::Doorway => {
+                let u = rng.unit_vector();
+                if u.y.abs() < DOORWAY_MIN_SIN {
+                    continue;
+                }
+                let side = if position.y > 0.0 { -1.0 } else { 1.0 };
+                half * Vec2::new(u.x, side * u.y.abs())
+            }
+        };
+        if obstacles.is_empty() || clear(goal) {
+            break;
         }
-        SceneKind::Square => Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)),
     }
+    goal
+}
+
+/// Crossing's corridor half-width `a` and the half-width `w` of the band a disc of
+/// `radius` starts and ends in (at least 0).
+fn crossing_bounds(config: &SceneConfig, radius: f64) -> (f64, f64) {
+    let a = CROSSING_HALF_WIDTH * config.size;
+    (a, (a - radius - config.separation_margin).max(0.0))
 }
 
 /// Most start/goal separation checks one layout may spend (a few seconds): bounds the
@@ -122,6 +234,7 @@ pub const MAX_LAYOUT_CHECKS: u64 = 1_000_000_000;
 
 struct Placer<'a> {
     config: &'a SceneConfig,
+    obstacles: &'a Obstacles,
     /// Separation checks spent so far (see [`MAX_LAYOUT_CHECKS`]).
     checks: u64,
     starts: Vec<Vec2>,
@@ -135,8 +248,19 @@ impl Placer<'_> {
         self.checks > MAX_LAYOUT_CHECKS
     }
 
+    /// Whether a disc of `radius` at both `start` and `goal`, grown by the margin, keeps
+    /// clear of every obstacle (always true without any).
+    fn clear_of_obstacles(&self, start: Vec2, goal: Vec2, radius: f64) -> bool {
+        let reach = radius + self.config.separation_margin;
+        self.obstacles.is_empty()
+            || (self.obstacles.clearance(start) >= reach && self.obstacles.clearance(goal) >= reach)
+    }
+
     fn fits(&mut self, start: Vec2, goal: Vec2, radius: f64) -> bool {
         self.checks += self.starts.len() as u64;
+        if !self.clear_of_obstacles(start, goal, radius) {
+            return false;
+        }
         let margin = self.config.separation_margin;
         self.starts.iter().zip(&self.goals).zip(&self.radii).all(|((s, g), r)| {
             let min = radius + r + margin;
@@ -155,18 +279,65 @@ impl Placer<'_> {
         SimError::TooDense { field: "humans", placed: self.starts.len(), requested: self.config.humans + 1, tries }
     }
 
-    /// The robot is first, so nothing can reject it: exactly on the circle, goal at the antipode.
-    fn robot_on_circle(&mut self, rng: &mut SimRng, rho: f64) {
-        let start = rho * rng.unit_vector();
-        self.accept(start, -start, self.config.robot_radius);
+    fn no_clear_robot(&self) -> SimError {
+        let (requested, tries) = (self.config.humans + 1, self.config.max_tries);
+        SimError::TooDense { field: "obstacles", placed: 0, requested, tries }
+    }
+
+    /// Exactly on the circle, goal at the antipode. The robot is first, so only
+    /// obstacles and `min_sin` (the smallest `|y|` of its unit vector) can reject it.
+    fn robot_on_circle(&mut self, rng: &mut SimRng, rho: f64, min_sin: f64) -> Result<(), SimError> {
+        let radius = self.config.robot_radius;
+        for _ in 0..self.config.max_tries {
+            let u = rng.unit_vector();
+            let start = rho * u;
+            if u.y.abs() >= min_sin && self.clear_of_obstacles(start, -start, radius) {
+                self.accept(start, -start, radius);
+                return Ok(());
+            }
+        }
+        Err(self.no_clear_robot())
+    }
+
+    fn robot_in_crossing(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
+        let a = CROSSING_HALF_WIDTH * self.config.size;
+        let radius = self.config.robot_radius;
+        for _ in 0..self.config.max_tries {
+            let start = Vec2::new(rng.uniform(-0.5 * a, 0.5 * a), -half);
+            let goal = Vec2::new(rng.uniform(-0.5 * a, 0.5 * a), half);
+            if self.clear_of_obstacles(start, goal, radius) {
+                self.accept(start, goal, radius);
+                return Ok(());
+            }
+        }
+        Err(self.no_clear_robot())
+    }
+
+    /// Starts and goals `a..reach` out along the crossing corridor, on opposite sides.
+    fn human_in_crossing(&mut self, rng: &mut SimRng, reach: f64, radius: f64) -> Result<(), SimError> {
+        let (a, w) = crossing_bounds(self.config, radius);
+        for tries in 0..self.config.max_tries {
+            if self.exhausted() {
+                return Err(self.too_dense(tries));
+            }
+            let side = if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
+            let start = Vec2::new(side * rng.uniform(a, reach), rng.uniform(-w, w));
+            let goal = Vec2::new(-side * rng.uniform(a, reach), rng.uniform(-w, w));
+            if self.fits(start, goal, radius) {
+                self.accept(start, goal, radius);
+                return Ok(());
+            }
+        }
+        Err(self.too_dense(self.config.max_tries))
     }
 
     fn robot_in_square(&mut self, rng: &mut SimRng, half: f64) -> Result<(), SimError> {
         let min_travel = self.config.effective_min_robot_travel();
+        let radius = self.config.robot_radius;
         for _ in 0..self.config.max_tries {
             let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
             let goal = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
-            if (goal - start).norm() >= min_travel {
+            if (goal - start).norm() >= min_travel && self.clear_of_obstacles(start, goal, radius) {
                 self.accept(start, goal, self.config.robot_radius);
                 return Ok(());
             }
@@ -174,7 +345,7 @@ impl Placer<'_> {
         Err(SimError::TooDense { field: "min_robot_travel", placed: 0, requested: 1, tries: self.config.max_tries })
     }
 
-    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64, radius: f64) -> Result<(), SimError> {
+    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64, radius: f64, min_sin: f64) -> Result<(), SimError> {
         let noise = self.config.start_noise;
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
@@ -185,7 +356,7 @@ impl Placer<'_> {
             let ny = rng.uniform(-noise, noise);
             let start = rho * u + Vec2::new(nx, ny);
             let goal = -start;
-            if self.fits(start, goal, radius) {
+            if u.y.abs() >= min_sin && self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
             }

@@ -5,6 +5,7 @@ use orca::{compute_new_velocities, Agent, ObstacleSet, Workspace};
 use crate::frame::LocalFrame;
 use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
+use crate::obstacles::Obstacles;
 use crate::reward::{clamp_offset, low_level_reward, with_norm, OptionEnd, OptionSummary, OptionTracker};
 use crate::rng::{Fnv1a64, SimRng};
 use crate::scene::{generate, next_goal, Layout};
@@ -55,7 +56,7 @@ pub struct StepResult {
 /// 3. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
 ///    direction if that is non-zero;
 /// 4. the episode ends on the first of collision (centre distance below the radii's
-///    sum), success (robot centre within `robot_radius` of its goal), timeout
+///    sum, or the robot's centre nearer an obstacle than its radius), success (robot centre within `robot_radius` of its goal), timeout
 ///    (`steps * dt >= time_limit`), checked in that order.
 ///
 /// The sub-goal (initially the final goal) stays fixed in world coordinates until
@@ -80,7 +81,10 @@ pub struct World {
     metrics: EpisodeMetrics,
     d_min: f64,
     history: History,
-    obstacles: ObstacleSet,
+    /// The config's obstacles, for placement, the laser and collisions...
+    walls: Obstacles,
+    /// ...and the same as ORCA's obstacle lines see them.
+    orca_obstacles: ObstacleSet,
     workspace: Workspace,
     new_velocities: Vec<Vec2>,
 }
@@ -92,6 +96,7 @@ impl World {
     /// Any [`SceneConfig::validate`] error, or [`SimError::TooDense`].
     pub fn new(config: SceneConfig, stream: Stream, seed: u64) -> Result<Self, SimError> {
         config.validate()?;
+        let walls = Obstacles::new(&config.effective_obstacles())?;
         let scenario = Scenario::new(&config, stream, seed);
         let mut world = World {
             max_steps: config.max_steps(),
@@ -110,7 +115,8 @@ impl World {
             metrics: EpisodeMetrics::default(),
             d_min: f64::INFINITY,
             history: History::default(),
-            obstacles: ObstacleSet::new(),
+            orca_obstacles: walls.orca_set(),
+            walls,
             workspace: Workspace::new(),
             new_velocities: Vec::with_capacity(config.humans + 1),
             config,
@@ -143,7 +149,7 @@ impl World {
     /// draws, for the episode's own.
     pub(crate) fn layout_of(&self, stream: Stream, seed: u64) -> Result<(Layout, SimRng), SimError> {
         let mut rng = Scenario::new(&self.config, stream, seed).rng();
-        let layout = generate(&self.config, &mut rng)?;
+        let layout = generate(&self.config, &self.walls, &mut rng)?;
         Ok((layout, rng))
     }
 
@@ -223,13 +229,13 @@ impl World {
             let mut d = self.human_goals[i] - agent.position;
             let mut n = d.norm();
             if cfg.human_regoal && n < radius && !self.human_standing[i] {
-                self.human_goals[i] = next_goal(cfg, i, &mut self.rng);
+                self.human_goals[i] = next_goal(cfg, &self.walls, i, agent.position, radius, &mut self.rng);
                 d = self.human_goals[i] - agent.position;
                 n = d.norm();
             }
             agent.pref_velocity = if n < radius { Vec2::zeros() } else { d * (self.human_v_prefs[i] / n) };
         }
-        compute_new_velocities(&self.agents, &self.obstacles, dt, &mut self.workspace, &mut self.new_velocities);
+        compute_new_velocities(&self.agents, &self.orca_obstacles, dt, &mut self.workspace, &mut self.new_velocities);
         if !cfg.orca_protection {
             self.new_velocities[0] = pref;
         }
@@ -245,7 +251,7 @@ impl World {
         self.history.push(self.agents[1..].iter().map(|a| a.position));
 
         self.d_min = self.surface_distance();
-        let collided = self.d_min < 0.0;
+        let collided = self.d_min < 0.0 || self.walls.clearance(robot.position) < cfg.robot_radius;
         let steps = self.metrics.steps + 1;
         let outcome = if collided {
             Outcome::Collision
@@ -388,6 +394,7 @@ impl World {
             goal: self.robot_goal,
             history: &self.history,
             humans: &self.agents[1..],
+            obstacles: &self.walls,
             dt: self.config.dt,
             laser_range: self.config.laser_range,
         };
@@ -466,6 +473,10 @@ impl World {
     /// Simulated seconds since the episode began.
     pub fn time(&self) -> f64 {
         self.metrics.time
+    }
+    /// The world's obstacles (the config's, or its scene's own).
+    pub fn obstacles(&self) -> &Obstacles {
+        &self.walls
     }
     /// Steps since the episode began.
     pub fn steps(&self) -> u32 {

@@ -51,7 +51,7 @@ fn every_crowd_field_at_its_default_reproduces_the_golden_worlds() {
         assert_eq!(got, case["after"]["digest"].as_str().unwrap(), "{}", case["name"]);
         checked += 1;
     }
-    assert_eq!(checked, 36);
+    assert_eq!(checked, 9 * SceneKind::ALL.len()); // 3 streams x 3 seeds per scene
 }
 
 #[test]

@@ -168,6 +168,8 @@ fn the_table_lists_every_field_once_in_the_serde_order() {
     let json = serde_json::to_value(circle()).unwrap();
     let keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
     let mut fields = SceneConfig::FIELDS.to_vec();
+    // Polygons are no `ConfigValue`: set as the field itself, not by `set`.
+    fields.push("obstacles");
     let mut sorted_keys = keys.clone();
     sorted_keys.sort_unstable();
     fields.sort_unstable();

@@ -78,7 +78,20 @@ fn cases() -> Vec<Case> {
         ("human_regoal", json!(true)),
     ];
     out.push((SceneKind::Concentric, all, Stream::Train, 10));
+    // Obstacles given in the config: a pillar on the robot's straight line, which the
+    // guard steers around and, unguarded, the robot walks into.
+    let pillar = ("obstacles", json!([[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]]));
+    out.push((SceneKind::Circle, vec![pillar.clone()], Stream::Test, 11));
+    out.push((SceneKind::Circle, vec![pillar, ("orca_protection", json!(false))], Stream::Test, 11));
+    // The benchmark's world: 20 humans among 20 pillar edges, never clearing.
+    let dense = vec![("humans", json!(20)), ("human_regoal", json!(true))];
+    out.push((SceneKind::Pillars, dense, Stream::Train, 12));
     out
+}
+
+/// A JSON ring list as the config's obstacles.
+fn rings(value: &Value) -> Vec<crowdsim::Ring> {
+    serde_json::from_value(value.clone()).expect("obstacles are [[[x, y], ...], ...]")
 }
 
 fn apply(config: &mut SceneConfig, overrides: &[(&str, Value)]) {
@@ -86,6 +99,7 @@ fn apply(config: &mut SceneConfig, overrides: &[(&str, Value)]) {
         match value {
             Value::Bool(b) => config.set(field, *b).unwrap(),
             Value::Number(n) => config.set(field, n.as_f64().unwrap()).unwrap(),
+            Value::Array(_) if *field == "obstacles" => config.obstacles = Some(rings(value)),
             other => panic!("unsupported override {other}"),
         }
     }

@@ -1,6 +1,6 @@
 //! Over 1000 seeds, every scene lays out starts and goals as SPEC section 2 says.
 
-use crowdsim::{generate, Layout, Scenario, SceneConfig, Stream};
+use crowdsim::{generate, Layout, Obstacles, Scenario, SceneConfig, Stream};
 
 const SEEDS: u64 = 1000;
 const NOISE_REACH: f64 = 0.5 * std::f64::consts::SQRT_2;
@@ -8,7 +8,9 @@ const NOISE_REACH: f64 = 0.5 * std::f64::consts::SQRT_2;
 fn layouts(scene: &str) -> (SceneConfig, Vec<Layout>) {
     let config = SceneConfig::new(scene).unwrap();
     let layouts = (0..SEEDS)
-        .map(|seed| generate(&config, &mut Scenario::new(&config, Stream::Train, seed).rng()).unwrap())
+        .map(|seed| {
+            generate(&config, &Obstacles::default(), &mut Scenario::new(&config, Stream::Train, seed).rng()).unwrap()
+        })
         .collect();
     (config, layouts)
 }
@@ -97,7 +99,9 @@ fn concentric_puts_the_robot_on_the_outer_circle_and_humans_on_both() {
 #[test]
 fn streams_and_seeds_give_different_layouts_and_names_give_the_same() {
     let config = SceneConfig::new("circle").unwrap();
-    let draw = |stream, seed| generate(&config, &mut Scenario::new(&config, stream, seed).rng()).unwrap();
+    let draw = |stream, seed| {
+        generate(&config, &Obstacles::default(), &mut Scenario::new(&config, stream, seed).rng()).unwrap()
+    };
     assert_eq!(draw(Stream::Test, 7), draw(Stream::Test, 7));
     assert_ne!(draw(Stream::Test, 7), draw(Stream::Train, 7));
     assert_ne!(draw(Stream::Test, 7), draw(Stream::Val, 7));

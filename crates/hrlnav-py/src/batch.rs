@@ -2,11 +2,11 @@
 //! place, so a step crosses the boundary once, copies no observation and calls no
 //! Python per env.
 
-use crate::convert::{bool_mask, f32_pairs, f64_pairs, sim_error, text, whole};
+use crate::convert::{bool_mask, f32_pairs, f64_pairs, rings, sim_error, text, to_array, whole};
 use crowdsim::{
-    Batch, ConfigValue, EpisodeMetrics, SceneConfig, Stream, Target, BEAMS, CHANNELS, EVENT_NAMES, HISTORY_FRAMES,
-    HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS, MAX_HUMANS, MAX_INPUT_COORDINATE, OPTION_VALUES, OPTION_VALUE_NAMES,
-    PREDICTED_FRAMES, ROBOT_STATE_LEN, VECTOR_LEN,
+    Batch, ConfigValue, EpisodeMetrics, SceneConfig, SceneKind, Stream, Target, BEAMS, CHANNELS, EVENT_NAMES,
+    HISTORY_FRAMES, HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS, MAX_HUMANS, MAX_INPUT_COORDINATE, OPTION_VALUES,
+    OPTION_VALUE_NAMES, PREDICTED_FRAMES, ROBOT_STATE_LEN, VECTOR_LEN,
 };
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -53,12 +53,17 @@ fn config_value(field: &str, value: &Bound<'_, PyAny>) -> PyResult<ConfigValue> 
     }
 }
 
-/// The scene's defaults with Python keyword overrides applied, by field name.
+/// The scene's defaults with Python keyword overrides applied, by field name
+/// (`obstacles`: a list of closed rings, or None for the scene's own).
 pub(crate) fn config_from(scene: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<SceneConfig> {
     let mut config = SceneConfig::new(scene).map_err(sim_error)?;
     if let Some(overrides) = overrides {
         for (key, value) in overrides.iter() {
             let field: String = key.extract()?;
+            if field == "obstacles" {
+                config.obstacles = if value.is_none() { None } else { Some(rings(&value, "obstacles")?) };
+                continue;
+            }
             config.set(&field, config_value(&field, &value)?).map_err(sim_error)?;
         }
     }
@@ -230,6 +235,13 @@ impl PyBatch {
         PyArray1::from_vec(py, out).reshape([b, n])
     }
 
+    /// The worlds' obstacles (the config's, or the scene's own), each polygon float64
+    /// (K, 2), counter-clockwise, without the closing vertex.
+    fn obstacles<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyArray2<f64>>> {
+        let walls = self.batch.worlds()[0].obstacles();
+        walls.polygons().iter().map(|p| to_array(py, p.iter().copied())).collect()
+    }
+
     /// Per-env [time (s), steps], float64 (B, 2).
     fn times<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let b = self.batch.len();
@@ -333,10 +345,10 @@ impl PyBatch {
     }
 }
 
-/// Every field name a scene config accepts as an override.
+/// Every field name a scene config accepts as an override (`obstacles` among them).
 #[pyfunction]
 fn config_fields<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-    PyList::new(py, SceneConfig::FIELDS.iter().filter(|f| **f != "scene"))
+    PyList::new(py, SceneConfig::FIELDS.iter().filter(|f| **f != "scene").chain(&["obstacles"]))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -356,6 +368,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("METRIC_NAMES", PyTuple::new(m.py(), EpisodeMetrics::NAMES)?)?;
     m.add("OPTION_VALUE_NAMES", PyTuple::new(m.py(), OPTION_VALUE_NAMES)?)?;
     m.add("MAX_ENVS", MAX_ENVS)?;
+    m.add("SCENES", PyTuple::new(m.py(), SceneKind::ALL.iter().map(|k| k.name()))?)?;
     m.add("MAX_HUMANS", MAX_HUMANS)?;
     m.add("MAX_INPUT_COORDINATE", MAX_INPUT_COORDINATE)?;
     Ok(())

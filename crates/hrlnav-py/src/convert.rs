@@ -30,6 +30,28 @@ pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) ->
     Ok(flat.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect())
 }
 
+/// Reads `obj` (a sequence of array-likes of shape `(K, 2)`) as polygon rings, leaving
+/// their values (NaN included) for the simulator to check and name.
+pub(crate) fn rings(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<crowdsim::Ring>> {
+    let mut out = Vec::new();
+    let items = obj.try_iter().map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be a list of polygons, each a list of [x, y] vertices"))
+    })?;
+    for (i, item) in items.enumerate() {
+        let label = format!("{name}[{i}]");
+        let array = float_array(&item?, &label)?;
+        let shape = array.shape().to_vec();
+        if shape.len() != 2 || shape[1] != 2 {
+            return Err(PyValueError::new_err(format!("{label} must have shape (K, 2), got {}", shape_tuple(&shape))));
+        }
+        let array = array.cast_into::<PyArray2<f64>>().map_err(|_| shape_error(&label, "(K, 2)"))?;
+        let view = array.readonly();
+        let flat = view.as_slice().map_err(|_| shape_error(&label, "(K, 2)"))?;
+        out.push(flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect());
+    }
+    Ok(out)
+}
+
 /// Reads `obj` as one 2-vector.
 pub(crate) fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec2> {
     let array = float_array(obj, name)?;

@@ -25,9 +25,9 @@ from pathlib import Path
 from types import UnionType
 from typing import Any
 
+from hrlnav.sim.batch import SCENES
 from hrlnav.sim.guard import Guard
 
-SCENES = ("squeeze", "circle", "square", "concentric")
 MAX_THREADS = 256  # torch threads a run may ask for
 SEEDS = 2**32  # a run's seed is in [0, SEEDS): its train stream starts at seed * 1e6, the world's seeds are u64
 

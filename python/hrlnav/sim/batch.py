@@ -26,6 +26,9 @@ CONFIG_FIELDS: tuple[str, ...] = tuple(_sim.config_fields())
 
 STREAMS = ("train", "val", "test")
 
+#: Every scene, in the simulator's order: SPEC's four, then the obstacle scenes.
+SCENES: tuple[str, ...] = _sim.SCENES
+
 
 def _observation(laser: np.ndarray, vector: np.ndarray) -> dict[str, np.ndarray]:
     """The observation dict: the laser and named views of the (B, 5) vector part."""
@@ -44,7 +47,9 @@ class BatchSim:
     """B worlds of one scene, stepped in lock step.
 
     Args:
-        scene: ``"squeeze"``, ``"circle"``, ``"square"`` or ``"concentric"``.
+        scene: one of ``SCENES``: SPEC's ``"squeeze"``, ``"circle"``, ``"square"``,
+            ``"concentric"``, or the obstacle scenes ``"crossing"``, ``"doorway"``,
+            ``"pillars"`` (docs/worlds.md).
         num_envs: B, at least 1.
         size: circle diameter or square side in metres (concentric's robot circle is
             twice this).
@@ -57,6 +62,8 @@ class BatchSim:
         **overrides: any other field of ``CONFIG_FIELDS`` by name (``laser_range``,
             ``time_limit``, ``orca_responsibility``, ``goal_weight``, ...); None selects
             a field's rule where it has one (``time_limit``: 25 s per 8 m of size).
+            ``obstacles`` takes a list of polygons, each a closed ring of ``[x, y]``
+            vertices (the first again at the end); None keeps the scene's own.
 
     Observations are dicts of float32 arrays: ``laser`` (B, 9, 360) (6 history frames
     oldest first, then 3 predicted; beam 0 along +y, counter-clockwise), ``target``
@@ -118,6 +125,12 @@ class BatchSim:
     def num_humans(self) -> int:
         """Humans per env."""
         return self._batch.num_humans
+
+    @property
+    def obstacles(self) -> list[np.ndarray]:
+        """The worlds' obstacle polygons, each (K, 2) float64, counter-clockwise, without
+        the closing vertex: the config's, or the scene's own (none in SPEC's scenes)."""
+        return self._batch.obstacles()
 
     @property
     def subgoal_radius(self) -> float:
