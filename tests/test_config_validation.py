@@ -1,8 +1,8 @@
 """``TrainConfig.validate``: every field has a type and a range, and a value outside
 them is refused where it comes in (TOML, flags, a branch, a Trainer), naming the
 field (``low.tau``), the value and what it may be. And the config's shape: nested
-sections, at most 43 fields (the nesting's 40, the networks' width, and the world's
-human count and other settings), one docstring
+sections, at most 44 fields (the nesting's 40, the networks' width, and the world's
+human count, other settings and mix of worlds), one docstring
 line each, old flat files migrated."""
 
 import dataclasses
@@ -14,8 +14,9 @@ from hrlnav.hrl.config import CHOICES, RANGES, SEEDS, TrainConfig, field_docs, m
 
 TYPES = TrainConfig.field_types()
 FREE_TEXT: set[str] = set()
-#: Tables of settings that the world checks itself (tests/test_train_world.py).
-TABLES = {"world.settings"}
+#: Tables of settings and the mix of worlds, which the world checks itself
+#: (tests/test_train_world.py, tests/test_train_mix.py).
+TABLES = {"world.settings", "world.mix"}
 
 
 def replaced(config, name, value):
@@ -24,9 +25,9 @@ def replaced(config, name, value):
     return dataclasses.replace(config, **{section: dataclasses.replace(getattr(config, section), **{leaf: value})})
 
 
-def test_the_config_is_nested_in_five_sections_of_at_most_43_fields_with_one_line_docs():
+def test_the_config_is_nested_in_five_sections_of_at_most_44_fields_with_one_line_docs():
     assert list(TrainConfig.sections()) == ["world", "guard", "low", "high", "run"]
-    assert len(TYPES) <= 43, f"{len(TYPES)} fields"
+    assert len(TYPES) <= 44, f"{len(TYPES)} fields"
     for section, kind in TrainConfig.sections().items():
         docs = field_docs(kind)
         for field in dataclasses.fields(kind):

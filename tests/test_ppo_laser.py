@@ -245,7 +245,7 @@ def test_the_config_round_trips_through_toml_and_every_field_has_a_range_or_choi
     assert PPOConfig.from_toml_text(config.to_toml()) == config
     assert config.to_toml().startswith('[world]\nscene = "square"\n')
     for name, kind in PPOConfig.field_types().items():
-        table = name == "world.settings"  # the world checks its own settings (tests/test_train_world.py)
+        table = name in ("world.settings", "world.mix")  # the world checks these itself (tests/test_train_world.py)
         assert kind is bool or table or name in PPOConfig.RANGES or name in PPOConfig.CHOICES, name
 
 

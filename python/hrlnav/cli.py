@@ -241,14 +241,17 @@ def add_config_flags(parser: argparse.ArgumentParser, kind) -> None:
         for flat, name in flats.items():
             if not name.startswith(section + ".") or name == "run.policy":
                 continue
+            if name == "world.mix":  # an array of tables: no flag writes it well
+                continue
             if name == "world.settings":
+                mix = "; a mix of worlds is the --config file's [world] mix, docs/worlds.md" if kind.MIXES else ""
                 group.add_argument(
                     "--world",
                     dest=name,
                     action="append",
                     metavar="KEY=VALUE",
                     help="any other BatchSim world setting, e.g. human_v_pref=1.5 (repeatable; adds to "
-                    "the --config file's [world] settings) (default: none)",
+                    f"the --config file's [world] settings{mix}) (default: none)",
                 )
                 continue
             doc = docs.get(name.split(".")[1], "").replace("``", "").rstrip(".")
@@ -266,7 +269,8 @@ def given_flags(args: argparse.Namespace, kind) -> dict:
     flags = {k: v for k, v in vars(args).items() if k in kind.field_types() and v is not None}
     if "world.settings" in flags:
         world = kind.sections()["world"]
-        flags["world.settings"] = world_pairs(flags["world.settings"], tuple(f.name for f in dataclasses.fields(world)))
+        own = tuple(f.name for f in dataclasses.fields(world) if f.name != "mix")  # no --mix: World.check names it
+        flags["world.settings"] = world_pairs(flags["world.settings"], own)
     return flags
 
 

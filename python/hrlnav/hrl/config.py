@@ -32,6 +32,10 @@ MAX_THREADS = 256  # torch threads a run may ask for
 SEEDS = 2**32  # a run's seed is in [0, SEEDS): its train stream starts at seed * 1e6, the world's seeds are u64
 
 
+#: The keys of one part of ``World.mix``.
+MIX_KEYS = ("scene", "humans", "envs", "settings")
+
+
 @dataclasses.dataclass(frozen=True)
 class World:
     """The scene a policy trains and validates on."""
@@ -46,18 +50,35 @@ class World:
     """Humans per world (none: the scene's, 1 in squeeze, 5 in circle and square, 10 in concentric)."""
     settings: dict[str, Any] = dataclasses.field(default_factory=dict)
     """Any other BatchSim world setting by name (e.g. human_v_pref = 1.5), checked by BatchSim."""
+    mix: list[dict[str, Any]] = dataclasses.field(default_factory=list)
+    """Worlds to train and validate on instead of scene (hrl, mono): parts {scene, humans, envs, settings}."""
 
     def sim_settings(self) -> dict[str, Any]:
         """This world as ``BatchSim`` keywords (the scene aside)."""
         humans = {} if self.humans is None else {"humans": self.humans}
         return {"size": self.size, "robot_visible": self.robot_visible, **humans, **self.settings}
 
+    def parts(self) -> list[tuple[str, int, dict[str, Any]]]:
+        """Each part of ``mix`` as (scene, envs, the world's ``BatchSim`` keywords with the part's on top)."""
+        out = []
+        for part in self.mix:
+            humans = {} if part.get("humans") is None else {"humans": part["humans"]}
+            keywords = {"size": self.size, "robot_visible": self.robot_visible, **self.settings}
+            out.append((part["scene"], part["envs"], {**keywords, **part.get("settings", {}), **humans}))
+        return out
+
+    @classmethod
+    def _own_settings(cls) -> dict[str, str]:
+        """The settings that have a field of their own, each with that field's name."""
+        own = {f.name: f"world.{f.name}" for f in dataclasses.fields(cls)}
+        own.update({f.name: f"guard.{f.name}" for f in dataclasses.fields(Guard)}, orca_protection="guard.protect")
+        return own
+
     def check(self) -> None:
         """Refuses settings with a field of their own and any that one ``BatchSim`` world refuses."""
         from hrlnav.sim.batch import BatchSim
 
-        own = {f.name: f"world.{f.name}" for f in dataclasses.fields(self)}
-        own.update({f.name: f"guard.{f.name}" for f in dataclasses.fields(Guard)}, orca_protection="guard.protect")
+        own = self._own_settings()
         for key in self.settings:
             if key in own:
                 raise ValueError(f"world.settings: {key} has a setting of its own, {own[key]}")
@@ -65,6 +86,60 @@ class World:
             BatchSim(self.scene, 1, **self.sim_settings())
         except (TypeError, ValueError) as bad:
             raise ValueError(f"world: {' '.join(str(bad).split())}") from None
+
+    def check_mix(self, num_envs: int) -> None:
+        """Refuses bad parts, parts that differ in ``SHARED_FIELDS`` and envs that do not sum to ``num_envs``."""
+        from hrlnav.sim.batch import BatchSim
+        from hrlnav.sim.mixture import check_shared
+
+        if self.humans is not None:
+            raise ValueError(
+                f"world.humans is {self.humans} beside a world.mix: each part names its own humans "
+                "(leave world.humans out)"
+            )
+        own = self._own_settings()
+        own.update(scene="the part's scene", humans="the part's humans", envs="the part's envs")
+        configs, names = [], []
+        for k, (part, (scene, _, keywords)) in enumerate(zip(self.mix, self._checked_parts())):
+            name = f"world.mix[{k}]"
+            for key in part.get("settings", {}):
+                if key in own:
+                    raise ValueError(f"{name}.settings: {key} has a setting of its own, {own[key]}")
+            try:
+                configs.append(BatchSim(scene, 1, **keywords).config)
+            except (TypeError, ValueError) as bad:
+                raise ValueError(f"{name} ({scene}): {' '.join(str(bad).split())}") from None
+            names.append(name)
+        total = sum(part["envs"] for part in self.mix)
+        if total != num_envs:
+            raise ValueError(
+                f"world.mix: the parts' envs sum to {total}, but run.num_envs is {num_envs} "
+                "(each of the run's worlds plays one part)"
+            )
+        check_shared(configs, names)
+
+    def _checked_parts(self) -> list[tuple[str, int, dict[str, Any]]]:
+        """``parts()``, after each part's keys and their types and ranges are checked."""
+        for k, part in enumerate(self.mix):
+            name = f"world.mix[{k}]"
+            unknown = [key for key in part if key not in MIX_KEYS]
+            if unknown:
+                raise ValueError(f"{name}: unknown key {unknown[0]!r}; a part takes {', '.join(MIX_KEYS)}")
+            for key in ("scene", "envs"):
+                if key not in part:
+                    raise ValueError(f"{name} has no {key} (every part needs scene and envs), got {part!r}")
+            if part["scene"] not in SCENES:
+                raise ValueError(f"{name}.scene must be {' or '.join(SCENES)}, got {part['scene']!r}")
+            for key, what in (("envs", RANGES["run.num_envs"]), ("humans", WORLD_RANGES["world.humans"])):
+                if key in part:
+                    _check_type(f"{name}.{key}", part[key], int)
+                    what.check(f"{name}.{key}", part[key], integer=True)
+            if not _is_settings(part.get("settings", {})):
+                raise ValueError(
+                    f"{name}.settings must be a table of settings (name = number, true/false or text), "
+                    f"got {part['settings']!r}"
+                )
+        return self.parts()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -221,9 +296,10 @@ def _check_type(name: str, value: Any, kind: Any) -> None:
         float: lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
         str: lambda v: isinstance(v, str),
         dict: _is_settings,
+        list: _is_mix,
     }[base](value)
     if not ok:
-        raise ValueError(f"{name} must be {base.__name__}, got {value!r}")
+        raise ValueError(f"{name} must be {_MIX_TYPE if base is list else base.__name__}, got {value!r}")
 
 
 def _is_settings(value: Any) -> bool:
@@ -233,6 +309,12 @@ def _is_settings(value: Any) -> bool:
     )
 
 
+def _is_mix(value: Any) -> bool:
+    """Whether ``value`` is a list of tables (what ``World.mix`` holds; ``check_mix`` checks each)."""
+    return isinstance(value, list) and all(isinstance(part, dict) for part in value)
+
+
+_MIX_TYPE = "an array of tables ([{scene = ..., envs = ...}, ...])"
 _SHARE, _RATE = Range(0, 1), Range(0, low_open=True)
 _COST, _AT_LEAST_0, _AT_LEAST_1 = Range(), Range(0), Range(1)
 _MEMORY = " (a transition holds two 9 x 360 float16 lasers, 13 kB: 1,000,000 is 13 GB)"
@@ -286,6 +368,8 @@ class Sectioned:
 
     RANGES: typing.ClassVar[dict[str, Range]] = {}
     CHOICES: typing.ClassVar[dict[str, tuple[str, ...]]] = {}
+    #: Whether the method trains on a ``world.mix`` (``TrainConfig``: hrl and mono).
+    MIXES: typing.ClassVar[bool] = False
 
     @classmethod
     def sections(cls) -> dict[str, type]:
@@ -381,6 +465,9 @@ class Sectioned:
             if name in self.RANGES and value is not None:
                 self.RANGES[name].check(name, value, integer=_base(kind) is int)
         world = getattr(self, "world", None)
+        if isinstance(world, World) and world.mix and not self.MIXES:
+            method = getattr(getattr(self, "run", None), "policy", "this method")  # clone-route has no policy field
+            raise ValueError(f"world.mix is for hrl and mono; {method} trains on one world (leave world.mix out)")
         if isinstance(world, World) and (world.humans is not None or world.settings):
             world.check()
         self.check_rules()
@@ -421,6 +508,7 @@ class TrainConfig(Sectioned):
 
     RANGES = RANGES
     CHOICES = CHOICES
+    MIXES = True
 
     world: World = dataclasses.field(default_factory=World)
     guard: Guard = dataclasses.field(default_factory=Guard)
@@ -455,6 +543,11 @@ class TrainConfig(Sectioned):
                 f"but cannot be resumed or branched"
             )
         return cls().updated(kept, source)
+
+    def check_rules(self) -> None:
+        """A ``world.mix`` fits the run's worlds (``World.check_mix``)."""
+        if self.world.mix:
+            self.world.check_mix(self.run.num_envs)
 
 
 def is_nested(values: dict[str, Any], kind: type[Sectioned] = TrainConfig) -> bool:
@@ -554,6 +647,8 @@ def toml_value(value: Any) -> str:
     """A value as TOML writes it; a dict as an inline table."""
     if isinstance(value, dict):
         return "{" + ", ".join(f"{key} = {toml_value(item)}" for key, item in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(item) for item in value) + "]"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):  # JSON's escapes are TOML's: a path with quotes stays one string
@@ -589,6 +684,10 @@ def _coerce(name: str, value: Any, kind: Any, source: str, typed: bool = False) 
             return None
         raise ValueError(f"{source}: {name} cannot be none")
     base = _base(kind)
+    if base is list:
+        if not _is_mix(value):
+            raise ValueError(f"{source}: {name} must be {_MIX_TYPE}, got {value!r}")
+        return [{key: dict(item) if isinstance(item, dict) else item for key, item in part.items()} for part in value]
     if base is dict:
         if not _is_settings(value):
             raise ValueError(
