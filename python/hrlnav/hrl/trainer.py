@@ -68,6 +68,7 @@ from hrlnav.runs import (
     with_threads_resolved,
 )
 from hrlnav.sim.batch import BatchSim
+from hrlnav.sim.mixture import MixedBatch
 
 LOG_EVERY = 2_000  # environment steps between CSV rows and progress lines
 # Each level's losses and mean Q are means over the updates since the last row.
@@ -152,15 +153,22 @@ class Trainer:
         self.rng = np.random.default_rng(c.run.seed)
         self.guard, self.rule = c.guard, SubgoalRule.of_config(c)
 
-        # Worlds: the train stream, episode seeds from seed * 1e6 on.
-        self.sim = BatchSim(
-            c.world.scene,
-            c.run.num_envs,
-            **c.world.sim_settings(),
-            **self.guard.sim_settings(),
-            stream="train",
-            seed=c.run.seed * 1_000_000,
-        )
+        # Worlds: the train stream, episode seeds from seed * 1e6 on; a mix's parts take
+        # their envs in order, each its rows of every seed handed out.
+        self.sim: BatchSim | MixedBatch
+        if c.world.mix:
+            self.sim = MixedBatch(
+                c.world.parts(), **self.guard.sim_settings(), stream="train", seed=c.run.seed * 1_000_000
+            )
+        else:
+            self.sim = BatchSim(
+                c.world.scene,
+                c.run.num_envs,
+                **c.world.sim_settings(),
+                **self.guard.sim_settings(),
+                stream="train",
+                seed=c.run.seed * 1_000_000,
+            )
         sim_config = self.sim.config
         self.v_pref = float(sim_config["robot_v_pref"])
         self.robot_radius = float(sim_config["robot_radius"])
@@ -537,11 +545,44 @@ class Trainer:
 
 
 def validate(policy: Policy, world, episodes: int) -> Outcomes:
-    """Outcome shares on ``episodes`` episodes of the val stream in ``world`` (a ``World``)."""
-    played = play(
-        policy, world.scene, episodes=episodes, stream="val", num_envs=min(50, episodes), **world.sim_settings()
-    )
+    """Outcome shares on ``episodes`` episodes of the val stream in ``world`` (a ``World``).
+    With a ``mix``, each part plays its share of them (``shares``, by its envs), seeds 0..
+    of the val stream in its own world, and the outcomes are pooled: the best validation
+    is the best on the mix."""
+    if world.mix:
+        parts = world.parts()
+        counts = shares(episodes, [envs for _, envs, _ in parts])
+        played = [
+            e
+            for (scene, _, keywords), n in zip(parts, counts)
+            for e in play(policy, scene, episodes=n, stream="val", num_envs=min(50, n), **keywords)
+        ]
+    else:
+        played = play(
+            policy, world.scene, episodes=episodes, stream="val", num_envs=min(50, episodes), **world.sim_settings()
+        )
     return Outcomes.of(e.outcome for e in played)
+
+
+def shares(total: int, weights: list[int]) -> list[int]:
+    """``total`` split in proportion to ``weights`` by largest remainder (ties to the
+    earlier part); a part left with none takes one from the largest share while that has
+    more than one, so every part is played. They sum to ``total``, or to the number of
+    parts where that is more."""
+    if total < 1 or not weights or min(weights) < 1:
+        raise ValueError(f"shares needs total >= 1 and weights >= 1, got total {total}, weights {weights}")
+    whole = sum(weights)
+    counts = [total * w // whole for w in weights]
+    by_remainder = sorted(range(len(weights)), key=lambda k: (-(total * weights[k] % whole), k))
+    for k in by_remainder[: total - sum(counts)]:
+        counts[k] += 1
+    for k in range(len(counts)):
+        if counts[k] == 0:
+            counts[k] = 1
+            largest = counts.index(max(counts))
+            if counts[largest] > 1:
+                counts[largest] -= 1
+    return counts
 
 
 def train(config: TrainConfig, out: Path, device: str = "cpu") -> Trainer:
