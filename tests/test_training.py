@@ -239,8 +239,16 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
     assert TrainConfig.from_toml(recipe) == TrainConfig.of_saved(saved, str(path), resuming=True)
 
 
+#: Recipes whose policy is not trained yet: each leaves this list when its file ships.
+AWAITING_THEIR_RUN = ("hrl-mix",)
+
+
 def test_every_recipe_belongs_to_a_shipped_policy():
-    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == [p.stem for p in ALL_SHIPPED]
+    shipped = [p.stem for p in ALL_SHIPPED]
+    assert not set(AWAITING_THEIR_RUN) & set(shipped), "a recipe awaiting its run has shipped: take it off the list"
+    assert sorted(p.stem for p in CONFIGS.glob("*.toml")) == sorted([*shipped, *AWAITING_THEIR_RUN])
+    for stem in AWAITING_THEIR_RUN:
+        TrainConfig.from_toml(CONFIGS / f"{stem}.toml")  # it reads and checks as a config
 
 
 def test_a_checkpoint_that_cannot_be_written_in_full_says_so_and_leaves_the_old_one(tmp_path):
