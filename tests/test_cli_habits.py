@@ -105,7 +105,7 @@ def test_train_help_names_types_choices_and_defaults(capsys):
         "--gamma FLOAT Discount per step (default: 0.6)",
         "--batch-size INT Minibatch size (default: 128)",
         "--protect {true,false}",
-        "--scene {squeeze,circle,square,concentric}",
+        "--scene {squeeze,circle,square,concentric,crossing,doorway,pillars}",
         "--policy {hrl,mono,cadrl,lstm-rl,sarl,ppo-laser}",
         "--torch-threads INT CPU threads for torch (0: every core this process may use; the run saves "
         "the number) (default: 0)",
@@ -122,7 +122,7 @@ def test_eval_and_render_help_is_grouped_typed_and_shows_defaults(capsys, comman
         "--size FLOAT scene size in metres (default: 8.0)",
         "--humans INT",
         "--orca-safety-margin FLOAT",
-        "--scene {squeeze,circle,square,concentric} the scene (default: circle)",
+        "--scene {squeeze,circle,square,concentric,crossing,doorway,pillars} the scene (default: circle)",
         "--device {cpu,cuda,auto}",
         "(default: what --checkpoint holds, else hrl)",
         "--episodes INT test episodes (seeds 0.. of --stream) (default: 500)"

@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from hrlnav.evaluation.tables import TABLES, format_table, grid_average, run_table
+from hrlnav.evaluation.tables import STAND_IN, TABLES, format_table, grid_average, run_table
 
 
 def test_every_table_names_its_cells_and_the_papers_figures():
@@ -66,7 +66,8 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     assert columns["circle, 20 humans"] == ("circle", {"humans": 20})
     assert columns["square, 5 humans"] == ("square", {"humans": 5})
     assert {c.method for c in cells} >= {"hrl", "mono", "sarl", "ppo-laser, guarded", "wait-go", "orca"}
-    assert all(c.trained_on == c.scene and c.paper is None for c in cells)
+    assert all(c.trained_on == STAND_IN.get(c.scene, c.scene) and c.paper is None for c in cells)
+    assert {c.method for c in cells if c.column == "doorway, 5 humans"} >= {"hrl-mix", "hrl", "wait-go"}
     assert columns["circle, 10 varied humans"][1]["standing_share"] == 0.2
     assert columns["square, 20 humans, never clearing"] == ("square", {"humans": 20, "human_regoal": True})
     heard = []
@@ -92,6 +93,13 @@ def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_r
     assert "| column | wait-go | orca |" in text and "| square, 20 humans | " in text and shares in text
     with pytest.raises(ValueError, match="no column 'circle, 50 humans'"):
         run_table("resilience", episodes=3, columns=("circle, 50 humans",))
+
+
+def test_the_obstacle_columns_run_the_stand_in_scenes_policies_among_walls():
+    results = run_table("resilience", episodes=2, methods=("wait-go",), columns=("doorway, 5 humans",))
+    ((cell, summary),) = results
+    assert (cell.scene, cell.trained_on) == ("doorway", "circle")
+    assert summary["scene"] == "doorway"
 
 
 def test_the_varied_and_never_clearing_columns_build_their_worlds():

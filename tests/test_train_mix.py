@@ -69,7 +69,8 @@ def part(**changes):
         (
             [part(scene="hall"), part()],
             {},
-            r"world.mix\[0\].scene must be squeeze or circle or square or concentric, got 'hall'",
+            r"world.mix\[0\].scene must be squeeze or circle or square or concentric or crossing or doorway "
+            r"or pillars, got 'hall'",
         ),
         ([part(envs=0), part(envs=4)], {}, r"world.mix\[0\].envs must be >= 1, got 0"),
         ([part(envs=2.5), part()], {}, r"world.mix\[0\].envs must be int, got 2.5"),
@@ -246,11 +247,12 @@ def test_train_reads_a_mix_from_the_config_file_only(tmp_path, capsys):
     assert "--mix" not in text and "a mix of worlds is the --config file's [world] mix" in text
 
 
-def test_the_mix_recipe_mixes_circle_and_square_crowds_with_circle_s_learning_settings():
-    recipe = TrainConfig.from_toml(CONFIGS / "hrl-mix.toml")
+def test_the_mix_recipe_mixes_crowds_and_obstacle_scenes_with_circle_s_learning_settings():
+    recipe = TrainConfig.from_toml(CONFIGS / "mix-hrl.toml")
     circle = TrainConfig.from_toml(CONFIGS / "circle-hrl.toml")
     parts = {(scene, kw["humans"], kw.get("human_regoal", False)) for scene, _, kw in recipe.world.parts()}
-    assert {(s, n) for s, n, _ in parts} == {(s, n) for s in ("circle", "square") for n in (5, 10, 20)}
-    assert {s for s, _, regoal in parts if regoal} == {"circle", "square"}, "never-clearing parts in both"
-    assert (recipe.run.policy, recipe.run.num_envs) == ("hrl", 8)
+    crowds = {(s, n) for s in ("circle", "square") for n in (5, 10, 20)}
+    assert {(s, n) for s, n, _ in parts} == crowds | {("crossing", 10), ("doorway", 5), ("pillars", 10)}
+    assert {s for s, _, regoal in parts if regoal} == {"circle", "square", "pillars"}, "never-clearing parts"
+    assert (recipe.run.policy, recipe.run.num_envs) == ("hrl", 10)
     assert (recipe.low, recipe.high, recipe.guard) == (circle.low, circle.high, circle.guard)

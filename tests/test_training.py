@@ -240,7 +240,7 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
 
 
 #: Recipes whose policy is not trained yet: each leaves this list when its file ships.
-AWAITING_THEIR_RUN = ("hrl-mix",)
+AWAITING_THEIR_RUN = ("mix-hrl",)
 
 
 def test_every_recipe_belongs_to_a_shipped_policy():

@@ -81,7 +81,7 @@ def load_policy(
     ``device``."""
 
     from hrlnav.devices import torch_device
-    from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_policy
+    from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_file, shipped_policy
     from hrlnav.sim.guard import Guard
 
     if kind in ("orca", "wait-go") and checkpoint is not None:
@@ -93,7 +93,7 @@ def load_policy(
         policy = load_policy_file(Path(checkpoint))
     # A route copy's file is a hierarchy's (run.policy hrl): --policy route asks for one.
     if kind is not None and kind != policy.name and not (kind in HIERARCHICAL_KINDS and policy.name == "hrl"):
-        source = checkpoint or f"the shipped {scene}-{kind}.pt"
+        source = checkpoint or f"the shipped {shipped_file(kind, scene).name}"
         raise SystemExit(f"error: {source} holds a {policy.name} policy, not {kind} (leave out --policy to run it)")
     if device != "cpu":
         if not isinstance(policy, LearnedPolicy):
@@ -574,9 +574,10 @@ def main(argv: list[str] | None = None) -> None:
         which = e.add_argument_group("policy")
         which.add_argument(
             "--policy",
-            choices=["hrl", "route", "mono", *BASELINE_KINDS, "wait-go", "orca"],
+            choices=["hrl", "route", "hrl-mix", "mono", *BASELINE_KINDS, "wait-go", "orca"],
             metavar="NAME",
-            help="hrl, route (the concentric hierarchy whose high actor began as a scripted route's copy), mono, "
+            help="hrl, route (the concentric hierarchy whose high actor began as a scripted route's copy), hrl-mix "
+            "(one hierarchy trained on a mix of scenes and crowds, for any scene), mono, "
             f"{', '.join(BASELINE_KINDS)} (the learned baselines, SPEC 7), wait-go (stand still for the "
             "scene's wait, then straight for the goal) or orca (default: what --checkpoint holds, else hrl)",
         )

@@ -101,7 +101,7 @@ fn grazing_and_corner_hits_are_exact() {
     };
     // A corner on beam 0: the beam touches the diamond's lowest vertex and no more.
     let diamond = vec![[0.0, 2.0], [1.0, 3.0], [0.0, 4.0], [-1.0, 3.0], [0.0, 2.0]];
-    assert_eq!(scan(&[diamond.clone()])[0], 2.0);
+    assert_eq!(scan(std::slice::from_ref(&diamond))[0], 2.0);
     // An edge along beam 0: the beam grazes the square's left side from its corner.
     assert_eq!(scan(&[rectangle(0.0, 1.5, 1.0, 2.5)])[0], 1.5);
     // The far corner of a square on beam 45, through its near corner's diagonal.

@@ -31,7 +31,15 @@ import numpy as np
 from hrlnav.atomic import write_atomic
 from hrlnav.policies import Policy, replan_mask
 from hrlnav.sim.batch import BatchSim
-from hrlnav.sim.draw import ROBOT_COLOUR, FrameDrawer, Stage, human_colours, keep_clear, window_around
+from hrlnav.sim.draw import (
+    ROBOT_COLOUR,
+    FrameDrawer,
+    Stage,
+    draw_obstacles,
+    human_colours,
+    keep_clear,
+    window_around,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -109,6 +117,8 @@ class Trajectory:
     metrics: dict[str, float]
     """The simulator's episode metrics (``time``, ``energy``, ``path_length``,
     ``min_distance``, ``steps``, ``discomfort_steps``)."""
+    obstacles: tuple[np.ndarray, ...] = ()
+    """Each static obstacle polygon, (K, 2) (none in SPEC's scenes)."""
 
     @property
     def steps(self) -> int:
@@ -235,6 +245,7 @@ def record_episode(
         subgoal_times=np.array(subgoal_times),
         outcome=str(info["event"][0]),
         metrics=metrics,
+        obstacles=tuple(sim.obstacles),
     )
 
 
@@ -340,6 +351,7 @@ def trajectory_figure(traj: Trajectory, *, time_marks: float = 2.0, dpi: int = 1
         "path_effects": [withStroke(linewidth=1.8, foreground="white")],
     }
     goals = []  # the goal stars, which no label may cover
+    draw_obstacles(ax, traj.obstacles)
 
     for j, colour in enumerate(colours):
         p = traj.human_pos[:, j]
@@ -481,6 +493,7 @@ def animation_stage(traj: Trajectory) -> Stage:
         window=_window(traj),
         title=f"{traj.policy} on {traj.scene}, {traj.stream} seed {traj.seed} (robot {seen})",
         subgoals=len(traj.subgoals) > 0,
+        obstacles=traj.obstacles,
     )
 
 

@@ -19,8 +19,9 @@ protection (the paper's figures sit beside these), and ``NAME, guarded`` under t
 shipped hierarchy's guard, so that a row pair compares policies under the same guard.
 
 The resilience grid tests every row, each policy trained on its scene's own crowd, in
-denser, varied and never-clearing crowds of circle and square (``RESILIENCE_CROWDS``,
-docs/worlds.md); its columns have no paper figures, and its text ends with each row's
+denser, varied and never-clearing crowds of circle and square and in the obstacle scenes
+(``RESILIENCE_CROWDS``, docs/worlds.md), plus the hierarchy trained on a mix of them
+(``hrl-mix``); its columns have no paper figures, and its text ends with each row's
 average over the grid.
 """
 
@@ -50,6 +51,8 @@ METHODS = (
     "orca",
     "orca, bare",
 )
+#: The resilience grid adds the hierarchy trained on a mix of scenes and crowds.
+MIX = "hrl-mix"
 #: Table 3 adds the concentric hierarchy that began from a scripted route (not the paper's method).
 ROUTE = "hrl, route demo"
 
@@ -162,14 +165,20 @@ RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         for scene in ("circle", "square")
         for n in (10, 20)
     ),
+    ("crossing, 10 humans", "crossing", {"humans": 10}),
+    ("doorway, 5 humans", "doorway", {"humans": 5}),
+    ("pillars, 10 humans, never clearing", "pillars", {"humans": 10, **NEVER_CLEARING}),
 )
+#: No per-scene policy ships for the obstacle scenes: their cells run the policies (and
+#: wait-go's wait) of the SPEC scene whose starts and goals they share.
+STAND_IN = {"crossing": "square", "doorway": "circle", "pillars": "square"}
 
 
 def _resilience() -> list[Cell]:
     return [
-        Cell(column, method, scene, scene, 8.0, None, world)
+        Cell(column, method, STAND_IN.get(scene, scene), scene, 8.0, None, world)
         for column, scene, world in RESILIENCE_CROWDS
-        for method in METHODS
+        for method in (MIX, *METHODS)
     ]
 
 

@@ -16,6 +16,7 @@ from hrlnav.policies.learned import (
     export_policy,
     infer,
     load_policy_file,
+    shipped_file,
     shipped_policy,
 )
 
@@ -38,6 +39,7 @@ __all__ = [
     "play",
     "replan_mask",
     "run_episodes",
+    "shipped_file",
     "shipped_policy",
     "success_rate",
 ]

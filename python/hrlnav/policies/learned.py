@@ -117,9 +117,14 @@ class LearnedPolicy:
 
 SHIPPED = Path(__file__).resolve().parent
 
-#: Shipped hierarchies: ``hrl``, the paper's method, and ``route``, whose high actor is a
-#: copy of a scripted route (``hrlnav clone-route``, ``hrlnav.baselines.route``; concentric only).
-HIERARCHICAL_KINDS = ("hrl", "route")
+#: Shipped hierarchies: ``hrl``, the paper's method, ``route``, whose high actor is a
+#: copy of a scripted route (``hrlnav clone-route``, ``hrlnav.baselines.route``; concentric
+#: only), and ``hrl-mix``, one hierarchy trained on a mix of scenes and crowds for all of
+#: them (``configs/mix-hrl.toml``).
+HIERARCHICAL_KINDS = ("hrl", "route", "hrl-mix")
+
+#: The kinds shipped as one file for every scene, ``policies/mix-KIND.pt``.
+EVERY_SCENE_KINDS = {"hrl-mix": "hrl"}
 
 
 #: The learned baselines' kinds (``hrlnav.baselines``), shipped as ``policies/SCENE-KIND.pt``.
@@ -144,14 +149,18 @@ def load_policy_file(path: Path) -> Policy:
 
 
 def shipped_file(kind: str, scene: str) -> Path:
-    """Where the learned policy ``kind`` trained on ``scene`` ships (it may not)."""
+    """Where the learned policy ``kind`` trained on ``scene`` ships (it may not); a kind
+    trained for every scene (``EVERY_SCENE_KINDS``) ships once."""
+    if kind in EVERY_SCENE_KINDS:
+        return SHIPPED / f"mix-{EVERY_SCENE_KINDS[kind]}.pt"
     return SHIPPED / f"{scene}-{kind}.pt"
 
 
 def shipped_policy(kind: str, scene: str) -> Policy:
     """The ORCA baseline, the wait-go floor with the scene's wait from
     ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
-    ``hrl``, ``route``, ``mono`` or a learned baseline's, ``BASELINE_KINDS``)."""
+    ``hrl``, ``route``, ``mono`` or a learned baseline's, ``BASELINE_KINDS``), or
+    ``policies/mix-hrl.pt`` for ``hrl-mix`` on any scene."""
     if kind == "orca":
         return OrcaPolicy()
     if kind == "wait-go":

@@ -113,6 +113,19 @@ def keep_clear(label: Annotation, distance: float, boxes: Sequence[Bbox], render
     return _clear(label, boxes, renderer) or place_clear(label, distance, boxes, renderer)
 
 
+def draw_obstacles(ax: Any, polygons: tuple[np.ndarray, ...]) -> None:
+    """Fills each obstacle polygon grey beneath everything else (the axes clip walls
+    that reach past the window)."""
+    from matplotlib.patches import Polygon
+
+    for polygon in polygons:
+        ax.add_patch(Polygon(polygon, closed=True, fc=OBSTACLE_COLOUR, ec="black", lw=0.6, zorder=1))
+
+
+#: Fill of static obstacles.
+OBSTACLE_COLOUR = "#9e9e9e"
+
+
 @dataclasses.dataclass(frozen=True)
 class Stage:
     """What stays put through an episode: the goals, the agents' sizes, the window and
@@ -132,6 +145,8 @@ class Stage:
     """The line above the plot."""
     subgoals: bool = False
     """Whether the legend names a sub-goal (a policy that sets them)."""
+    obstacles: tuple[np.ndarray, ...] = ()
+    """Each static obstacle polygon, (K, 2)."""
 
     @property
     def num_humans(self) -> int:
@@ -169,6 +184,7 @@ class FrameDrawer:
         ax.tick_params(labelsize=7)
         ax.grid(True, lw=0.4, alpha=0.4)
         self._ax = ax
+        draw_obstacles(ax, stage.obstacles)
         colours = human_colours(stage.num_humans)
         halo = [withStroke(linewidth=2.0, foreground="white")]
 

@@ -70,7 +70,9 @@ class _Film:
     """An episode's frames as the env renders them: the paths so far, drawn on the
     episode's stage (its goals, and a window around every start and goal)."""
 
-    def __init__(self, state: dict[str, np.ndarray], config: dict[str, Any], title: str) -> None:
+    def __init__(
+        self, state: dict[str, np.ndarray], config: dict[str, Any], title: str, obstacles: tuple[np.ndarray, ...] = ()
+    ) -> None:
         robot_radius, human_radius = float(config["robot_radius"]), state["human_radius"][0].copy()
         ends = [state["robot_pos"][0], state["robot_goal"][0], state["human_pos"][0], state["human_goal"][0]]
         self._drawer = FrameDrawer(
@@ -84,6 +86,7 @@ class _Film:
                     float(np.max(human_radius, initial=0.0)) + 1.0,
                 ),
                 title=title,
+                obstacles=obstacles,
             )
         )
         self._robot: list[np.ndarray] = []
@@ -220,7 +223,7 @@ class NavEnv(gym.Env):
         self._done = False
         if self.render_mode is not None:
             title = f"{self._sim.scene}, {self._sim.stream} seed {episode_seed}"
-            self._film = _Film(self._sim.state(), self._sim.config, title)
+            self._film = _Film(self._sim.state(), self._sim.config, title, tuple(self._sim.obstacles))
             self._outcome = None
             self._show()
         return copy_observation(obs, 0), {"seed": episode_seed}
