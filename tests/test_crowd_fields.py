@@ -14,8 +14,14 @@ from hrlnav.sim import CONFIG_FIELDS
 from test_golden_files import make_sim, state_digest
 
 GOLDEN = json.loads((pathlib.Path(__file__).parent / "golden" / "crowdsim_scenarios.json").read_text())
-CROWD_FIELDS = ("human_v_pref_max", "human_radius_max", "standing_share", "human_regoal")
-DEFAULTS = {"human_v_pref_max": None, "human_radius_max": None, "standing_share": 0.0, "human_regoal": False}
+CROWD_FIELDS = ("human_v_pref_max", "human_radius_max", "standing_share", "human_regoal", "robot_seen_share")
+DEFAULTS = {
+    "human_v_pref_max": None,
+    "human_radius_max": None,
+    "standing_share": 0.0,
+    "human_regoal": False,
+    "robot_seen_share": 0.0,
+}
 
 
 def test_the_crowd_fields_reach_python_by_name():
@@ -108,3 +114,14 @@ def test_state_reports_each_humans_drawn_radius():
     assert radii.shape == (3, 8)
     assert np.all((radii >= 0.3) & (radii < 0.5))
     assert len(np.unique(radii)) == radii.size  # drawn per human and per episode
+
+
+def test_a_robot_every_human_sees_moves_the_crowd_as_a_visible_one():
+    # The responsibility is fixed, so only who sees the robot differs.
+    seen = {"humans": 10, "orca_responsibility": 1.0}
+    for seed in range(3):
+        visible = digest_after(BatchSim("circle", 1, seed=seed, robot_visible=True, **seen), 40)
+        assert digest_after(BatchSim("circle", 1, seed=seed, robot_seen_share=1.0, **seen), 40) == visible
+        assert digest_after(BatchSim("circle", 1, seed=seed, robot_seen_share=0.3, **seen), 40) != visible
+    with pytest.raises(ValueError, match="robot_seen_share must be 0 with robot_visible"):
+        BatchSim("circle", 1, robot_visible=True, robot_seen_share=0.5)

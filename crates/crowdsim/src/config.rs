@@ -323,6 +323,11 @@ scene_config! {
         /// Whether a walking human that reaches its goal (within its radius) takes a new
         /// one by its scene's goal rule, so that the crowd never clears.
         human_regoal: bool = false, [flag];
+        /// Share of the humans that see the robot while it is invisible (`robot_visible`
+        /// off): `round(share * humans)` of them, picked by a seeded partial shuffle, take
+        /// it into account as an ORCA neighbour, the rest ignore it. The robot's guard
+        /// still takes all the avoiding on itself (its invisible responsibility).
+        robot_seen_share: f64 = 0.0, [closed, 0.0, 1.0];
 
         /// Laser maximum range (m); a beam that hits nothing reads this.
         laser_range: f64 = 6.0, [above, 0.0, 1e4];
@@ -592,6 +597,10 @@ impl SceneConfig {
                 let expected = "<= human_max_speed (ORCA caps every human at that speed)";
                 return Err(invalid("human_v_pref_max", Compact(top), expected));
             }
+        }
+        if self.robot_visible && self.robot_seen_share > 0.0 {
+            let expected = "0 with robot_visible (every human sees a visible robot)";
+            return Err(invalid("robot_seen_share", Compact(self.robot_seen_share), expected));
         }
         if let Some(top) = self.human_radius_max {
             if top < self.human_radius {

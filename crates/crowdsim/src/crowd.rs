@@ -1,5 +1,5 @@
 //! How each human of an episode differs from the others: its radius, its preferred
-//! speed and whether it stands still, drawn from the scenario's generator. At their
+//! speed, whether it stands still and whether it sees the invisible robot, drawn from the scenario's generator. At their
 //! defaults the fields draw nothing, so SPEC's crowd of equal walkers keeps its bits.
 
 use crate::rng::SimRng;
@@ -26,26 +26,42 @@ fn draw_in_range(n: usize, lo: f64, hi: Option<f64>, rng: &mut SimRng) -> Vec<f6
 
 /// How many humans stand: `round(standing_share * humans)`, halves away from zero.
 pub fn standing_count(config: &SceneConfig) -> usize {
-    ((config.standing_share * config.humans as f64).round() as usize).min(config.humans)
+    share_count(config.standing_share, config.humans)
 }
 
-/// Which humans stand, by index: the first [`standing_count`] of a partial
-/// Fisher-Yates shuffle of `0..humans`. Step `i` swaps slot `i` with slot
-/// `i + min(floor(next_f64() * (humans - i)), humans - i - 1)`, one draw per standing
-/// human; none when nobody stands, so the default crowd draws nothing here.
+/// How many humans see the invisible robot: `round(robot_seen_share * humans)`.
+pub fn seeing_count(config: &SceneConfig) -> usize {
+    share_count(config.robot_seen_share, config.humans)
+}
+
+fn share_count(share: f64, humans: usize) -> usize {
+    ((share * humans as f64).round() as usize).min(humans)
+}
+
+/// Which humans stand, by index: [`pick`] of [`standing_count`].
 pub(crate) fn draw_standing(config: &SceneConfig, rng: &mut SimRng) -> Vec<bool> {
-    let n = config.humans;
-    let mut standing = vec![false; n];
-    let count = standing_count(config);
+    pick(config.humans, standing_count(config), rng)
+}
+
+/// Which humans see the invisible robot, by index: [`pick`] of [`seeing_count`].
+pub(crate) fn draw_seeing(config: &SceneConfig, rng: &mut SimRng) -> Vec<bool> {
+    pick(config.humans, seeing_count(config), rng)
+}
+
+/// `count` of `0..n` flagged: the first `count` of a partial Fisher-Yates shuffle.
+/// Step `i` swaps slot `i` with slot `i + min(floor(next_f64() * (n - i)), n - i - 1)`,
+/// one draw per flagged human; none when `count` is 0, so a share of 0 draws nothing.
+fn pick(n: usize, count: usize, rng: &mut SimRng) -> Vec<bool> {
+    let mut flagged = vec![false; n];
     if count == 0 {
-        return standing;
+        return flagged;
     }
     let mut order: Vec<usize> = (0..n).collect();
     for i in 0..count {
         let left = n - i;
         let j = i + ((rng.next_f64() * left as f64) as usize).min(left - 1);
         order.swap(i, j);
-        standing[order[i]] = true;
+        flagged[order[i]] = true;
     }
-    standing
+    flagged
 }

@@ -47,7 +47,7 @@ pub use batch::{
     OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
-pub use crowd::standing_count;
+pub use crowd::{seeing_count, standing_count};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_discs, scan_unculled, BEAMS, BEAM_DIRECTIONS};

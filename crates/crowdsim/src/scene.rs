@@ -3,7 +3,7 @@
 //! sampling, each scene's rule for a human's next goal once it arrives
 //! (`human_regoal`), and the obstacle scenes' walls and pillars.
 
-use crate::crowd::{draw_radii, draw_standing, draw_v_prefs};
+use crate::crowd::{draw_radii, draw_seeing, draw_standing, draw_v_prefs};
 use crate::obstacles::{Obstacles, Ring};
 use crate::rng::SimRng;
 use crate::{SceneConfig, SceneKind, SimError, Vec2};
@@ -77,6 +77,8 @@ pub struct Layout {
     pub human_v_prefs: Vec<f64>,
     /// Whether each human stands still, same order.
     pub human_standing: Vec<bool>,
+    /// Whether each human sees the invisible robot (`robot_seen_share`), same order.
+    pub human_sees_robot: Vec<bool>,
 }
 
 /// Draws the layout of `config`'s scene among `obstacles` (the config's, validated).
@@ -85,7 +87,8 @@ pub struct Layout {
 /// (only with `human_radius_max`); the robot; each human in index order (concentric:
 /// inner humans, then outer); each human's preferred speed in index order (only with
 /// `human_v_pref_max`); the standing humans' shuffle (only with some standing, see
-/// [`crate::standing_count`]). At their defaults the crowd fields draw nothing,
+/// [`crate::standing_count`]); the shuffle of the humans who see the invisible robot
+/// (only with some, see [`crate::seeing_count`]). At their defaults the crowd fields draw nothing,
 /// so SPEC's layouts keep their bits. Circle rule for a human on a
 /// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
 /// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,
@@ -154,6 +157,7 @@ pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -
     let mut human_goals = goals.split_off(1);
     let mut human_v_prefs = draw_v_prefs(config, rng);
     let human_standing = draw_standing(config, rng);
+    let human_sees_robot = draw_seeing(config, rng);
     for (i, _) in human_standing.iter().enumerate().filter(|(_, &s)| s) {
         human_goals[i] = human_starts[i];
         human_v_prefs[i] = 0.0;
@@ -166,6 +170,7 @@ pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -
         human_radii: radii,
         human_v_prefs,
         human_standing,
+        human_sees_robot,
     })
 }
 

@@ -51,7 +51,7 @@ pub struct StepResult {
 ///    with `human_regoal`, a walking human within its radius of its goal first takes a
 ///    new goal ([`next_goal`], drawn from the episode's generator in human index order);
 /// 2. ORCA computes every new velocity from the same snapshot (the robot is invisible
-///    to the humans unless `robot_visible`); without `orca_protection` the robot's
+///    to the humans unless `robot_visible`, but for a `robot_seen_share` of them); without `orca_protection` the robot's
 ///    executed velocity is the clipped action itself;
 /// 3. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
 ///    direction if that is non-zero;
@@ -163,13 +163,12 @@ impl World {
             visible: self.config.robot_visible,
             ..Agent::new(layout.robot_start, self.config.robot_params())
         });
-        self.agents.extend(
-            layout
-                .human_starts
-                .iter()
-                .zip(&layout.human_radii)
-                .map(|(&p, &radius)| Agent::new(p, orca::AgentParams { radius, ..human })),
-        );
+        self.agents.extend(layout.human_starts.iter().zip(&layout.human_radii).zip(&layout.human_sees_robot).map(
+            |((&p, &radius), &sees_invisible)| Agent {
+                sees_invisible,
+                ..Agent::new(p, orca::AgentParams { radius, ..human })
+            },
+        ));
         self.human_goals.clear();
         self.human_goals.extend_from_slice(&layout.human_goals);
         self.human_v_prefs.clear();

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use crowdsim::{scan_discs, standing_count, Outcome, SceneConfig, SceneKind, Stream, Vec2, World, BEAMS};
+use crowdsim::{scan_discs, seeing_count, standing_count, Outcome, SceneConfig, SceneKind, Stream, Vec2, World, BEAMS};
 use serde_json::Value;
 
 /// A config with every crowd field set to its default value by name.
@@ -15,6 +15,7 @@ fn explicit_defaults(scene: SceneKind) -> SceneConfig {
     c.set("human_radius_max", crowdsim::ConfigValue::Auto).unwrap();
     c.set("standing_share", 0.0).unwrap();
     c.set("human_regoal", false).unwrap();
+    c.set("robot_seen_share", 0.0).unwrap();
     c
 }
 
@@ -277,4 +278,43 @@ fn bad_crowd_values_are_refused_by_name() {
     c.human_v_pref_max = Some(1.0);
     c.human_radius_max = Some(0.3);
     c.validate().unwrap();
+}
+
+/// `humans` in circle at `size`, the robot's responsibility fixed at 1 so that only who
+/// sees it differs between a visible robot and one all humans see while it is invisible.
+fn seen(humans: usize, size: f64, visible: bool, share: f64) -> SceneConfig {
+    let mut c = SceneConfig::new("circle").unwrap();
+    (c.humans, c.size, c.robot_visible, c.robot_seen_share) = (humans, size, visible, share);
+    c.orca_responsibility = Some(1.0);
+    c
+}
+
+#[test]
+fn a_robot_every_human_sees_is_a_visible_one_and_nobody_seeing_it_an_invisible_one() {
+    // 5 humans search by brute force, 60 through the kd-tree: both rules agree.
+    for (humans, size) in [(5, 8.0), (60, 24.0)] {
+        for seed in 0..5 {
+            let visible = digest_after(seen(humans, size, true, 0.0), Stream::Test, seed, 40);
+            assert_eq!(digest_after(seen(humans, size, false, 1.0), Stream::Test, seed, 40), visible);
+            let hidden = digest_after(seen(humans, size, false, 0.0), Stream::Test, seed, 40);
+            assert_ne!(hidden, visible, "{humans} humans, seed {seed}: seeing must matter");
+        }
+    }
+}
+
+#[test]
+fn the_seen_share_picks_its_humans_by_seed_and_differs_from_both_ends() {
+    let config = seen(10, 8.0, false, 0.4);
+    assert_eq!(seeing_count(&config), 4);
+    let (all, none) = (seen(10, 8.0, true, 0.0), seen(10, 8.0, false, 0.0));
+    let differs = (0..10).filter(|&seed| {
+        let some = digest_after(config.clone(), Stream::Val, seed, 40);
+        some != digest_after(all.clone(), Stream::Val, seed, 40)
+            && some != digest_after(none.clone(), Stream::Val, seed, 40)
+    });
+    assert!(differs.count() >= 5, "four humans that see the robot make another crowd");
+    let mut both = seen(5, 8.0, true, 0.0);
+    both.robot_seen_share = 0.5;
+    let err = both.validate().unwrap_err().to_string();
+    assert_eq!(err, "robot_seen_share must be 0 with robot_visible (every human sees a visible robot), got 0.5");
 }

@@ -78,6 +78,8 @@ fn cases() -> Vec<Case> {
         ("human_regoal", json!(true)),
     ];
     out.push((SceneKind::Concentric, all, Stream::Train, 10));
+    // Two of five humans see the invisible robot.
+    out.push((SceneKind::Circle, vec![("robot_seen_share", json!(0.4))], Stream::Test, 13));
     // Obstacles given in the config: a pillar on the robot's straight line, which the
     // guard steers around and, unguarded, the robot walks into.
     let pillar = ("obstacles", json!([[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]]));

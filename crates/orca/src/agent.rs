@@ -174,6 +174,9 @@ pub struct Agent {
     /// Whether other agents take this one into account. An invisible agent still avoids
     /// the visible ones: this models a robot that the crowd does not react to.
     pub visible: bool,
+    /// Whether this agent takes invisible agents into account too: one of the few in a
+    /// crowd who notice the robot the others ignore. Off (RVO2's rule) by default.
+    pub sees_invisible: bool,
     /// Avoidance parameters.
     pub params: AgentParams,
 }
@@ -181,7 +184,14 @@ pub struct Agent {
 impl Agent {
     /// A visible agent at rest at `position` with the given parameters.
     pub fn new(position: Vec2, params: AgentParams) -> Self {
-        Agent { position, velocity: Vec2::zeros(), pref_velocity: Vec2::zeros(), visible: true, params }
+        Agent {
+            position,
+            velocity: Vec2::zeros(),
+            pref_velocity: Vec2::zeros(),
+            visible: true,
+            sees_invisible: false,
+            params,
+        }
     }
 
     /// Checks the parameters and that every vector is finite and within its bound:

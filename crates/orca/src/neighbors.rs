@@ -1,7 +1,8 @@
 //! Which agents an agent considers: RVO2's rule, with ties broken by index.
 //!
-//! An agent considers the `max_neighbors` visible agents closest to it whose centres
-//! lie strictly within `neighbor_dist`, ordered by increasing distance. RVO2 orders equal
+//! An agent considers the `max_neighbors` visible agents (every agent, for one that
+//! [`Agent::sees_invisible`]) closest to it whose centres lie strictly within
+//! `neighbor_dist`, ordered by increasing distance. RVO2 orders equal
 //! distances by its tree's visiting order; here the order is `(distance², index)`, a
 //! total order, so the result does not depend on how the search visits candidates and
 //! the kd-tree gives exactly what brute force gives.
@@ -72,7 +73,7 @@ pub fn brute_force_neighbors(agents: &[Agent], me: usize, out: &mut AgentNeighbo
     let agent = &agents[me];
     out.reset(agent.params.max_neighbors, agent.params.neighbor_dist * agent.params.neighbor_dist);
     for (j, other) in agents.iter().enumerate() {
-        if j != me && other.visible {
+        if j != me && (other.visible || agent.sees_invisible) {
             out.offer((agent.position - other.position).norm_squared(), j);
         }
     }
@@ -105,6 +106,8 @@ pub struct KdTree {
     /// `(position, index)` in tree order, so a leaf's agents sit side by side in memory.
     leaves: Vec<(Vec2, usize)>,
     nodes: Vec<TreeNode>,
+    /// The invisible agents, which only observers that see them offer themselves.
+    hidden: Vec<usize>,
 }
 
 impl KdTree {
@@ -126,6 +129,8 @@ impl KdTree {
         }
         self.leaves.clear();
         self.leaves.extend(self.order.iter().map(|&i| (self.points[i], i)));
+        self.hidden.clear();
+        self.hidden.extend(agents.iter().enumerate().filter(|(_, a)| !a.visible).map(|(i, _)| i));
     }
 
     fn build_node(&mut self, begin: usize, end: usize, node: usize) {
@@ -183,6 +188,12 @@ impl KdTree {
         out.reset(agent.params.max_neighbors, agent.params.neighbor_dist * agent.params.neighbor_dist);
         if !self.nodes.is_empty() && out.capacity > 0 {
             self.query(0, me, agent.position, out);
+        }
+        if agent.sees_invisible {
+            // The order is total, so offering these after the search gives brute force's set.
+            for &j in self.hidden.iter().filter(|&&j| j != me) {
+                out.offer((agent.position - self.points[j]).norm_squared(), j);
+            }
         }
     }
 

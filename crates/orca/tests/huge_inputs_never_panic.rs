@@ -153,6 +153,7 @@ proptest! {
                 velocity: Vec2::new(vx, vy),
                 pref_velocity: Vec2::new(gx, -gx),
                 visible: k % 3 != 0,
+                sees_invisible: k % 5 == 0,
                 params: AgentParams {
                     neighbor_dist: radius.abs() * 10.0,
                     max_neighbors: k,

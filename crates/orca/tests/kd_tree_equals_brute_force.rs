@@ -19,14 +19,18 @@ proptest! {
 
     #[test]
     fn on_random_crowds(
-        points in prop::collection::vec((-30.0f64..30.0, -30.0f64..30.0, any::<bool>()), 1..400),
+        points in prop::collection::vec((-30.0f64..30.0, -30.0f64..30.0, any::<bool>(), any::<bool>()), 1..400),
         max_neighbors in 0usize..15,
         neighbor_dist in 0.0f64..15.0,
     ) {
         let params = AgentParams { max_neighbors, neighbor_dist, ..AgentParams::default() };
         let agents: Vec<Agent> = points
             .iter()
-            .map(|&(x, y, hidden)| Agent { visible: !hidden, ..Agent::new(Vec2::new(x, y), params) })
+            .map(|&(x, y, hidden, sees)| Agent {
+                visible: !hidden,
+                sees_invisible: sees, // some observers see the hidden agents too
+                ..Agent::new(Vec2::new(x, y), params)
+            })
             .collect();
         check(&agents)?;
     }

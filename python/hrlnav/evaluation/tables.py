@@ -165,6 +165,7 @@ RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         for scene in ("circle", "square")
         for n in (10, 20)
     ),
+    ("circle, 10 humans, half see the robot", "circle", {"humans": 10, "robot_seen_share": 0.5}),
     ("crossing, 10 humans", "crossing", {"humans": 10}),
     ("doorway, 5 humans", "doorway", {"humans": 5}),
     ("pillars, 10 humans, never clearing", "pillars", {"humans": 10, **NEVER_CLEARING}),
