@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from hrlnav import BatchSim
+from hrlnav.cli import world_pairs
 from hrlnav.sim.batch import SCENES
 
 PILLAR = [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]
@@ -77,3 +78,15 @@ def test_bad_polygons_are_refused_by_name(obstacles, error, message):
 def test_a_robot_walled_in_is_a_named_error():
     with pytest.raises(ValueError, match="obstacles: no robot start and goal clear of the obstacles"):
         BatchSim("circle", 1, obstacles=[[[-9, -9], [9, -9], [9, 9], [-9, 9], [-9, -9]]])
+
+
+def test_the_command_line_writes_rings_as_toml_arrays():
+    (ring,) = world_pairs(["obstacles=[[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]]"], ())[
+        "obstacles"
+    ]
+    assert ring == PILLAR
+    assert world_pairs(["human_regoal=True", "size=8", "name=hall"], ()) == {
+        "human_regoal": True,
+        "size": 8,
+        "name": "hall",
+    }

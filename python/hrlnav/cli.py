@@ -119,13 +119,14 @@ def add_world_flags(parser: argparse._ActionsContainer) -> None:
 
 
 def world_value(text: str) -> Any:
-    """A ``--world`` value as TOML would read it: an integer, a float, true/false, or text."""
-    for parse in (int, float):
-        try:
-            return parse(text)
-        except ValueError:
-            pass
-    return {"true": True, "false": False}.get(text.lower(), text)
+    """A ``--world`` value as TOML reads it (an integer, a float, true/false, an array
+    such as ``obstacles``' rings), else True/False in any case, else the text itself."""
+    import tomllib
+
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return {"true": True, "false": False}.get(text.lower(), text)
 
 
 def world_pairs(items: list[str], own_flags: tuple[str, ...]) -> dict[str, Any]:
