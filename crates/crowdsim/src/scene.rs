@@ -23,9 +23,9 @@ const DOORWAY_MIN_SIN: f64 = 0.5;
 
 /// The scene's own obstacles at `size`, as closed counter-clockwise rings: none in
 /// SPEC's four scenes; crossing's four corner blocks reaching `size` out along both
-/// axes, leaving corridors of half-width `CROSSING_HALF_WIDTH * size` between them, doorway's wall along the
-/// x axis from `-size` to `size` with a door at the centre, pillars' five squares at
-/// the centre and at `(±size/4, ±size/4)`.
+/// axes, leaving corridors of half-width `CROSSING_HALF_WIDTH * size` between them;
+/// doorway's wall along the x axis from `-size` to `size` with a door at the centre;
+/// pillars' five squares at the centre and at `(±size/4, ±size/4)`.
 pub fn scene_obstacles(scene: SceneKind, size: f64) -> Vec<Ring> {
     match scene {
         SceneKind::Squeeze | SceneKind::Circle | SceneKind::Square | SceneKind::Concentric => Vec::new(),

@@ -50,14 +50,16 @@ pub struct StepResult {
 ///    goal, or rest once within its own radius of it (a standing human always rests);
 ///    with `human_regoal`, a walking human within its radius of its goal first takes a
 ///    new goal ([`next_goal`], drawn from the episode's generator in human index order);
-/// 2. ORCA computes every new velocity from the same snapshot (the robot is invisible
-///    to the humans unless `robot_visible`, but for a `robot_seen_share` of them); without `orca_protection` the robot's
-///    executed velocity is the clipped action itself;
+/// 2. ORCA computes every new velocity from the same snapshot, obstacles included (the
+///    robot is invisible to the humans unless `robot_visible`, but for the
+///    `robot_seen_share` of them); without `orca_protection` the robot's executed
+///    velocity is the clipped action itself;
 /// 3. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
 ///    direction if that is non-zero;
 /// 4. the episode ends on the first of collision (centre distance below the radii's
-///    sum, or the robot's centre nearer an obstacle than its radius), success (robot centre within `robot_radius` of its goal), timeout
-///    (`steps * dt >= time_limit`), checked in that order.
+///    sum, or the robot's centre nearer an obstacle than its radius), success (robot
+///    centre within `robot_radius` of its goal), timeout (`steps * dt >= time_limit`),
+///    checked in that order.
 ///
 /// The sub-goal (initially the final goal) stays fixed in world coordinates until
 /// [`World::set_subgoal`]; options run back to back (see [`World::set_subgoal`]).
