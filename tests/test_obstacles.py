@@ -3,6 +3,9 @@ keyword, the laser and collisions seeing them, and bad polygons refused by name.
 exactness of the laser and the humans' respect for walls are pinned in Rust
 (``crates/crowdsim/tests/obstacles_block_the_laser_the_humans_and_the_robot.rs``)."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -90,3 +93,13 @@ def test_the_command_line_writes_rings_as_toml_arrays():
         "size": 8,
         "name": "hall",
     }
+
+
+def test_the_mix_hierarchy_runs_on_an_obstacle_scene_from_the_command_line():
+    out = subprocess.run(
+        [sys.executable, "-m", "hrlnav.cli", "eval", "--policy", "hrl-mix", "--scene", "doorway", "--episodes", "2"],
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr
+    assert "doorway" in out.stdout and "success" in out.stdout

@@ -247,12 +247,12 @@ def test_train_reads_a_mix_from_the_config_file_only(tmp_path, capsys):
     assert "--mix" not in text and "a mix of worlds is the --config file's [world] mix" in text
 
 
-def test_the_mix_recipe_mixes_crowds_and_obstacle_scenes_with_circle_s_learning_settings():
+def test_the_mix_recipe_branches_the_sweeps_circle_hierarchy_onto_crowds_and_obstacle_scenes():
     recipe = TrainConfig.from_toml(CONFIGS / "mix-hrl.toml")
-    circle = TrainConfig.from_toml(CONFIGS / "circle-hrl.toml")
     parts = {(scene, kw["humans"], kw.get("human_regoal", False)) for scene, _, kw in recipe.world.parts()}
     crowds = {(s, n) for s in ("circle", "square") for n in (5, 10, 20)}
     assert {(s, n) for s, n, _ in parts} == crowds | {("crossing", 10), ("doorway", 5), ("pillars", 10)}
     assert {s for s, _, regoal in parts if regoal} == {"circle", "square", "pillars"}, "never-clearing parts"
-    assert (recipe.run.policy, recipe.run.num_envs) == ("hrl", 10)
-    assert (recipe.low, recipe.high, recipe.guard) == (circle.low, circle.high, circle.guard)
+    assert (recipe.run.policy, recipe.run.num_envs, recipe.run.seed) == ("hrl", 10, 2)
+    # The sweep's circle runs' learning settings (configs/retrained/circle-hrl.toml): a branch keeps them.
+    assert (recipe.low.updates_per_step, recipe.high.updates_per_option) == (0.03125, 0.25)

@@ -207,6 +207,7 @@ def test_shipped_policies_load_and_run(path):
     from hrlnav.evaluation.evaluate import evaluate
 
     scene, kind = path.stem.rsplit("-", 1)
+    scene = "circle" if scene == "mix" else scene  # the mix's first part: circle, 5 humans
     policy = LearnedPolicy.load(path)
     assert (policy.high is not None) == (kind in HIERARCHICAL_KINDS)
     # Trained weights, not stray ones: the heads moved well away from their near-zero
@@ -240,7 +241,7 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
 
 
 #: Recipes whose policy is not trained yet: each leaves this list when its file ships.
-AWAITING_THEIR_RUN = ("mix-hrl",)
+AWAITING_THEIR_RUN: tuple[str, ...] = ()
 
 
 def test_every_recipe_belongs_to_a_shipped_policy():
