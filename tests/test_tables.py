@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from hrlnav.evaluation.tables import STAND_IN, TABLES, format_table, grid_average, run_table
+from hrlnav.evaluation.tables import RESILIENCE_CROWDS, STAND_IN, TABLES, format_table, grid_average, run_table
 
 
 def test_every_table_names_its_cells_and_the_papers_figures():
@@ -100,6 +100,15 @@ def test_the_obstacle_columns_run_the_stand_in_scenes_policies_among_walls():
     ((cell, summary),) = results
     assert (cell.scene, cell.trained_on) == ("doorway", "circle")
     assert summary["scene"] == "doorway"
+
+
+def test_a_visible_robot_leaves_out_the_column_where_only_half_see_it():
+    seen = "circle, 10 humans, half see the robot"
+    results = run_table("resilience", episodes=2, robot_visible=True, methods=("orca",))
+    assert seen not in {c.column for c, _ in results}
+    assert len(results) == len(RESILIENCE_CROWDS) - 1
+    with pytest.raises(ValueError, match="no column 'circle, 10 humans, half see the robot'"):
+        run_table("resilience", episodes=2, robot_visible=True, columns=(seen,))
 
 
 def test_the_varied_and_never_clearing_columns_build_their_worlds():

@@ -208,16 +208,21 @@ def run_table(
     columns in ``columns`` only, when given) on ``episodes`` test episodes, in worlds
     changed by ``world`` (``BatchSim`` keywords); returns each cell with its
     ``Report.summary()`` and ``record()``; ``on_cell(done, total, cell, summary)`` hears of
-    each as it ends. A missing shipped policy raises ``ValueError``."""
+    each as it ends. With ``robot_visible`` the columns where only a share of the humans
+    sees the robot are left out. A missing shipped policy raises ``ValueError``."""
     if number not in TABLES:
         raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
     cells = TABLES[number][1]()
+    if robot_visible:
+        # Every human sees a visible robot: a column where only some do has no visible twin.
+        cells = [c for c in cells if not c.world.get("robot_seen_share")]
     if methods is not None:
         rows = {c.method for c in cells}
         unknown = [m for m in methods if m not in rows]
         if unknown:
             raise ValueError(
-                f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: {', '.join(METHODS)}"
+                f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: "
+                f"{', '.join(dict.fromkeys(c.method for c in cells))}"
             )
         cells = [c for c in cells if c.method in methods]
     if columns is not None:
