@@ -194,6 +194,7 @@ pub fn next_goal(
     rng: &mut SimRng,
 ) -> Vec2 {
     let half = 0.5 * config.size;
+    // Without obstacles the clearance is infinite: the first try is kept.
     let clear = |goal: Vec2| obstacles.clearance(goal) >= radius + config.separation_margin;
     let mut goal = Vec2::zeros();
     for _ in 0..config.max_tries {
@@ -218,7 +219,7 @@ pub fn next_goal(
                 half * Vec2::new(u.x, side * u.y.abs())
             }
         };
-        if obstacles.is_empty() || clear(goal) {
+        if clear(goal) {
             break;
         }
     }
@@ -254,11 +255,10 @@ impl Placer<'_> {
     }
 
     /// Whether a disc of `radius` at both `start` and `goal`, grown by the margin, keeps
-    /// clear of every obstacle (always true without any).
+    /// clear of every obstacle (always true without any: the clearance is infinite).
     fn clear_of_obstacles(&self, start: Vec2, goal: Vec2, radius: f64) -> bool {
         let reach = radius + self.config.separation_margin;
-        self.obstacles.is_empty()
-            || (self.obstacles.clearance(start) >= reach && self.obstacles.clearance(goal) >= reach)
+        self.obstacles.clearance(start) >= reach && self.obstacles.clearance(goal) >= reach
     }
 
     fn fits(&mut self, start: Vec2, goal: Vec2, radius: f64) -> bool {

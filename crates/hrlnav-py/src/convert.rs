@@ -14,20 +14,26 @@ use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
 /// * `name` - the Python argument's name, for the error message.
 /// * `rows` - the required number of rows, if fixed.
 pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>) -> PyResult<Vec<Vec2>> {
-    let array = float_array(obj, name)?;
-    let shape = array.shape().to_vec();
     let want = match rows {
         Some(n) => format!("({n}, 2)"),
         None => "(N, 2)".to_string(),
     };
+    let flat = float_pairs(obj, name, rows, &want)?;
+    finite(&flat, name)?;
+    Ok(flat.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect())
+}
+
+/// The float64 values of `obj`, which must have shape `(rows, 2)` (`want` as the error
+/// states it), row-major and unchecked for NaN.
+fn float_pairs(obj: &Bound<'_, PyAny>, name: &str, rows: Option<usize>, want: &str) -> PyResult<Vec<f64>> {
+    let array = float_array(obj, name)?;
+    let shape = array.shape().to_vec();
     if shape.len() != 2 || shape[1] != 2 || rows.is_some_and(|n| n != shape[0]) {
         return Err(PyValueError::new_err(format!("{name} must have shape {want}, got {}", shape_tuple(&shape))));
     }
-    let array = array.cast_into::<PyArray2<f64>>().map_err(|_| shape_error(name, &want))?;
+    let array = array.cast_into::<PyArray2<f64>>().map_err(|_| shape_error(name, want))?;
     let view = array.readonly();
-    let flat = view.as_slice().map_err(|_| shape_error(name, &want))?;
-    finite(flat, name)?;
-    Ok(flat.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect())
+    Ok(view.as_slice().map_err(|_| shape_error(name, want))?.to_vec())
 }
 
 /// Reads `obj` (a sequence of array-likes of shape `(K, 2)`) as polygon rings, leaving
@@ -38,15 +44,7 @@ pub(crate) fn rings(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<crowdsim
         PyTypeError::new_err(format!("{name} must be a list of polygons, each a list of [x, y] vertices"))
     })?;
     for (i, item) in items.enumerate() {
-        let label = format!("{name}[{i}]");
-        let array = float_array(&item?, &label)?;
-        let shape = array.shape().to_vec();
-        if shape.len() != 2 || shape[1] != 2 {
-            return Err(PyValueError::new_err(format!("{label} must have shape (K, 2), got {}", shape_tuple(&shape))));
-        }
-        let array = array.cast_into::<PyArray2<f64>>().map_err(|_| shape_error(&label, "(K, 2)"))?;
-        let view = array.readonly();
-        let flat = view.as_slice().map_err(|_| shape_error(&label, "(K, 2)"))?;
+        let flat = float_pairs(&item?, &format!("{name}[{i}]"), None, "(K, 2)")?;
         out.push(flat.chunks_exact(2).map(|c| [c[0], c[1]]).collect());
     }
     Ok(out)

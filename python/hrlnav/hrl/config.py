@@ -63,8 +63,7 @@ class World:
         out = []
         for part in self.mix:
             humans = {} if part.get("humans") is None else {"humans": part["humans"]}
-            keywords = {"size": self.size, "robot_visible": self.robot_visible, **self.settings}
-            out.append((part["scene"], part["envs"], {**keywords, **part.get("settings", {}), **humans}))
+            out.append((part["scene"], part["envs"], {**self.sim_settings(), **part.get("settings", {}), **humans}))
         return out
 
     @classmethod

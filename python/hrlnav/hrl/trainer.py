@@ -549,18 +549,13 @@ def validate(policy: Policy, world, episodes: int) -> Outcomes:
     With a ``mix``, each part plays its share of them (``shares``, by its envs), seeds 0..
     of the val stream in its own world, and the outcomes are pooled: the best validation
     is the best on the mix."""
-    if world.mix:
-        parts = world.parts()
-        counts = shares(episodes, [envs for _, envs, _ in parts])
-        played = [
-            e
-            for (scene, _, keywords), n in zip(parts, counts)
-            for e in play(policy, scene, episodes=n, stream="val", num_envs=min(50, n), **keywords)
-        ]
-    else:
-        played = play(
-            policy, world.scene, episodes=episodes, stream="val", num_envs=min(50, episodes), **world.sim_settings()
-        )
+    parts = world.parts() if world.mix else [(world.scene, 1, world.sim_settings())]
+    counts = shares(episodes, [envs for _, envs, _ in parts])
+    played = [
+        e
+        for (scene, _, keywords), n in zip(parts, counts)
+        for e in play(policy, scene, episodes=n, stream="val", num_envs=min(50, n), **keywords)
+    ]
     return Outcomes.of(e.outcome for e in played)
 
 
