@@ -45,6 +45,10 @@ def make_sim(case: dict) -> BatchSim:
     return BatchSim(s["scene"], 1, stream=s["stream"], seed=s["seed"], **kwargs)
 
 
+def _nulls(points: np.ndarray) -> list:
+    return [[None if np.isnan(x) else x for x in p] for p in points.tolist()]
+
+
 @pytest.mark.parametrize("case", GOLDEN["cases"], ids=[c["name"] for c in GOLDEN["cases"]])
 def test_python_reproduces_the_golden_scenario(case):
     sim = make_sim(case)
@@ -54,8 +58,9 @@ def test_python_reproduces_the_golden_scenario(case):
     # Exact equality: the same doubles, not merely close ones.
     assert state["robot_pos"][0].tolist() == initial["robot"]["position"]
     assert state["robot_goal"][0].tolist() == initial["robot"]["goal"]
-    assert state["human_pos"][0].tolist() == [h["position"] for h in initial["humans"]]
-    assert state["human_goal"][0].tolist() == [h["goal"] for h in initial["humans"]]
+    # An absent human's NaN is JSON's null.
+    assert _nulls(state["human_pos"][0]) == [h["position"] for h in initial["humans"]]
+    assert _nulls(state["human_goal"][0]) == [h["goal"] for h in initial["humans"]]
     assert state_digest(0, state) == initial["digest"]
     assert observation_digest(obs) == initial["observation_digest"]
 

@@ -328,6 +328,20 @@ scene_config! {
         /// it into account as an ORCA neighbour, the rest ignore it. The robot's guard
         /// still takes all the avoiding on itself (its invisible responsibility).
         robot_seen_share: f64 = 0.0, [closed, 0.0, 1.0];
+        /// Smallest human count of an episode: each episode draws its count uniformly
+        /// from `humans_min..=humans`, and the slots past it stay absent all episode
+        /// (an absent human's position, velocity, goal and radius read NaN); `None`:
+        /// every episode has `humans`. At most `humans`.
+        humans_min: Option<usize> = None, [count, 0, 10000];
+        /// Share of an episode's walking humans that enter from the scene's edge:
+        /// `round(share * count)` of them, picked by a seeded partial shuffle among the
+        /// humans that do not stand, are absent at the start, enter after a random wait,
+        /// walk across and leave at their goal, to enter again after another wait, so
+        /// that the crowd never clears. At most `1 - standing_share`.
+        human_entry_share: f64 = 0.0, [closed, 0.0, 1.0];
+        /// Longest wait (s) before an entering human (re-)enters: each wait is drawn
+        /// uniformly from `[0, human_entry_window)`.
+        human_entry_window: f64 = 10.0, [above, 0.0, 1e3];
 
         /// Laser maximum range (m); a beam that hits nothing reads this.
         laser_range: f64 = 6.0, [above, 0.0, 1e4];
@@ -361,6 +375,7 @@ scene_config! {
 // The public constant and the table state the same bound.
 const _: () = assert!(SceneConfig::table_max("humans") == MAX_HUMANS as f64);
 const _: () = assert!(SceneConfig::table_max("inner_humans") == MAX_HUMANS as f64);
+const _: () = assert!(SceneConfig::table_max("humans_min") == MAX_HUMANS as f64);
 
 const fn const_str_eq(a: &str, b: &str) -> bool {
     let (a, b) = (a.as_bytes(), b.as_bytes());
@@ -565,7 +580,8 @@ impl SceneConfig {
     }
 
     /// Checks every field against its range (see [`SceneConfig::RANGES`]), then the
-    /// rules between fields: `inner_humans <= humans`, `human_v_pref <=
+    /// rules between fields: `inner_humans <= humans`, `humans_min <= humans`,
+    /// `human_entry_share + standing_share <= 1`, `human_v_pref <=
     /// human_v_pref_max <= human_max_speed`, `human_radius <= human_radius_max`,
     /// `min_robot_travel < size * sqrt(2)`, and at most [`MAX_EPISODE_STEPS`] steps of
     /// `dt` in the time limit; then the obstacles ([`crate::Obstacles::new`]).
@@ -597,6 +613,15 @@ impl SceneConfig {
                 let expected = "<= human_max_speed (ORCA caps every human at that speed)";
                 return Err(invalid("human_v_pref_max", Compact(top), expected));
             }
+        }
+        if let Some(least) = self.humans_min {
+            if least > self.humans {
+                return Err(invalid("humans_min", least, "<= humans"));
+            }
+        }
+        if self.human_entry_share + self.standing_share > 1.0 {
+            let expected = "<= 1 - standing_share (an entering human walks)";
+            return Err(invalid("human_entry_share", Compact(self.human_entry_share), expected));
         }
         if self.robot_visible && self.robot_seen_share > 0.0 {
             let expected = "0 with robot_visible (every human sees a visible robot)";

@@ -1,6 +1,7 @@
 //! How each human of an episode differs from the others: its radius, its preferred
-//! speed, whether it stands still and whether it sees the invisible robot, drawn from the scenario's generator. At their
-//! defaults the fields draw nothing, so SPEC's crowd of equal walkers keeps its bits.
+//! speed, whether it stands still, whether it sees the invisible robot, and whether it
+//! is there at all, drawn from the scenario's generator. At their defaults the fields
+//! draw nothing, so SPEC's crowd of equal walkers keeps its bits.
 
 use crate::rng::SimRng;
 use crate::SceneConfig;
@@ -64,4 +65,64 @@ fn pick(n: usize, count: usize, rng: &mut SimRng) -> Vec<bool> {
         flagged[order[i]] = true;
     }
     flagged
+}
+
+/// Whether a human slot is in the world, and how it comes and goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Presence {
+    /// In the world all episode (it may stand, walk or take new goals).
+    Resident,
+    /// Entered from the edge, walking across; it leaves at its goal.
+    Passing,
+    /// Waiting to enter from the edge: it tries from the step with this index on.
+    Waiting {
+        /// The first step count at which it tries to enter.
+        enters_at: u32,
+    },
+    /// Not in this episode (past the episode's drawn human count).
+    Absent,
+}
+
+impl Presence {
+    /// Whether the human is in the world now: seen, steered and collided with.
+    pub fn is_present(self) -> bool {
+        matches!(self, Presence::Resident | Presence::Passing)
+    }
+}
+
+/// The episode's human count: `uniform` over `humans_min..=humans` (one draw) when
+/// `humans_min` is set below `humans`, else `humans` (no draw).
+pub(crate) fn draw_count(config: &SceneConfig, rng: &mut SimRng) -> usize {
+    match config.humans_min {
+        Some(least) if least < config.humans => {
+            let choices = config.humans - least + 1;
+            least + ((rng.next_f64() * choices as f64) as usize).min(choices - 1)
+        }
+        _ => config.humans,
+    }
+}
+
+/// How many of `count` humans enter from the edge: `round(human_entry_share * count)`,
+/// at most the `walkers` among them.
+pub fn entering_count(config: &SceneConfig, count: usize, walkers: usize) -> usize {
+    share_count(config.human_entry_share, count).min(walkers)
+}
+
+/// Which of the humans enter from the edge, by index: [`pick`] among the walkers (the
+/// humans not `standing`, in index order) of [`entering_count`].
+pub(crate) fn draw_entering(config: &SceneConfig, standing: &[bool], rng: &mut SimRng) -> Vec<bool> {
+    let walkers: Vec<usize> = (0..standing.len()).filter(|&i| !standing[i]).collect();
+    let picked = pick(walkers.len(), entering_count(config, standing.len(), walkers.len()), rng);
+    let mut entering = vec![false; standing.len()];
+    for (&i, _) in walkers.iter().zip(&picked).filter(|(_, &p)| p) {
+        entering[i] = true;
+    }
+    entering
+}
+
+/// The step count from which a human waiting from step `now` tries to enter:
+/// `now + floor(uniform(0, human_entry_window) / dt)` (one draw).
+pub(crate) fn draw_entry_step(config: &SceneConfig, now: u32, rng: &mut SimRng) -> u32 {
+    let wait = rng.uniform(0.0, config.human_entry_window) / config.dt;
+    now.saturating_add(wait.floor().min(f64::from(u32::MAX)) as u32)
 }

@@ -47,7 +47,7 @@ pub use batch::{
     OPTION_VALUE_NAMES, ROBOT_STATE_LEN,
 };
 pub use config::{ConfigValue, SceneConfig, SceneKind, MAX_EPISODE_STEPS, MAX_HUMANS};
-pub use crowd::{seeing_count, standing_count};
+pub use crowd::{entering_count, seeing_count, standing_count, Presence};
 pub use error::SimError;
 pub use frame::{LocalFrame, COINCIDENT_TARGET};
 pub use laser::{scan, scan_discs, scan_unculled, BEAMS, BEAM_DIRECTIONS};
@@ -60,8 +60,8 @@ pub use reward::{clamp_offset, low_level_reward, OptionEnd, OptionSummary, Optio
 pub use rng::{Fnv1a64, SimRng};
 pub use scenario::{Scenario, Stream};
 pub use scene::{
-    generate, next_goal, scene_obstacles, Layout, CROSSING_HALF_WIDTH, DOOR_HALF_WIDTH, MAX_LAYOUT_CHECKS, PILLAR_SIDE,
-    WALL_HALF_THICKNESS,
+    edge_path, generate, next_goal, scene_obstacles, Layout, CROSSING_HALF_WIDTH, DOOR_HALF_WIDTH, MAX_LAYOUT_CHECKS,
+    PILLAR_SIDE, WALL_HALF_THICKNESS,
 };
 pub use world::{StepResult, World, MAX_INPUT_COORDINATE};
 

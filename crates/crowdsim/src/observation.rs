@@ -67,7 +67,8 @@ pub struct ObservationInput<'a> {
     pub robot_velocity: Vec2,
     /// The robot's final goal (world).
     pub goal: Vec2,
-    /// Human position history.
+    /// Human position history; a human absent from a frame has a NaN position there,
+    /// and the laser does not see it.
     pub history: &'a History,
     /// The humans now; their velocities give the predicted frames, their ORCA radii
     /// the discs the laser sees.
@@ -96,7 +97,11 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
     for c in 0..HISTORY_FRAMES {
         let positions = input.history.frame(HISTORY_FRAMES - 1 - c);
         scan_discs(
-            positions.iter().zip(input.humans).map(|(&p, h)| (frame.point_to_local(p), h.params.radius)),
+            positions
+                .iter()
+                .zip(input.humans)
+                .filter(|(p, _)| p.x.is_finite())
+                .map(|(&p, h)| (frame.point_to_local(p), h.params.radius)),
             input.laser_range,
             &mut laser[c * BEAMS..(c + 1) * BEAMS],
         );
@@ -106,7 +111,10 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
         let c = HISTORY_FRAMES + k - 1;
         let lead = k as f64 * input.dt;
         scan_discs(
-            now.iter().zip(input.humans).map(|(&p, h)| (frame.point_to_local(p + h.velocity * lead), h.params.radius)),
+            now.iter()
+                .zip(input.humans)
+                .filter(|(p, _)| p.x.is_finite())
+                .map(|(&p, h)| (frame.point_to_local(p + h.velocity * lead), h.params.radius)),
             input.laser_range,
             &mut laser[c * BEAMS..(c + 1) * BEAMS],
         );

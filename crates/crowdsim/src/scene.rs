@@ -3,7 +3,9 @@
 //! sampling, each scene's rule for a human's next goal once it arrives
 //! (`human_regoal`), and the obstacle scenes' walls and pillars.
 
-use crate::crowd::{draw_radii, draw_seeing, draw_standing, draw_v_prefs};
+use crate::crowd::{
+    draw_count, draw_entering, draw_entry_step, draw_radii, draw_seeing, draw_standing, draw_v_prefs, Presence,
+};
 use crate::obstacles::{Obstacles, Ring};
 use crate::rng::SimRng;
 use crate::{SceneConfig, SceneKind, SimError, Vec2};
@@ -79,6 +81,9 @@ pub struct Layout {
     pub human_standing: Vec<bool>,
     /// Whether each human sees the invisible robot (`robot_seen_share`), same order.
     pub human_sees_robot: Vec<bool>,
+    /// Whether each human is in the world, same order: an absent or waiting human's
+    /// start and goal are NaN (an absent one's radius too).
+    pub human_presence: Vec<Presence>,
 }
 
 /// Draws the layout of `config`'s scene among `obstacles` (the config's, validated).
@@ -110,9 +115,48 @@ pub struct Layout {
 /// a try rejected while its unit vector's `|y| < 0.5` (starts within 30 degrees of the
 /// wall). Pillars: square's rules.
 ///
+/// Varied counts and entering humans (only with `humans_min` or `human_entry_share`):
+/// first the episode's count `k` ([`draw_count`], one draw); the layout above is drawn
+/// for `k` humans (concentric's `inner_humans` capped at `k`), and slots `k..humans`
+/// are absent. Then, after every draw above, the shuffle of the entering humans among
+/// the walkers ([`crate::entering_count`]), and each entering human's first entry
+/// step in index order (`floor(uniform(0, human_entry_window) / dt)`); their layout
+/// start and goal are dropped, since they enter by [`edge_path`].
+///
 /// # Errors
 /// [`SimError::TooDense`] when some agent cannot be placed.
 pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Result<Layout, SimError> {
+    let count = draw_count(config, rng);
+    let mut layout = if count == config.humans {
+        place(config, obstacles, rng)?
+    } else {
+        let mut fewer = config.clone();
+        fewer.humans = count;
+        fewer.inner_humans = config.inner_humans.map(|inner| inner.min(count));
+        place(&fewer, obstacles, rng)?
+    };
+    if config.human_entry_share > 0.0 {
+        let entering = draw_entering(config, &layout.human_standing, rng);
+        for i in (0..count).filter(|&i| entering[i]) {
+            layout.human_presence[i] = Presence::Waiting { enters_at: draw_entry_step(config, 0, rng) };
+            layout.human_starts[i] = Vec2::repeat(f64::NAN);
+            layout.human_goals[i] = Vec2::repeat(f64::NAN);
+        }
+    }
+    let absent = config.humans - count;
+    let nan = Vec2::repeat(f64::NAN);
+    layout.human_starts.extend(std::iter::repeat_n(nan, absent));
+    layout.human_goals.extend(std::iter::repeat_n(nan, absent));
+    layout.human_radii.extend(std::iter::repeat_n(f64::NAN, absent));
+    layout.human_v_prefs.extend(std::iter::repeat_n(0.0, absent));
+    layout.human_standing.extend(std::iter::repeat_n(false, absent));
+    layout.human_sees_robot.extend(std::iter::repeat_n(false, absent));
+    layout.human_presence.extend(std::iter::repeat_n(Presence::Absent, absent));
+    Ok(layout)
+}
+
+/// The layout of `config.humans` humans, every one of them resident (see [`generate`]).
+fn place(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Result<Layout, SimError> {
     let radii = draw_radii(config, rng);
     let mut placer = Placer {
         config,
@@ -169,9 +213,54 @@ pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -
         human_goals,
         human_radii: radii,
         human_v_prefs,
+        human_presence: vec![Presence::Resident; human_standing.len()],
         human_standing,
         human_sees_robot,
     })
+}
+
+/// One try at an entering human's path across the scene, from its edge to the far
+/// side (the caller checks that it is clear). Squeeze, circle and doorway: `start =
+/// (size / 2) * unit_vector()`, `goal = -start` (doorway: a try with the unit vector's
+/// `|y| < 0.5` comes back `None`); concentric: the same on the outer circle (`size`);
+/// square and pillars: a side drawn by `floor(4 * next_f64())` (bottom, right, top,
+/// left), the start uniform along it and the goal uniform along the opposite side;
+/// crossing: a side `s = ±1` (`next_f64() < 0.5` for `+1`), start `(s * size,
+/// uniform(-w, w))`, goal `(-s * size, uniform(-w, w))`, the corridor's mouths.
+pub fn edge_path(config: &SceneConfig, radius: f64, rng: &mut SimRng) -> Option<(Vec2, Vec2)> {
+    let half = 0.5 * config.size;
+    let on_circle = |rho: f64, u: Vec2| Some((rho * u, -rho * u));
+    match config.scene {
+        SceneKind::Squeeze | SceneKind::Circle => on_circle(half, rng.unit_vector()),
+        SceneKind::Concentric => on_circle(config.size, rng.unit_vector()),
+        SceneKind::Doorway => {
+            let u = rng.unit_vector();
+            if u.y.abs() < DOORWAY_MIN_SIN {
+                None
+            } else {
+                on_circle(half, u)
+            }
+        }
+        SceneKind::Square | SceneKind::Pillars => {
+            let side = ((4.0 * rng.next_f64()) as usize).min(3);
+            let along = rng.uniform(-half, half);
+            let across = rng.uniform(-half, half);
+            // Side k's point at `t` along it, the sides counter-clockwise from the bottom.
+            let point = |k: usize, t: f64| match k {
+                0 => Vec2::new(t, -half),
+                1 => Vec2::new(half, t),
+                2 => Vec2::new(t, half),
+                _ => Vec2::new(-half, t),
+            };
+            Some((point(side, along), point((side + 2) % 4, across)))
+        }
+        SceneKind::Crossing => {
+            let (_, w) = crossing_bounds(config, radius);
+            let side = if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
+            let start = Vec2::new(side * config.size, rng.uniform(-w, w));
+            Some((start, Vec2::new(-side * config.size, rng.uniform(-w, w))))
+        }
+    }
 }
 
 /// Human `index`'s next goal once it has reached its current one (`human_regoal`) at

@@ -2,13 +2,14 @@
 
 use orca::{compute_new_velocities, Agent, ObstacleSet, Workspace};
 
+use crate::crowd::{draw_entry_step, Presence};
 use crate::frame::LocalFrame;
 use crate::metrics::{EpisodeMetrics, Outcome};
 use crate::observation::{render, History, ObservationInput, LASER_LEN, VECTOR_LEN};
 use crate::obstacles::Obstacles;
 use crate::reward::{clamp_offset, low_level_reward, with_norm, OptionEnd, OptionSummary, OptionTracker};
 use crate::rng::{Fnv1a64, SimRng};
-use crate::scene::{generate, next_goal, Layout};
+use crate::scene::{edge_path, generate, next_goal, Layout};
 use crate::{Scenario, SceneConfig, SimError, Stream, Vec2};
 
 /// Largest accepted `|x|` or `|y|` (m) of a per-step point: a sub-goal or an
@@ -45,18 +46,26 @@ pub struct StepResult {
 /// A robot and N humans in one episode.
 ///
 /// Index 0 of the ORCA agents is the robot, humans follow in layout order. A step:
-/// 1. the action (a world-frame velocity) is clipped to `robot_v_pref` and becomes the
+/// 1. humans come and go (only with `human_entry_share`): in index order, a waiting
+///    human whose entry step has come tries up to `max_tries` paths by [`edge_path`],
+///    entering at rest on the first whose start keeps `r_i + r_j + separation_margin`
+///    from every agent in the world and whose start and goal keep `r +
+///    separation_margin` from every obstacle (else it waits a step more), and a passing
+///    human within its radius of its goal leaves, to wait
+///    `floor(uniform(0, human_entry_window) / dt)` steps; an absent human's position,
+///    velocity and goal read NaN, and nothing sees it;
+/// 2. the action (a world-frame velocity) is clipped to `robot_v_pref` and becomes the
 ///    robot's preferred velocity; each human prefers its own preferred speed toward its
 ///    goal, or rest once within its own radius of it (a standing human always rests);
 ///    with `human_regoal`, a walking human within its radius of its goal first takes a
 ///    new goal ([`next_goal`], drawn from the episode's generator in human index order);
-/// 2. ORCA computes every new velocity from the same snapshot, obstacles included (the
+/// 3. ORCA computes every new velocity from the same snapshot, obstacles included (the
 ///    robot is invisible to the humans unless `robot_visible`, but for the
 ///    `robot_seen_share` of them); without `orca_protection` the robot's executed
 ///    velocity is the clipped action itself;
-/// 3. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
+/// 4. everybody moves by `velocity * dt`; the robot's heading becomes its velocity's
 ///    direction if that is non-zero;
-/// 4. the episode ends on the first of collision (centre distance below the radii's
+/// 5. the episode ends on the first of collision (centre distance below the radii's
 ///    sum, or the robot's centre nearer an obstacle than its radius), success (robot
 ///    centre within `robot_radius` of its goal), timeout (`steps * dt >= time_limit`),
 ///    checked in that order.
@@ -72,7 +81,9 @@ pub struct World {
     human_goals: Vec<Vec2>,
     human_v_prefs: Vec<f64>,
     human_standing: Vec<bool>,
-    /// The episode's generator after the layout's draws; only `human_regoal` draws on.
+    human_presence: Vec<Presence>,
+    /// The episode's generator after the layout's draws; only `human_regoal` and the
+    /// entering humans draw on.
     rng: SimRng,
     robot_goal: Vec2,
     heading: Vec2,
@@ -89,6 +100,11 @@ pub struct World {
     orca_obstacles: ObstacleSet,
     workspace: Workspace,
     new_velocities: Vec<Vec2>,
+    /// While some human is absent: the agents in the world, their slots in `agents`,
+    /// and ORCA's answer for them.
+    present_agents: Vec<Agent>,
+    present_slots: Vec<usize>,
+    present_velocities: Vec<Vec2>,
 }
 
 impl World {
@@ -107,6 +123,7 @@ impl World {
             human_goals: Vec::with_capacity(config.humans),
             human_v_prefs: Vec::with_capacity(config.humans),
             human_standing: Vec::with_capacity(config.humans),
+            human_presence: Vec::with_capacity(config.humans),
             rng: SimRng::new(0, 0),
             robot_goal: Vec2::zeros(),
             heading: Vec2::new(0.0, 1.0),
@@ -121,6 +138,9 @@ impl World {
             walls,
             workspace: Workspace::new(),
             new_velocities: Vec::with_capacity(config.humans + 1),
+            present_agents: Vec::new(),
+            present_slots: Vec::new(),
+            present_velocities: Vec::new(),
             config,
         };
         world.reset_scenario(stream, seed)?;
@@ -177,6 +197,13 @@ impl World {
         self.human_v_prefs.extend_from_slice(&layout.human_v_prefs);
         self.human_standing.clear();
         self.human_standing.extend_from_slice(&layout.human_standing);
+        self.human_presence.clear();
+        self.human_presence.extend_from_slice(&layout.human_presence);
+        for (agent, presence) in self.agents[1..].iter_mut().zip(&self.human_presence) {
+            if !presence.is_present() {
+                agent.velocity = Vec2::repeat(f64::NAN);
+            }
+        }
         self.rng = rng;
         self.robot_goal = layout.robot_goal;
         let to_goal = layout.robot_goal - layout.robot_start;
@@ -223,20 +250,29 @@ impl World {
             self.option_active = true;
         }
 
+        if self.config.human_entry_share > 0.0 {
+            self.come_and_go();
+        }
+        let cfg = &self.config;
         let pref = clip(action, cfg.robot_v_pref);
         self.agents[0].pref_velocity = pref;
         for (i, agent) in self.agents[1..].iter_mut().enumerate() {
+            if !self.human_presence[i].is_present() {
+                continue;
+            }
             let radius = agent.params.radius;
             let mut d = self.human_goals[i] - agent.position;
             let mut n = d.norm();
-            if cfg.human_regoal && n < radius && !self.human_standing[i] {
+            let resident = self.human_presence[i] == Presence::Resident;
+            if cfg.human_regoal && n < radius && !self.human_standing[i] && resident {
                 self.human_goals[i] = next_goal(cfg, &self.walls, i, agent.position, radius, &mut self.rng);
                 d = self.human_goals[i] - agent.position;
                 n = d.norm();
             }
             agent.pref_velocity = if n < radius { Vec2::zeros() } else { d * (self.human_v_prefs[i] / n) };
         }
-        compute_new_velocities(&self.agents, &self.orca_obstacles, dt, &mut self.workspace, &mut self.new_velocities);
+        self.compute_velocities();
+        let cfg = &self.config;
         if !cfg.orca_protection {
             self.new_velocities[0] = pref;
         }
@@ -288,13 +324,88 @@ impl World {
         StepResult { reward, outcome, d_min: self.d_min, option }
     }
 
+    /// ORCA's new velocity for every agent in `new_velocities`: all at once while every
+    /// human is in the world, else for the present ones alone (NaN for the absent).
+    fn compute_velocities(&mut self) {
+        let (dt, obstacles) = (self.config.dt, &self.orca_obstacles);
+        if self.human_presence.iter().all(|p| p.is_present()) {
+            compute_new_velocities(&self.agents, obstacles, dt, &mut self.workspace, &mut self.new_velocities);
+            return;
+        }
+        self.present_agents.clear();
+        self.present_slots.clear();
+        for (slot, agent) in self.agents.iter().enumerate() {
+            if slot == 0 || self.human_presence[slot - 1].is_present() {
+                self.present_agents.push(*agent);
+                self.present_slots.push(slot);
+            }
+        }
+        compute_new_velocities(&self.present_agents, obstacles, dt, &mut self.workspace, &mut self.present_velocities);
+        self.new_velocities.clear();
+        self.new_velocities.resize(self.agents.len(), Vec2::repeat(f64::NAN));
+        for (&slot, &v) in self.present_slots.iter().zip(&self.present_velocities) {
+            self.new_velocities[slot] = v;
+        }
+    }
+
+    /// The entering humans' entries and leavings of this step, in index order (see the
+    /// type's documentation, event 1).
+    fn come_and_go(&mut self) {
+        let now = self.metrics.steps;
+        for i in 0..self.human_presence.len() {
+            match self.human_presence[i] {
+                Presence::Waiting { enters_at } if now >= enters_at => self.try_to_enter(i),
+                Presence::Passing => {
+                    let h = &self.agents[i + 1];
+                    if (self.human_goals[i] - h.position).norm() < h.params.radius {
+                        let absent = Vec2::repeat(f64::NAN);
+                        (self.agents[i + 1].position, self.agents[i + 1].velocity) = (absent, absent);
+                        self.human_goals[i] = absent;
+                        let enters_at = draw_entry_step(&self.config, now, &mut self.rng);
+                        self.human_presence[i] = Presence::Waiting { enters_at };
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Up to `max_tries` edge paths for waiting human `i`; it enters on the first clear one.
+    fn try_to_enter(&mut self, i: usize) {
+        let cfg = &self.config;
+        let radius = self.agents[i + 1].params.radius;
+        let margin = cfg.separation_margin;
+        for _ in 0..cfg.max_tries {
+            let Some((start, goal)) = edge_path(cfg, radius, &mut self.rng) else { continue };
+            let reach = radius + margin;
+            if self.walls.clearance(start) < reach || self.walls.clearance(goal) < reach {
+                continue;
+            }
+            let crowded = self.agents.iter().enumerate().any(|(slot, a)| {
+                let here = slot == 0 || self.human_presence[slot - 1].is_present();
+                let min = radius + a.params.radius + margin;
+                here && (a.position - start).norm_squared() < min * min
+            });
+            if !crowded {
+                let h = &mut self.agents[i + 1];
+                (h.position, h.velocity, h.pref_velocity) = (start, Vec2::zeros(), Vec2::zeros());
+                self.human_goals[i] = goal;
+                self.human_presence[i] = Presence::Passing;
+                return;
+            }
+        }
+    }
+
     /// Smallest robot-human surface distance now, each human with its own radius
-    /// (infinite without humans). With equal radii this is the nearest centre's distance
-    /// minus both radii, to the bit: `sqrt` and subtraction are monotone.
+    /// (infinite without humans in the world). With equal radii this is the nearest
+    /// centre's distance minus both radii, to the bit: `sqrt` and subtraction are monotone.
     fn surface_distance(&self) -> f64 {
         let robot = &self.agents[0];
         let mut best = f64::INFINITY;
-        for h in &self.agents[1..] {
+        for (h, presence) in self.agents[1..].iter().zip(&self.human_presence) {
+            if !presence.is_present() {
+                continue;
+            }
             let gap = (h.position - robot.position).norm_squared().sqrt() - self.config.robot_radius - h.params.radius;
             best = best.min(gap);
         }
@@ -454,7 +565,8 @@ impl World {
     pub fn subgoal(&self) -> Vec2 {
         self.subgoal
     }
-    /// The humans' ORCA agents, in index order.
+    /// The humans' ORCA agents, in index order (an absent one's position and velocity
+    /// are NaN; see [`World::human_presence`]).
     pub fn humans(&self) -> &[Agent] {
         &self.agents[1..]
     }
@@ -470,6 +582,10 @@ impl World {
     /// Whether each human stands still, same order.
     pub fn human_standing(&self) -> &[bool] {
         &self.human_standing
+    }
+    /// Whether each human is in the world and how it comes and goes, same order.
+    pub fn human_presence(&self) -> &[Presence] {
+        &self.human_presence
     }
     /// Simulated seconds since the episode began.
     pub fn time(&self) -> f64 {

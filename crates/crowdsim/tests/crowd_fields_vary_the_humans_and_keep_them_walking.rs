@@ -16,6 +16,9 @@ fn explicit_defaults(scene: SceneKind) -> SceneConfig {
     c.set("standing_share", 0.0).unwrap();
     c.set("human_regoal", false).unwrap();
     c.set("robot_seen_share", 0.0).unwrap();
+    c.set("humans_min", crowdsim::ConfigValue::Auto).unwrap();
+    c.set("human_entry_share", 0.0).unwrap();
+    c.set("human_entry_window", 10.0).unwrap();
     c
 }
 

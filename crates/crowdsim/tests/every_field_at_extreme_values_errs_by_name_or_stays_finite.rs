@@ -51,7 +51,9 @@ fn exercise(config: &SceneConfig, label: &str) {
             return;
         }
     };
-    let no_humans = config.humans == 0;
+    // Without humans in the world (none at all, or all absent) distances are infinite.
+    let nobody_here = |w: &World| w.human_presence().iter().all(|p| !p.is_present());
+    let mut anybody_was_here = false;
     let (mut laser, mut vector) = (vec![0.0f32; LASER_LEN], [0.0f32; VECTOR_LEN]);
     let actions = [Vec2::new(1.0, 0.0), Vec2::new(1e200, 1e200), Vec2::new(-f64::MAX, 3.0), Vec2::zeros()];
     for (k, &action) in actions.iter().enumerate() {
@@ -68,6 +70,8 @@ fn exercise(config: &SceneConfig, label: &str) {
             _ => {}
         }
         let r = world.step(action).unwrap();
+        let no_humans = nobody_here(&world);
+        anybody_was_here |= !no_humans;
         assert!(r.reward.is_finite(), "{label}: reward {}", r.reward);
         assert!(r.d_min.is_finite() || (no_humans && r.d_min == f64::INFINITY), "{label}: d_min {}", r.d_min);
         if let Some(o) = r.option {
@@ -82,7 +86,7 @@ fn exercise(config: &SceneConfig, label: &str) {
         world.metrics().write(&mut metrics);
         for (i, m) in metrics.iter().enumerate() {
             // Index 5 is the minimum distance, infinite by definition without humans.
-            assert!(m.is_finite() || (i == 5 && no_humans), "{label}: metric {i} = {m}");
+            assert!(m.is_finite() || (i == 5 && !anybody_was_here), "{label}: metric {i} = {m}");
         }
     }
 
@@ -166,7 +170,7 @@ proptest! {
     /// arithmetic finite (counts kept small so that layouts stay quick).
     #[test]
     fn all_fields_at_their_bounds_together(
-        picks in prop::collection::vec(0usize..3, 44),
+        picks in prop::collection::vec(0usize..3, SceneConfig::FIELDS.len()),
         scene in prop::sample::select(vec!["circle", "square", "concentric", "squeeze"]),
         flags in prop::collection::vec(any::<bool>(), 3),
     ) {
@@ -178,8 +182,8 @@ proptest! {
                 }
                 "human_v_pref_max" | "human_radius_max" if picks[i] == 0 => ConfigValue::Auto,
                 "humans" => ConfigValue::Number([0.0, 3.0, 12.0][picks[i]]),
-                "inner_humans" | "min_robot_travel" | "time_limit" if picks[i] == 0 => ConfigValue::Auto,
-                "inner_humans" => ConfigValue::Number(picks[i] as f64),
+                "inner_humans" | "humans_min" | "min_robot_travel" | "time_limit" if picks[i] == 0 => ConfigValue::Auto,
+                "inner_humans" | "humans_min" => ConfigValue::Number(picks[i] as f64),
                 "max_tries" => ConfigValue::Number([1.0, 50.0, 300.0][picks[i]]),
                 _ => {
                     let (lo, hi) = with_bounds_of(field);

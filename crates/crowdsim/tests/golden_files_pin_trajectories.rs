@@ -88,6 +88,24 @@ fn cases() -> Vec<Case> {
     // The benchmark's world: 20 humans among 20 pillar edges, never clearing.
     let dense = vec![("humans", json!(20)), ("human_regoal", json!(true))];
     out.push((SceneKind::Pillars, dense, Stream::Train, 12));
+    // Humans who are not always there: a count drawn from 3..=10; half the crowd
+    // entering from the edge (a slow robot, so that some enter and leave within the 40
+    // steps); both among the crossing's blocks.
+    out.push((SceneKind::Circle, vec![("humans", json!(10)), ("humans_min", json!(3))], Stream::Test, 14));
+    let entering = vec![
+        ("humans", json!(8)),
+        ("human_entry_share", json!(0.5)),
+        ("human_entry_window", json!(2.0)),
+        ("robot_v_pref", json!(0.5)),
+    ];
+    out.push((SceneKind::Square, entering, Stream::Train, 15));
+    let both = vec![
+        ("humans", json!(10)),
+        ("humans_min", json!(4)),
+        ("human_entry_share", json!(0.5)),
+        ("human_entry_window", json!(3.0)),
+    ];
+    out.push((SceneKind::Crossing, both, Stream::Val, 16));
     out
 }
 

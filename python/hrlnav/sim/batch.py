@@ -231,7 +231,10 @@ class BatchSim:
         """The world state, fresh float64 arrays: ``robot_pos``, ``robot_vel``,
         ``robot_goal``, ``subgoal`` (B, 2), ``theta`` (B,), ``human_pos``, ``human_vel``,
         ``human_goal`` (B, N, 2), ``human_radius`` (B, N; each human's own, see
-        ``human_radius_max``), ``time`` (B,), ``steps`` (B,) and ``seed`` (B,)."""
+        ``human_radius_max``), ``human_present`` (B, N bool), ``time`` (B,), ``steps``
+        (B,) and ``seed`` (B,). A human not in the world (past the episode's drawn count,
+        ``humans_min``, or waiting to enter, ``human_entry_share``) reads NaN in every
+        human array but ``human_present``; a waiting one keeps its radius."""
         robot = self._batch.robot_states()
         humans = self._batch.human_states()
         times = self._batch.times()
@@ -245,6 +248,7 @@ class BatchSim:
             "human_vel": humans[:, :, 2:4],
             "human_goal": humans[:, :, 4:6],
             "human_radius": self._batch.human_radii(),
+            "human_present": ~np.isnan(humans[:, :, 0]),
             "time": times[:, 0],
             "steps": times[:, 1].astype(np.int64),
             "seed": self._batch.seeds(),
