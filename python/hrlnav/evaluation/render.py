@@ -106,7 +106,7 @@ class Trajectory:
     robot_goal: np.ndarray
     """(2,) the robot's final goal."""
     human_goal: np.ndarray
-    """(N, 2) the humans' goals."""
+    """(N, 2) the humans' goals at the start (a human absent then: its first crossing's)."""
     subgoals: np.ndarray
     """(K, 2) each distinct sub-goal the policy set, in the order set. The final goal is
     not counted: a flat policy, whose sub-goal is the final goal throughout, has K = 0."""
@@ -191,6 +191,9 @@ def record_episode(
     times = [float(state["time"][0])]
     robot_pos = [state["robot_pos"][0].copy()]
     human_pos = [state["human_pos"][0].copy()]
+    # A human absent at the start (one entering from the edge) takes the goal of its
+    # first crossing.
+    absent = np.isnan(human_goal[:, 0])
     subgoal = [state["subgoal"][0].copy()]
     subgoals: list[np.ndarray] = []
     subgoal_times: list[float] = []
@@ -212,6 +215,8 @@ def record_episode(
         times.append(float(state["time"][0]))
         robot_pos.append(state["robot_pos"][0].copy())
         human_pos.append(state["human_pos"][0].copy())
+        arrived = absent & ~np.isnan(state["human_goal"][0, :, 0])
+        human_goal[arrived], absent = state["human_goal"][0][arrived], absent & ~arrived
         subgoal.append(state["subgoal"][0].copy())
         note_subgoal(subgoal[-1], times[-1])
         if finished:
@@ -355,11 +360,17 @@ def trajectory_figure(traj: Trajectory, *, time_marks: float = 2.0, dpi: int = 1
 
     for j, colour in enumerate(colours):
         p = traj.human_pos[:, j]
-        at = _spread(p, marks, 0.4)
+        # Rows where the human is in the world; its path has gaps where it is not.
+        here = np.isfinite(p).all(axis=1)
+        if not here.any():
+            continue
+        at = _spread(p, marks[here[marks]], 0.4)
         ax.plot(p[:, 0], p[:, 1], "-", color=colour, lw=1.3, zorder=2)
-        ax.plot(*p[0], "o", mfc="white", mec=colour, ms=5, mew=1.3, zorder=3)
+        ax.plot(*p[here][0], "o", mfc="white", mec=colour, ms=5, mew=1.3, zorder=3)
         goals.append(ax.plot(*traj.human_goal[j], "*", color=colour, ms=10, mec="black", mew=0.4, zorder=5)[0])
-        ax.add_patch(Circle(tuple(p[-1]), traj.human_radius[j], fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4))
+        if here[-1]:
+            disc = Circle(tuple(p[-1]), traj.human_radius[j], fc=colour, ec="black", lw=0.6, alpha=0.7, zorder=4)
+            ax.add_patch(disc)
         ax.plot(p[at, 0], p[at, 1], ".", color=colour, ms=3, zorder=3)
         for i in at:
             ax.annotate(
@@ -405,9 +416,9 @@ def trajectory_figure(traj: Trajectory, *, time_marks: float = 2.0, dpi: int = 1
             **{**label_style, "fontsize": 6.5},
         )
 
-    if traj.outcome == "collision" and traj.num_humans:
-        gaps = np.linalg.norm(traj.human_pos[-1] - r[-1], axis=1)
-        hit = (r[-1] + traj.human_pos[-1, int(np.argmin(gaps))]) / 2
+    gaps = np.linalg.norm(traj.human_pos[-1] - r[-1], axis=1)
+    if traj.outcome == "collision" and np.isfinite(gaps).any():
+        hit = (r[-1] + traj.human_pos[-1, int(np.nanargmin(gaps))]) / 2
         ax.plot(*hit, "x", color="black", ms=9, mew=2.0, zorder=9)
 
     x0, x1, y0, y1 = _window(traj)

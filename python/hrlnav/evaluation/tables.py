@@ -156,6 +156,8 @@ def _table3() -> list[Cell]:
 VARIED = {"human_v_pref_max": 1.5, "human_max_speed": 1.5, "human_radius_max": 0.4, "standing_share": 0.2}
 #: Humans that take a new goal at each goal reached, so the crowd never clears.
 NEVER_CLEARING = {"human_regoal": True}
+#: Each episode's crowd drawn from 5 to 20 humans.
+FIVE_TO_TWENTY = {"humans": 20, "humans_min": 5}
 #: The resilience grid's columns: (column, scene, world settings), each scene's own crowd first.
 RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
     *((f"{scene}, {n} humans", scene, {"humans": n}) for scene in ("circle", "square") for n in (5, 10, 15, 20)),
@@ -166,6 +168,9 @@ RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
         for n in (10, 20)
     ),
     ("circle, 10 humans, half see the robot", "circle", {"humans": 10, "robot_seen_share": 0.5}),
+    ("circle, 5-20 humans", "circle", FIVE_TO_TWENTY),
+    ("circle, 10 humans, half entering, never clearing", "circle", {"humans": 10, "human_entry_share": 0.5}),
+    ("square, 5-20 humans, all entering, never clearing", "square", {**FIVE_TO_TWENTY, "human_entry_share": 1.0}),
     ("crossing, 10 humans", "crossing", {"humans": 10}),
     ("doorway, 5 humans", "doorway", {"humans": 5}),
     ("pillars, 10 humans, never clearing", "pillars", {"humans": 10, **NEVER_CLEARING}),

@@ -77,8 +77,10 @@ def human_colours(n: int) -> list[tuple[float, float, float, float]]:
 
 def window_around(points: np.ndarray, margin: float) -> tuple[float, float, float, float]:
     """A square window (x0, x1, y0, y1) around ``points`` (any shape ending in 2), with
-    ``margin`` metres to spare on every side."""
+    ``margin`` metres to spare on every side. NaN rows (a human not in the world) are
+    left out."""
     flat = np.asarray(points, np.float64).reshape(-1, 2)
+    flat = flat[np.isfinite(flat).all(axis=1)]
     lo, hi = flat.min(axis=0), flat.max(axis=0)
     centre = (lo + hi) / 2
     half = float((hi - lo).max()) / 2 + margin
@@ -314,11 +316,17 @@ class FrameDrawer:
         self._robot_disc.set_center(tuple(robot_path[-1]))
         for j, label in enumerate(self._human_labels):
             p = human_path[:, j]
-            self._human_starts[j].set_data([p[0, 0]], [p[0, 1]])
+            # A human not in the world (NaN) has no disc or label, its trail a gap.
+            seen = p[np.isfinite(p).all(axis=1)]
+            here = len(seen) > 0 and bool(np.isfinite(p[-1]).all())
+            self._human_starts[j].set_data(seen[:1, 0], seen[:1, 1])
             self._human_trails[j].set_data(p[:, 0], p[:, 1])
-            self._human_discs[j].set_center(tuple(p[-1]))
-            label.xy = tuple(p[-1])
-            place_clear(label, self._human_label_distance, self._keep_out, self._renderer)
+            self._human_discs[j].set_visible(here)
+            label.set_visible(here)
+            if here:
+                self._human_discs[j].set_center(tuple(p[-1]))
+                label.xy = tuple(p[-1])
+                place_clear(label, self._human_label_distance, self._keep_out, self._renderer)
         if subgoal is None:
             self._subgoal.set_data([], [])
         else:

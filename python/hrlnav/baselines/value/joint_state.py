@@ -48,7 +48,9 @@ def holonomic_actions(v_pref: float) -> torch.Tensor:
 class Crowd:
     """The world as the value networks see it, float64 tensors: the robot's position,
     velocity and goal (..., 2), the humans' positions and velocities (..., N, 2) and radii
-    (..., N: each human's own, as ``human_radius_max`` draws them), the robot's radius and v_pref."""
+    (..., N: each human's own, as ``human_radius_max`` draws them), the robot's radius and
+    v_pref, and which humans are in the world (``present``, bool (..., N); None when all
+    are). An absent human's numbers are zeros: everything that reads them masks them."""
 
     robot_pos: torch.Tensor
     robot_vel: torch.Tensor
@@ -58,6 +60,7 @@ class Crowd:
     v_pref: float
     robot_radius: float
     human_radius: torch.Tensor
+    present: torch.Tensor | None = None
 
     @classmethod
     def of_sim(cls, sim: BatchSim, state: dict[str, np.ndarray] | None = None) -> Crowd:
@@ -65,9 +68,10 @@ class Crowd:
         s = sim.state() if state is None else state
         config = sim.config
         t = {
-            k: torch.from_numpy(np.ascontiguousarray(s[k]))
+            k: torch.from_numpy(np.ascontiguousarray(np.nan_to_num(s[k])))
             for k in ("robot_pos", "robot_vel", "robot_goal", "human_pos", "human_vel", "human_radius")
         }
+        present = torch.from_numpy(np.ascontiguousarray(s["human_present"]))
         return cls(
             robot_pos=t["robot_pos"],
             robot_vel=t["robot_vel"],
@@ -77,6 +81,7 @@ class Crowd:
             v_pref=float(config["robot_v_pref"]),
             robot_radius=float(config["robot_radius"]),
             human_radius=t["human_radius"],
+            present=None if bool(present.all()) else present,
         )
 
     def replace(self, **changes: Any) -> Crowd:

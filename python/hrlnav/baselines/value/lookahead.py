@@ -46,10 +46,16 @@ class CrowdNavReward:
         return torch.where(gap < 0, torch.full_like(gap, self.collision), arrived)
 
 
-def smallest_gap(robot_pos: torch.Tensor, human_pos: torch.Tensor, radius_sum: torch.Tensor) -> torch.Tensor:
+def smallest_gap(
+    robot_pos: torch.Tensor, human_pos: torch.Tensor, radius_sum: torch.Tensor, present: torch.Tensor | None = None
+) -> torch.Tensor:
     """The smallest surface distance from the robot at ``robot_pos`` (..., 2) to the humans
-    at ``human_pos`` (..., N, 2), ``radius_sum`` (..., N) the robot's radius plus each human's."""
-    return (torch.linalg.vector_norm(human_pos - robot_pos[..., None, :], dim=-1) - radius_sum).amin(dim=-1)
+    at ``human_pos`` (..., N, 2), ``radius_sum`` (..., N) the robot's radius plus each
+    human's, among the ``present`` ones (..., N; None: all); infinite with nobody there."""
+    gaps = torch.linalg.vector_norm(human_pos - robot_pos[..., None, :], dim=-1) - radius_sum
+    if present is not None:
+        gaps = gaps.masked_fill(~present, torch.inf)
+    return gaps.amin(dim=-1) if gaps.shape[-1] else gaps.new_full(gaps.shape[:-1], torch.inf)
 
 
 def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavReward) -> tuple[torch.Tensor, Crowd]:
@@ -58,7 +64,8 @@ def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavRe
     next_pos = crowd.robot_pos[:, None, :] + actions[None] * dt
     next_humans = (crowd.human_pos + crowd.human_vel * dt)[:, None].expand(-1, len(actions), -1, -1)
     radii = crowd.human_radius[:, None].expand(-1, len(actions), -1)
-    gap = smallest_gap(next_pos, next_humans, crowd.robot_radius + radii)
+    present = None if crowd.present is None else crowd.present[:, None].expand(-1, len(actions), -1)
+    gap = smallest_gap(next_pos, next_humans, crowd.robot_radius + radii, present)
     reached = torch.linalg.vector_norm(next_pos - crowd.goal[:, None, :], dim=-1) < crowd.robot_radius
     after = crowd.replace(
         robot_pos=next_pos,
@@ -67,22 +74,30 @@ def lookahead(crowd: Crowd, actions: torch.Tensor, dt: float, reward: CrowdNavRe
         human_pos=next_humans,
         human_vel=crowd.human_vel[:, None].expand_as(next_humans),
         human_radius=radii,
+        present=present,
     )
     return reward(gap, reached, dt), after
 
 
 @torch.no_grad()
-def values(net: nn.Module, joint: torch.Tensor) -> torch.Tensor:
-    """``net``'s values (float32 (M,)) of joint states (M, N, 13), in passes of
-    ``ENVS_PER_PASS * ACTIONS`` rows on one thread (see ``ENVS_PER_PASS``)."""
+def values(net: nn.Module, joint: torch.Tensor, present: torch.Tensor | None = None) -> torch.Tensor:
+    """``net``'s values (float32 (M,)) of joint states (M, N, 13) among the ``present``
+    humans (M, N; None: all; a row with nobody present gets a meaningless value), in
+    passes of ``ENVS_PER_PASS * ACTIONS`` rows on one thread (see ``ENVS_PER_PASS``)."""
     rows, m = ENVS_PER_PASS * ACTIONS, len(joint)
     padded = -(-m // rows) * rows
     if padded != m:
         joint = torch.cat([joint, joint.new_zeros((padded - m, *joint.shape[1:]))])
+    if present is not None:
+        present = torch.cat([present, present.new_ones((padded - m, *present.shape[1:]))])
+        present[:, 0] |= ~present.any(dim=1)  # keeps the networks' reductions defined
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        out = [net(joint[k : k + rows]) for k in range(0, padded, rows)]
+        out = [
+            net(joint[k : k + rows], *([] if present is None else [present[k : k + rows]]))
+            for k in range(0, padded, rows)
+        ]
     finally:
         torch.set_num_threads(threads)
     return torch.cat(out)[:m]
@@ -95,13 +110,22 @@ def action_scores(
     rewards, after = lookahead(crowd, actions, dt, reward)
     joint = rotated_joint_state(after)
     b, a = rewards.shape
-    v = values(net, joint.reshape(b * a, *joint.shape[2:])).reshape(b, a)
+    present = None if after.present is None else after.present.reshape(b * a, -1)
+    v = values(net, joint.reshape(b * a, *joint.shape[2:]), present).reshape(b, a)
     return rewards + gamma ** (dt * crowd.v_pref) * v.double()
 
 
 def best_actions(
     net: nn.Module, crowd: Crowd, actions: torch.Tensor, dt: float, gamma: float, reward: CrowdNavReward
 ) -> torch.Tensor:
-    """The index of each env's best action (int64 (B,)); ties go to the first."""
+    """The index of each env's best action (int64 (B,)); ties go to the first. With
+    nobody in the world there is nothing to weigh: the action that ends nearest the goal."""
     assert actions.shape[0] == ACTIONS
-    return action_scores(net, crowd, actions, dt, gamma, reward).argmax(dim=1)
+    best = action_scores(net, crowd, actions, dt, gamma, reward).argmax(dim=1)
+    if crowd.present is None:
+        return best
+    alone = ~crowd.present.any(dim=1)
+    to_goal = torch.linalg.vector_norm(
+        crowd.robot_pos[:, None, :] + actions[None] * dt - crowd.goal[:, None, :], dim=-1
+    )
+    return torch.where(alone, to_goal.argmin(dim=1), best)

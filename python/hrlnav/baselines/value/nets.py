@@ -1,5 +1,9 @@
 """CrowdNav's three value networks over rotated joint states (M, N, 13) -> values (M,)
-(SPEC 7). The layer sizes are CrowdNav's defaults."""
+(SPEC 7). The layer sizes are CrowdNav's defaults.
+
+Each takes an optional ``present`` (M, N) bool: rows of humans not in the world are left
+out (at least one must be present per row). Without it every row counts, on the same
+code path the shipped files were trained on."""
 
 from __future__ import annotations
 
@@ -27,8 +31,9 @@ class CADRL(nn.Module):
         super().__init__()
         self.value = mlp([JOINT_FEATURES, 150, 100, 100, 1])
 
-    def forward(self, joint: torch.Tensor) -> torch.Tensor:
-        return self.value(joint)[..., 0].amin(dim=1)
+    def forward(self, joint: torch.Tensor, present: torch.Tensor | None = None) -> torch.Tensor:
+        pairs = self.value(joint)[..., 0]
+        return (pairs if present is None else pairs.masked_fill(~present, torch.inf)).amin(dim=1)
 
 
 class LSTMRL(nn.Module):
@@ -42,10 +47,20 @@ class LSTMRL(nn.Module):
         self.lstm = nn.LSTM(50, 50, batch_first=True)
         self.value = mlp([ROBOT_FEATURES + 50, 150, 100, 100, 1])
 
-    def forward(self, joint: torch.Tensor) -> torch.Tensor:
-        order = joint[..., DISTANCE].argsort(dim=1, descending=True, stable=True)
+    def forward(self, joint: torch.Tensor, present: torch.Tensor | None = None) -> torch.Tensor:
+        distance = joint[..., DISTANCE]
+        if present is not None:
+            # Absent humans sort last and are cut off the sequence.
+            distance = distance.masked_fill(~present, -torch.inf)
+        order = distance.argsort(dim=1, descending=True, stable=True)
         joint = joint.gather(1, order[..., None].expand_as(joint))
-        _, (hidden, _) = self.lstm(self.embed(joint))
+        embedded = self.embed(joint)
+        if present is None:
+            _, (hidden, _) = self.lstm(embedded)
+        else:
+            lengths = present.sum(dim=1).cpu()
+            packed = nn.utils.rnn.pack_padded_sequence(embedded, lengths, batch_first=True, enforce_sorted=False)
+            _, (hidden, _) = self.lstm(packed)
         return self.value(torch.cat([joint[:, 0, :ROBOT_FEATURES], hidden[0]], dim=1))[:, 0]
 
 
@@ -62,17 +77,22 @@ class SARL(nn.Module):
         self.attention = mlp([200, 100, 100, 1])
         self.value = mlp([ROBOT_FEATURES + 50, 150, 100, 100, 1])
 
-    def weights(self, joint: torch.Tensor) -> torch.Tensor:
-        """The attention weights over humans (M, N)."""
-        return self._weights(self.embed(joint))
+    def weights(self, joint: torch.Tensor, present: torch.Tensor | None = None) -> torch.Tensor:
+        """The attention weights over humans (M, N); 0 for an absent one."""
+        return self._weights(self.embed(joint), present)
 
-    def _weights(self, e: torch.Tensor) -> torch.Tensor:
-        crowd = e.mean(dim=1, keepdim=True).expand_as(e)
-        return torch.softmax(self.attention(torch.cat([e, crowd], dim=-1))[..., 0], dim=1)
+    def _weights(self, e: torch.Tensor, present: torch.Tensor | None) -> torch.Tensor:
+        if present is None:
+            crowd = e.mean(dim=1, keepdim=True).expand_as(e)
+            return torch.softmax(self.attention(torch.cat([e, crowd], dim=-1))[..., 0], dim=1)
+        here = present[..., None].to(e.dtype)
+        crowd = ((e * here).sum(dim=1, keepdim=True) / here.sum(dim=1, keepdim=True)).expand_as(e)
+        scores = self.attention(torch.cat([e, crowd], dim=-1))[..., 0].masked_fill(~present, -torch.inf)
+        return torch.softmax(scores, dim=1)
 
-    def forward(self, joint: torch.Tensor) -> torch.Tensor:
+    def forward(self, joint: torch.Tensor, present: torch.Tensor | None = None) -> torch.Tensor:
         e = self.embed(joint)
-        weighted = (self._weights(e)[..., None] * self.feature(e)).sum(dim=1)
+        weighted = (self._weights(e, present)[..., None] * self.feature(e)).sum(dim=1)
         return self.value(torch.cat([joint[:, 0, :ROBOT_FEATURES], weighted], dim=1))[:, 0]
 
 

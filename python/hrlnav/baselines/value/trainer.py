@@ -123,6 +123,21 @@ def step_rewards(config: ValueConfig, sim: BatchSim, state: dict[str, np.ndarray
     return config.reward(gap, torch.from_numpy(event == "success"), float(sim.config["dt"])).numpy()
 
 
+def refuse_absent_humans(config: dict[str, Any]) -> None:
+    """The replay stores fixed (N, 13) joint states, so training needs every human there
+    all episode; trained policies act in any world (their networks mask absent humans).
+
+    Raises:
+        ValueError: naming the field that takes humans away.
+    """
+    least, humans = config["humans_min"], config["humans"]
+    if least is not None and least < humans:
+        raise ValueError(f"value baselines train with every human present; humans_min is {least} < humans {humans}")
+    if config["human_entry_share"] > 0:
+        share = config["human_entry_share"]
+        raise ValueError(f"value baselines train with every human present; human_entry_share is {share}, not 0")
+
+
 class ValueTrainer:
     """One training run in ``out`` (config.toml, progress.csv, checkpoint.pt, best.pt)."""
 
@@ -144,6 +159,7 @@ class ValueTrainer:
             stream="train",
             seed=c.run.seed * 1_000_000,
         )
+        refuse_absent_humans(self.sim.config)
         self.dt, self.v_pref = float(self.sim.config["dt"]), float(self.sim.config["robot_v_pref"])
         self.discount = c.value.gamma ** (self.dt * self.v_pref)
         self.actions = holonomic_actions(self.v_pref)
