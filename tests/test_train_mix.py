@@ -176,6 +176,7 @@ def test_a_mixed_batch_plays_each_part_as_its_own_batchsim_does():
     assert ended >= 4, "every world ended an episode (time_limit 4 s is 16 steps)"
     state = sim.state()
     assert state["human_pos"].shape == (4, 3, 2) and np.isnan(state["human_pos"][1:, 2]).all()
+    assert not state["human_present"][1:, 2].any() and state["human_present"][:, :2].all()  # padding is absent
     assert np.array_equal(state["human_pos"][1:, :2], parts[1].state()["human_pos"])
     assert np.array_equal(state["seed"], np.concatenate([p.state()["seed"] for p in parts]))
     assert sim.next_seed == max(p.next_seed for p in parts)

@@ -167,7 +167,7 @@ class MixedBatch:
 
     def state(self) -> dict[str, np.ndarray]:
         """The world state (``BatchSim.state``), parts in order; the human arrays padded
-        with NaN to the most humans of any part."""
+        to the most humans of any part as absent humans (NaN, ``human_present`` False)."""
         each = [p.state() for p in self.parts]
         most = max(s["human_pos"].shape[1] for s in each)
         out = {}
@@ -175,7 +175,11 @@ class MixedBatch:
             arrays = [s[key] for s in each]
             if key.startswith("human_"):
                 arrays = [
-                    np.pad(a, [(0, 0), (0, most - a.shape[1])] + [(0, 0)] * (a.ndim - 2), constant_values=np.nan)
+                    np.pad(
+                        a,
+                        [(0, 0), (0, most - a.shape[1])] + [(0, 0)] * (a.ndim - 2),
+                        constant_values=False if a.dtype == bool else np.nan,
+                    )
                     for a in arrays
                 ]
             out[key] = np.concatenate(arrays)
