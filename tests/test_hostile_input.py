@@ -46,16 +46,20 @@ EXTREMES = [
 
 def assert_finite_world(sim: BatchSim) -> None:
     """Steps ``sim`` with ordinary, huge and tiny actions and a far sub-goal, and checks
-    that every number it hands back is finite."""
+    that every number it hands back is finite (a human's only while it is in the world)."""
     obs = sim.reset()
     b = sim.num_envs
     actions = [np.ones((b, 2), np.float32), np.full((b, 2), 3e38, np.float32), np.full((b, 2), 1e-45, np.float32)]
     for a in actions:
         obs, reward, *_ = sim.step(a)
-        for name, array in [*obs.items(), ("reward", reward), *sim.state().items(), *sim.metrics().items()]:
+        state = sim.state()
+        present = state["human_present"]
+        for name, array in [*obs.items(), ("reward", reward), *state.items(), *sim.metrics().items()]:
             if name == "min_distance":  # +inf, the minimum over nothing, until a human is measured
-                unmeasured = (sim.num_humans == 0) | (sim.state()["steps"] == 0)
+                unmeasured = (sim.num_humans == 0) | (state["steps"] == 0) | ~present.any(axis=1)
                 array = array[~unmeasured]
+            if name.startswith("human_"):  # an absent human reads NaN
+                array = array[present]
             if array.dtype.kind == "f":
                 assert np.isfinite(array).all(), name
     try:
