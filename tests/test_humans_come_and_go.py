@@ -88,3 +88,39 @@ def test_value_training_needs_every_human_there(tmp_path):
 def test_windows_leave_out_the_absent():
     points = np.array([[0.0, 0.0], [np.nan, np.nan], [2.0, 2.0]])
     assert window_around(points, 1.0) == (-1.0, 3.0, -1.0, 3.0)
+
+
+def test_the_renderer_draws_humans_entering_leaving_and_never_there(tmp_path):
+    from PIL import Image
+
+    from hrlnav.baselines.orca import OrcaPolicy
+    from hrlnav.evaluation.render import draw_animation, draw_figure, record_episode
+
+    traj = record_episode(OrcaPolicy(), "square", seed=2, **COMING_AND_GOING)
+    present = ~np.isnan(traj.human_pos[..., 0])
+    assert (~present.any(axis=0)).any(), "some slot is never filled"
+    assert (present[0] != present[-1]).any() or (present[1:] != present[:-1]).any(), "somebody comes or goes"
+    # A human first seen after the start takes the goal of its first crossing.
+    seen = present.any(axis=0)
+    assert np.isfinite(traj.human_goal[seen]).all() and np.isnan(traj.human_goal[~seen]).all()
+    draw_figure(traj, tmp_path / "ep.png")
+    draw_animation(traj, tmp_path / "ep.gif")
+    with Image.open(tmp_path / "ep.gif") as gif:
+        assert gif.n_frames == traj.steps + 1
+
+
+def test_gym_frames_draw_a_scene_that_starts_empty_and_fills():
+    import gymnasium as gym
+
+    import hrlnav  # noqa: F401  (registers the ids)
+
+    env = gym.make("hrlnav/Square-v0", render_mode="rgb_array", humans=6, human_entry_share=1.0, human_entry_window=1.0)
+    env.reset(seed=1)
+    present = lambda: env.unwrapped._sim.state()["human_present"][0]  # noqa: E731
+    assert not present().any()
+    frames = [env.render()]
+    for _ in range(12):
+        env.step(np.zeros(2, np.float32))
+        frames.append(env.render())
+    assert present().any() and all(f.shape == frames[0].shape for f in frames)
+    env.close()
