@@ -25,11 +25,18 @@ pub struct ObstacleVertex {
     pub convex: bool,
 }
 
+/// A partition node: its splitting edge and children. The edge's end points and squared
+/// length are copied in once the tree is built, so a query reads one node instead of
+/// chasing two vertices; they are the values it would compute from them, bit for bit.
 #[derive(Debug, Clone, Copy)]
 struct Node {
     vertex: usize,
     left: Option<usize>,
     right: Option<usize>,
+    p1: Vec2,
+    p2: Vec2,
+    /// `(p2 - p1).norm_squared()`.
+    length_sq: f64,
 }
 
 /// A processed set of obstacles: vertices (including those added by splitting) and the
@@ -96,6 +103,13 @@ impl ObstacleSet {
         self.nodes.clear();
         let all: Vec<usize> = (0..self.vertices.len()).collect();
         self.root = self.build(&all);
+        // The vertices change only here: copy each node's final edge in.
+        for node in &mut self.nodes {
+            let v = self.vertices[node.vertex];
+            node.p1 = v.point;
+            node.p2 = self.vertices[v.next].point;
+            node.length_sq = (node.p2 - node.p1).norm_squared();
+        }
         self.pending = false;
     }
 
@@ -192,7 +206,14 @@ impl ObstacleSet {
             }
         }
         let node = self.nodes.len();
-        self.nodes.push(Node { vertex: split, left: None, right: None });
+        self.nodes.push(Node {
+            vertex: split,
+            left: None,
+            right: None,
+            p1: Vec2::zeros(),
+            p2: Vec2::zeros(),
+            length_sq: 0.0,
+        });
         let left = self.build(&left_edges);
         let right = self.build(&right_edges);
         self.nodes[node].left = left;
@@ -209,18 +230,16 @@ impl ObstacleSet {
     }
 
     fn query(&self, node: Option<usize>, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
-        let Some(node) = node.map(|n| self.nodes[n]) else { return };
-        let v1 = self.vertices[node.vertex];
-        let p1 = v1.point;
-        let p2 = self.vertices[v1.next].point;
+        let Some(node) = node.map(|n| &self.nodes[n]) else { return };
+        let (p1, p2) = (node.p1, node.p2);
         let agent_left_of_line = left_of(p1, p2, position);
         let (near, far) = if agent_left_of_line >= 0.0 { (node.left, node.right) } else { (node.right, node.left) };
         self.query(near, position, range_sq, out);
-        let dist_sq_line = agent_left_of_line * agent_left_of_line / (p2 - p1).norm_squared();
+        let dist_sq_line = agent_left_of_line * agent_left_of_line / node.length_sq;
         if dist_sq_line < range_sq {
             if agent_left_of_line < 0.0 {
                 // The agent is on the edge's outer (right) side.
-                let dist_sq = segment_distance_sq(p1, p2, position);
+                let dist_sq = segment_distance_sq(p1, p2, node.length_sq, position);
                 if dist_sq < range_sq {
                     insert_sorted(out, (dist_sq, node.vertex));
                 }
@@ -230,10 +249,11 @@ impl ObstacleSet {
     }
 }
 
-/// Squared distance from `p` to the segment `a`-`b`, computed as RVO2 does.
-fn segment_distance_sq(a: Vec2, b: Vec2, p: Vec2) -> f64 {
+/// Squared distance from `p` to the segment `a`-`b` (`length_sq = |b - a|²`),
+/// computed as RVO2 does.
+fn segment_distance_sq(a: Vec2, b: Vec2, length_sq: f64, p: Vec2) -> f64 {
     let ab = b - a;
-    let r = (p - a).dot(&ab) / ab.norm_squared();
+    let r = (p - a).dot(&ab) / length_sq;
     if r < 0.0 {
         (p - a).norm_squared()
     } else if r > 1.0 {
