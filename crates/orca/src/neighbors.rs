@@ -66,6 +66,33 @@ impl AgentNeighbors {
         }
         self.items[i] = key;
     }
+
+    /// [`AgentNeighbors::offer`] for an `index` above every index held, as when
+    /// candidates come in index order. The newcomer then loses every distance tie, so
+    /// the `(distance², index)` comparisons reduce to `distance² <` (NaN included:
+    /// the tuple's `<` is false wherever the first components do not order): one float
+    /// comparison each instead of a tuple's.
+    #[inline]
+    fn offer_ascending(&mut self, dist_sq: f64, index: usize) {
+        if dist_sq >= self.range_sq {
+            return;
+        }
+        let len = self.items.len();
+        let mut i = if len >= self.capacity {
+            match self.items.last() {
+                Some(worst) if dist_sq < worst.0 => len - 1,
+                _ => return,
+            }
+        } else {
+            self.items.push((dist_sq, index));
+            len
+        };
+        while i > 0 && dist_sq < self.items[i - 1].0 {
+            self.items[i] = self.items[i - 1];
+            i -= 1;
+        }
+        self.items[i] = (dist_sq, index);
+    }
 }
 
 /// Fills `out` with agent `me`'s neighbours by checking every agent.
@@ -74,7 +101,7 @@ pub fn brute_force_neighbors(agents: &[Agent], me: usize, out: &mut AgentNeighbo
     out.reset(agent.params.max_neighbors, agent.params.neighbor_dist * agent.params.neighbor_dist);
     for (j, other) in agents.iter().enumerate() {
         if j != me && (other.visible || agent.sees_invisible) {
-            out.offer((agent.position - other.position).norm_squared(), j);
+            out.offer_ascending((agent.position - other.position).norm_squared(), j);
         }
     }
 }
