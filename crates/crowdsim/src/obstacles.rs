@@ -29,6 +29,50 @@ pub struct Obstacles {
     polygons: Vec<Vec<Vec2>>,
     /// Every edge, polygon by polygon, from each vertex to the next counter-clockwise.
     edges: Vec<Segment>,
+    /// Each polygon's bounding box, to skip polygons a query cannot be decided by.
+    boxes: Vec<Aabb>,
+}
+
+/// An axis-aligned box `[min.x, max.x] x [min.y, max.y]` and where its polygon's edges
+/// sit in `Obstacles::edges`.
+#[derive(Debug, Clone, Copy)]
+struct Aabb {
+    min: Vec2,
+    max: Vec2,
+    edges: (usize, usize),
+}
+
+impl Aabb {
+    fn of(polygon: &[Vec2], first_edge: usize) -> Self {
+        let (mut min, mut max) = (polygon[0], polygon[0]);
+        for v in polygon {
+            min = min.inf(v);
+            max = max.sup(v);
+        }
+        Aabb { min, max, edges: (first_edge, first_edge + polygon.len()) }
+    }
+
+    /// Whether `p.y` lies in `[min.y, max.y)`: [`inside`]'s crossing rule counts no
+    /// edge of the polygon otherwise (each edge's `y` span lies within the box's).
+    fn spans_y(&self, p: Vec2) -> bool {
+        self.min.y <= p.y && p.y < self.max.y
+    }
+
+    /// Whether every edge of the box's polygon is, as `parry` computes it, farther
+    /// from `p` than `bound`: the box's distance exceeds `bound` by far more than the
+    /// rounding of either (`1e-9` relative to the coordinates, whose `f64` errors are
+    /// near `1e-16` relative). False for a NaN `p` or an infinite `bound`; a square
+    /// that overflows to infinity means a distance beyond any finite `bound`.
+    fn farther_than(&self, p: Vec2, bound: f64) -> bool {
+        if p.x.is_nan() || p.y.is_nan() {
+            return false;
+        }
+        let dx = (self.min.x - p.x).max(p.x - self.max.x).max(0.0);
+        let dy = (self.min.y - p.y).max(p.y - self.max.y).max(0.0);
+        let scale = p.x.abs().max(p.y.abs()).max(self.min.abs().max()).max(self.max.abs().max());
+        let limit = bound + 1e-9 * (1.0 + scale + bound);
+        dx * dx + dy * dy > limit * limit
+    }
 }
 
 impl Obstacles {
@@ -56,7 +100,16 @@ impl Obstacles {
             .iter()
             .flat_map(|p| (0..p.len()).map(|i| Segment::new(point(p[i]), point(p[(i + 1) % p.len()]))))
             .collect();
-        Ok(Obstacles { polygons, edges })
+        let mut first_edge = 0;
+        let boxes = polygons
+            .iter()
+            .map(|p| {
+                let b = Aabb::of(p, first_edge);
+                first_edge += p.len();
+                b
+            })
+            .collect();
+        Ok(Obstacles { polygons, edges, boxes })
     }
 
     /// Whether there are no obstacles.
@@ -88,15 +141,26 @@ impl Obstacles {
     /// Whether `p` lies strictly inside some polygon (even-odd rule; a point on an edge
     /// is at distance 0 from it, which [`Obstacles::clearance`] reports).
     pub fn contains(&self, p: Vec2) -> bool {
-        self.polygons.iter().any(|polygon| inside(polygon, p))
+        self.polygons.iter().zip(&self.boxes).any(|(polygon, b)| b.spans_y(p) && inside(polygon, p))
     }
 
     /// Distance from `p` to the nearest obstacle edge, negated when `p` is inside a
     /// polygon; infinite without obstacles. A disc of radius `r` at `p` touches an
     /// obstacle exactly when this is below `r`.
+    ///
+    /// # Performance
+    /// A polygon whose bounding box lies clearly beyond the nearest edge found so far
+    /// cannot lower the minimum and is skipped; the minimum is the same.
     pub fn clearance(&self, p: Vec2) -> f64 {
-        let nearest =
-            self.edges.iter().map(|e| e.distance_to_local_point(&point(p), true)).fold(f64::INFINITY, f64::min);
+        let mut nearest = f64::INFINITY;
+        for b in &self.boxes {
+            if b.farther_than(p, nearest) {
+                continue;
+            }
+            for e in &self.edges[b.edges.0..b.edges.1] {
+                nearest = nearest.min(e.distance_to_local_point(&point(p), true));
+            }
+        }
         if self.contains(p) {
             -nearest
         } else {
@@ -114,7 +178,9 @@ impl Obstacles {
             out.fill(0.0);
             return;
         }
-        for edge in &self.edges {
+        // A polygon clearly beyond the range has every edge beyond it: skipped below too.
+        let near = self.boxes.iter().filter(|b| !b.farther_than(origin, range));
+        for edge in near.flat_map(|b| &self.edges[b.edges.0..b.edges.1]) {
             let (a, b) = (vec(edge.a), vec(edge.b));
             let along = b - a;
             // The origin lies left of (inside) the edge's line by more than rounding.
