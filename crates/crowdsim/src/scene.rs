@@ -116,9 +116,9 @@ pub struct Layout {
 /// wall). Pillars: square's rules.
 ///
 /// Varied counts and entering humans (only with `humans_min` or `human_entry_share`):
-/// first the episode's count `k` ([`draw_count`], one draw); the layout above is drawn
-/// for `k` humans (concentric's `inner_humans` capped at `k`), and slots `k..humans`
-/// are absent. Then, after every draw above, the shuffle of the entering humans among
+/// first the episode's count `k` (uniform over `humans_min..=humans`, one draw); the
+/// layout above is drawn for `k` humans (concentric's `inner_humans` capped at `k`), and
+/// slots `k..humans` are absent. Then, after every draw above, the shuffle of the entering humans among
 /// the walkers ([`crate::entering_count`]), and each entering human's first entry
 /// step in index order (`floor(uniform(0, human_entry_window) / dt)`); their layout
 /// start and goal are dropped, since they enter by [`edge_path`].
