@@ -335,7 +335,7 @@ impl World {
         self.present_agents.clear();
         self.present_slots.clear();
         for (slot, agent) in self.agents.iter().enumerate() {
-            if slot == 0 || self.human_presence[slot - 1].is_present() {
+            if in_world(&self.human_presence, slot) {
                 self.present_agents.push(*agent);
                 self.present_slots.push(slot);
             }
@@ -382,7 +382,7 @@ impl World {
                 continue;
             }
             let crowded = self.agents.iter().enumerate().any(|(slot, a)| {
-                let here = slot == 0 || self.human_presence[slot - 1].is_present();
+                let here = in_world(&self.human_presence, slot);
                 let min = radius + a.params.radius + margin;
                 here && (a.position - start).norm_squared() < min * min
             });
@@ -623,6 +623,12 @@ impl World {
     pub fn last_option(&self) -> Option<&OptionSummary> {
         self.last_option.as_ref()
     }
+}
+
+/// Whether ORCA agent `slot` (0 the robot, always there; `i + 1` human `i`) is in the world.
+#[inline]
+fn in_world(presence: &[Presence], slot: usize) -> bool {
+    slot == 0 || presence[slot - 1].is_present()
 }
 
 /// `v`, scaled down to norm `max` if longer (finite `v` of any size: past about 1e154

@@ -94,6 +94,8 @@ def values(net: nn.Module, joint: torch.Tensor, present: torch.Tensor | None = N
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
+        # Without a mask the network is called as before, so any value network with a
+        # one-argument forward still plays full crowds.
         out = [
             net(joint[k : k + rows], *([] if present is None else [present[k : k + rows]]))
             for k in range(0, padded, rows)
