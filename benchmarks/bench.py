@@ -10,8 +10,9 @@ of ``tests/reference.py`` (built like CrowdNav's: Python loops, RVO2 through pyr
 numpy laser).
 
 ``train``: where a training env-step's time goes, on the real ``Trainer`` with the
-default config (16 circle worlds) or ``--set``'s changes to it (``--set batch_size=512
---set updates_per_step=0.0625``: a larger batch less often): the simulator step alone,
+default config (16 circle worlds, torch on every core, as ``hrlnav train`` runs) or
+``--set``'s changes to it (``--set batch_size=512 --set updates_per_step=0.0625``: a
+larger batch less often): the simulator step alone,
 collecting (simulator, actor inference with exploration, replay bookkeeping), one
 low-level update and one high-level update; then the env-steps/s these imply at the
 configured update rates.
@@ -251,6 +252,7 @@ def bench_train(scene: str, threads: int, min_seconds: float, settings: Sequence
     config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads, **changes}, "bench --set")
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, Path(out))
+        threads = trainer.config.run.torch_threads  # 0 resolved
         options = 0
         while len(trainer.replay) < config.low.learning_starts or len(trainer.high_replay) < config.high.batch_size:
             options += trainer.collect_step()
@@ -473,7 +475,9 @@ def main(argv: list[str] | None = None) -> None:
     sim.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
     tr = sub.add_parser("train", help="where a training env-step's time goes")
     tr.add_argument("--scene", default="circle")
-    tr.add_argument("--threads", type=int, default=1, help="torch threads")
+    tr.add_argument(
+        "--threads", type=int, default=0, help="torch threads (0, the trainer's default: every core it may use)"
+    )
     tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
     tr.add_argument(
         "--set", type=setting, action="append", default=[], metavar="NAME=VALUE", help="a config change (repeatable)"

@@ -426,7 +426,7 @@ def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
     assert state["laser"].shape == (3, 9, 360) and state["capacity"] == 1_000
     again = TransitionBuffer(1)
     again.load_state_dict(state)
-    assert again.laser.shape == (1_000, 9, 360) and len(again) == 3
+    assert again.laser.shape == (1_000, 360, 9) and len(again) == 3, "stored beam by beam"
     assert again.reward[:3].tolist() == [0, 1, 2] and again.pace[:4].tolist() == [0.5, 0.5, 0.5, 1.0]
     full = {
         k: (np.concatenate([v, np.zeros((997, *v.shape[1:]), v.dtype)]) if isinstance(v, np.ndarray) else v)

@@ -64,7 +64,9 @@ class LaserEncoder(nn.Module):
         self.out = nn.Linear(32 * (BEAMS // 8), features)
 
     def forward(self, laser: torch.Tensor) -> torch.Tensor:
-        x = laser.transpose(1, 2)  # (B, beams, channels): a beam's 9 frames side by side
+        # (B, beams, channels): a beam's 9 frames side by side; no copy when the batch is
+        # stored beam by beam, as the replay's are
+        x = laser.transpose(1, 2)
         x = torch.relu(self.cells(torch.relu(self.beams(x))))
         return torch.relu(self.out(x.flatten(1)))
 

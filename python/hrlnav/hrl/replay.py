@@ -1,7 +1,11 @@
 """Replay memories for the two levels.
 
 Observations are stored with the laser in float16 (3 mm steps at 6 m), which halves the
-memory of the dominant 9 x 360 part; everything else is float32.
+memory of the dominant 9 x 360 part; everything else is float32. Lasers are stored beam
+by beam, ``(rows, BEAMS, LASER_CHANNELS)``: a gathered batch is then already in the
+layout the encoder multiplies (``nets.LaserEncoder``), which spares a transposing copy of
+the batch in each of an update's four encoder passes. Batches and checkpoints show them
+as ``(rows, LASER_CHANNELS, BEAMS)``, as observations are.
 
 Batches come out as torch tensors gathered by ``gather``: the rows a numpy generator
 draws (the same draws as ever), picked and widened by torch, which converts float16 to
@@ -26,11 +30,11 @@ class TransitionBuffer:
         if capacity < 1:
             raise ValueError(f"replay capacity must be >= 1, got {capacity}")
         self.capacity = capacity
-        self.laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.laser = laser_rows(capacity)
         self.vector = np.zeros((capacity, VECTOR), np.float32)
         self.action = np.zeros((capacity, 2), np.float32)
         self.reward = np.zeros(capacity, np.float32)
-        self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.next_laser = laser_rows(capacity)
         self.next_vector = np.zeros((capacity, VECTOR), np.float32)
         self.terminal = np.zeros(capacity, np.float32)
         self.pace = np.ones(capacity, np.float32)
@@ -44,9 +48,11 @@ class TransitionBuffer:
         """Adds a stack of n transitions (arrays with a leading n axis)."""
         n = len(action)
         idx = (self.cursor + np.arange(n)) % self.capacity
-        self.laser[idx], self.vector[idx], self.action[idx] = laser, vector, action
+        put_lasers(self.laser, idx, laser)
+        put_lasers(self.next_laser, idx, next_laser)
+        self.vector[idx], self.action[idx] = vector, action
         self.reward[idx], self.terminal[idx], self.pace[idx] = reward, terminal, pace
-        self.next_laser[idx], self.next_vector[idx] = next_laser, next_vector
+        self.next_vector[idx] = next_vector
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
 
@@ -69,6 +75,22 @@ class TransitionBuffer:
 LASERS = ("laser", "next_laser")
 
 
+def laser_rows(capacity: int) -> np.ndarray:
+    """Room for ``capacity`` float16 lasers, beam by beam (the module's doc says why)."""
+    return np.zeros((capacity, BEAMS, LASER_CHANNELS), np.float16)
+
+
+def put_lasers(rows: np.ndarray, idx: np.ndarray, lasers: np.ndarray | float) -> None:
+    """Stores ``(n, LASER_CHANNELS, BEAMS)`` lasers (or one value broadcast) at ``idx`` of
+    ``laser_rows``. torch rounds float32 to float16 as numpy does, bit for bit, and
+    several times faster."""
+    if np.ndim(lasers) == 0:
+        rows[idx] = lasers
+        return
+    laser = torch.as_tensor(np.asarray(lasers)).transpose(1, 2).to(torch.float16)
+    torch.from_numpy(rows)[torch.from_numpy(np.asarray(idx, np.int64))] = laser
+
+
 def gather(array: np.ndarray, idx: np.ndarray) -> torch.Tensor:
     """Rows ``idx`` of ``array`` as a tensor of its dtype (float16 lasers stay float16,
     so that joining two memories' rows moves half the bytes before ``widened``)."""
@@ -76,14 +98,17 @@ def gather(array: np.ndarray, idx: np.ndarray) -> torch.Tensor:
 
 
 def widened(batch: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    """``batch`` with its float16 lasers as float32 (exact: every float16 is a float32)."""
-    return {k: v.float() if k in LASERS else v for k, v in batch.items()}
+    """``batch`` with its float16 lasers as float32 (exact: every float16 is a float32),
+    shown as ``(B, LASER_CHANNELS, BEAMS)`` over their beam-by-beam storage."""
+    return {k: v.float().transpose(1, 2) if k in LASERS else v for k, v in batch.items()}
 
 
 def filled_state(buffer: Any, arrays: tuple[str, ...]) -> dict:
     """A ring buffer's state with only its filled rows: a checkpoint early in a run, or of
-    a level that never learns, holds what was collected, not the whole capacity."""
+    a level that never learns, holds what was collected, not the whole capacity. Lasers
+    are saved as observations show them, so checkpoints keep their format."""
     state = {k: getattr(buffer, k)[: buffer.size] for k in arrays}
+    state.update({k: np.ascontiguousarray(state[k].transpose(0, 2, 1)) for k in LASERS if k in state})
     state.update(size=buffer.size, cursor=buffer.cursor, capacity=buffer.capacity)
     return state
 
@@ -96,7 +121,7 @@ def load_filled_state(buffer: Any, state: dict) -> None:
     buffer.size, buffer.cursor = size, int(state["cursor"])
     for k, v in state.items():
         if k not in ("size", "cursor", "capacity"):
-            getattr(buffer, k)[:size] = v[:size]
+            getattr(buffer, k)[:size] = v[:size].transpose(0, 2, 1) if k in LASERS else v[:size]
 
 
 class OptionReplay:
@@ -154,13 +179,13 @@ class SubgoalReplay:
 
     def __init__(self, capacity: int, bootstrapped: bool = False):
         self.capacity = capacity
-        self.laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+        self.laser = laser_rows(capacity)
         self.vector = np.zeros((capacity, VECTOR), np.float32)
         self.offset = np.zeros((capacity, 2), np.float32)
         self.reward = np.zeros(capacity, np.float32)
         self.bootstrapped = bootstrapped
         if bootstrapped:
-            self.next_laser = np.zeros((capacity, LASER_CHANNELS, BEAMS), np.float16)
+            self.next_laser = laser_rows(capacity)
             self.next_vector = np.zeros((capacity, VECTOR), np.float32)
             self.end = np.zeros(capacity, np.float32)
         self.size = 0
@@ -173,9 +198,11 @@ class SubgoalReplay:
         """Options whose episode ended (``end`` 1) need no next start."""
         n = len(offset)
         idx = (self.cursor + np.arange(n)) % self.capacity
-        self.laser[idx], self.vector[idx], self.offset[idx], self.reward[idx] = laser, vector, offset, reward
+        put_lasers(self.laser, idx, laser)
+        self.vector[idx], self.offset[idx], self.reward[idx] = vector, offset, reward
         if self.bootstrapped:
-            self.next_laser[idx], self.next_vector[idx], self.end[idx] = next_laser, next_vector, end
+            put_lasers(self.next_laser, idx, next_laser)
+            self.next_vector[idx], self.end[idx] = next_vector, end
         self.cursor = int((self.cursor + n) % self.capacity)
         self.size = min(self.size + n, self.capacity)
 

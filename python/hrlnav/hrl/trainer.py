@@ -293,8 +293,10 @@ class Trainer:
         self.env_steps += int(np.sum(event != "reset"))
         replan = replan_mask(terminated, truncated, info)
         if replan.any():
-            self._plan(replan)  # re-renders ``obs`` in place
-        self.obs = self._copy_obs(obs)
+            self._plan(replan)  # re-renders ``obs`` in place: new targets turn its frame
+            self.obs = self._copy_obs(obs)
+        else:
+            self.obs = (next_laser, next_vector)  # read-only from here: the memories hold their rows
         return finished_options
 
     def _finish_option(self, i: int, event: str, option_reward: float | None) -> None:
