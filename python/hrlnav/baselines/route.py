@@ -611,7 +611,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     )
     with torch.random.fork_rng(devices=[]):  # loading builds actors; the copy's own must draw as before
         start = LearnedPolicy.load(Path(c.run.start))
-    nets = make_networks(laser_range, v_pref, subgoal_radius, start.low.width)
+    nets = make_networks(laser_range, v_pref, subgoal_radius, start.low.width, start.low.kernels)
     low, high = nets["actor"], nets["high_actor"]
     assert isinstance(low, Actor) and isinstance(high, Actor)
     low.load_state_dict(start.low.state_dict())
@@ -643,6 +643,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         "low_scale": v_pref,
         "high_scale": subgoal_radius,
         "width": low.width,
+        "kernels": list(low.kernels),
         "low": low.state_dict(),
         "high": high.state_dict(),
     }

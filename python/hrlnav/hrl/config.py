@@ -209,6 +209,8 @@ class Run:
     """``hrl``: two levels; ``mono``: the low level alone, aimed at the final goal."""
     width: int = 128
     """Laser features and hidden units of every actor and critic, both levels."""
+    encoder: str = "8-degree"
+    """The laser encoder's cells (``ENCODERS``): ``8-degree``, every shipped file's, or ``24-degree``."""
     seed: int = 0
     """Seeds torch, numpy and the train stream (episode seeds from ``seed * 1_000_000``)."""
     steps: int = 300_000
@@ -225,6 +227,11 @@ class Run:
     """Environment steps between checkpoints."""
     fresh_seeds_after_checkpoint: bool = True
     """After a checkpoint the worlds restart at unused seeds (false: at seeds already trained on)."""
+
+    @property
+    def kernels(self) -> tuple[int, int]:
+        """The laser encoder's kernels, ``(beams per patch, patches per cell)``."""
+        return ENCODERS[self.encoder]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -357,7 +364,15 @@ RANGES: dict[str, Range] = {
     "run.val_episodes": Range(1, 1_000_000),
     "run.checkpoint_every": _AT_LEAST_1,
 }
-CHOICES: dict[str, tuple[str, ...]] = {"world.scene": SCENES, "run.policy": ("hrl", "mono")}
+#: The laser encoder's cells by name, as ``(beams per patch, patches per cell)``
+#: (``nets.LaserEncoder``): wider cells make an update about 1.5x cheaper (docs/reproduce.md).
+ENCODERS: dict[str, tuple[int, int]] = {"8-degree": (4, 2), "24-degree": (8, 3)}
+
+CHOICES: dict[str, tuple[str, ...]] = {
+    "world.scene": SCENES,
+    "run.policy": ("hrl", "mono"),
+    "run.encoder": tuple(ENCODERS),
+}
 
 
 class Sectioned:

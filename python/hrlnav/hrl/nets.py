@@ -30,7 +30,21 @@ class Normalizer(nn.Module):
         return laser * self.laser_scale, vector * self.vector_scale
 
 
-WIDTH = 128  # every shipped hierarchy's; TrainConfig's ``low.width`` and ``high.width`` choose another
+WIDTH = 128  # every shipped hierarchy's; TrainConfig's ``run.width`` chooses another
+
+#: Every shipped hierarchy's encoder kernels, (beams per patch, patches per cell): 8-degree
+#: cells. TrainConfig's ``run.beam_kernel`` and ``run.cell_kernel`` choose others.
+KERNELS = (4, 2)
+
+
+def check_kernels(kernels: tuple[int, int]) -> None:
+    """Refuses kernels whose cells do not tile the laser's beams (or are not positive)."""
+    beams, cells = kernels
+    if beams < 1 or cells < 1 or BEAMS % (beams * cells):
+        raise ValueError(
+            f"encoder kernels {beams} x {cells} must be positive and tile the {BEAMS} beams "
+            f"({beams * cells} does not divide {BEAMS})"
+        )
 
 
 class PatchConv1d(nn.Module):
@@ -52,16 +66,20 @@ class PatchConv1d(nn.Module):
 
 class LaserEncoder(nn.Module):
     """(B, 9, 360) ranges -> (B, features): two 1-D convolutions of 32 filters, as
-    Long et al., but with kernels equal to their strides (4 beams, then 2 cells: 8-degree
-    cells in the end). Non-overlapping kernels run several times faster than Long et al.'s
-    overlapping ones on CPU, which is what bounds training here, and an actor stays about
-    0.2 M parameters, small enough to ship."""
+    Long et al., but with kernels equal to their strides (by default 4 beams, then 2
+    patches: 8-degree cells in the end). Non-overlapping kernels run several times faster
+    than Long et al.'s overlapping ones on CPU, which is what bounds training here, and an
+    actor stays about 0.2 M parameters, small enough to ship. Wider cells (``kernels``
+    (8, 3): 24 degrees) make the last layer a third as wide and an update about 1.5x
+    cheaper (docs/reproduce.md)."""
 
-    def __init__(self, features: int = WIDTH):
+    def __init__(self, features: int = WIDTH, kernels: tuple[int, int] = KERNELS):
         super().__init__()
-        self.beams = PatchConv1d(LASER_CHANNELS, 32, 4)
-        self.cells = PatchConv1d(32, 32, 2)
-        self.out = nn.Linear(32 * (BEAMS // 8), features)
+        check_kernels(kernels)
+        beams, cells = kernels
+        self.beams = PatchConv1d(LASER_CHANNELS, 32, beams)
+        self.cells = PatchConv1d(32, 32, cells)
+        self.out = nn.Linear(32 * (BEAMS // (beams * cells)), features)
 
     def forward(self, laser: torch.Tensor) -> torch.Tensor:
         # (B, beams, channels): a beam's 9 frames side by side; no copy when the batch is
@@ -96,10 +114,17 @@ class Actor(nn.Module):
     scale: torch.Tensor
     forward_prior: torch.Tensor
 
-    def __init__(self, laser_range: float, scale: float, reach_target: bool = False, width: int = WIDTH):
+    def __init__(
+        self,
+        laser_range: float,
+        scale: float,
+        reach_target: bool = False,
+        width: int = WIDTH,
+        kernels: tuple[int, int] = KERNELS,
+    ):
         super().__init__()
         self.norm = Normalizer(laser_range)
-        self.encoder = LaserEncoder(width)
+        self.encoder = LaserEncoder(width, kernels)
         self.head = nn.Sequential(nn.Linear(width + VECTOR, width), nn.ReLU(), nn.Linear(width, 2), nn.Tanh())
         last = self.head[2]
         assert isinstance(last, nn.Linear)
@@ -108,6 +133,7 @@ class Actor(nn.Module):
             last.bias.zero_()
         self.reach_target = reach_target
         self.width = width
+        self.kernels = (int(kernels[0]), int(kernels[1]))
         self.register_buffer("scale", torch.tensor(float(scale)))
         self.register_buffer("forward_prior", torch.tensor([0.0, 1.0]))
 
@@ -118,11 +144,11 @@ class Actor(nn.Module):
         return into_disc((self.forward_prior + correction) * reach, self.scale)
 
 
-def subgoal_actor(laser_range: float, radius: float, width: int = WIDTH) -> Actor:
+def subgoal_actor(laser_range: float, radius: float, width: int = WIDTH, kernels: tuple[int, int] = KERNELS) -> Actor:
     """The high level's actor: sub-goal offsets within ``radius``, reaching for the goal
     itself when it is nearer. Training and loading both build it here, so a loaded high
     actor cannot differ from the trained one in this setting (it is not in the weights)."""
-    return Actor(laser_range, radius, reach_target=True, width=width)
+    return Actor(laser_range, radius, reach_target=True, width=width, kernels=kernels)
 
 
 class Critic(nn.Module):
@@ -132,10 +158,10 @@ class Critic(nn.Module):
 
     action_scale: torch.Tensor
 
-    def __init__(self, laser_range: float, action_scale: float, width: int = WIDTH):
+    def __init__(self, laser_range: float, action_scale: float, width: int = WIDTH, kernels: tuple[int, int] = KERNELS):
         super().__init__()
         self.norm = Normalizer(laser_range)
-        self.encoder = LaserEncoder(width)
+        self.encoder = LaserEncoder(width, kernels)
         self.head = nn.Sequential(nn.Linear(width + VECTOR + 2, width), nn.ReLU(), nn.Linear(width, 1))
         self.register_buffer("action_scale", torch.tensor(1.0 / float(action_scale)))
 

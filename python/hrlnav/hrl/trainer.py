@@ -48,7 +48,7 @@ from hrlnav.atomic import write_atomic
 from hrlnav.devices import torch_device
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
-from hrlnav.hrl.nets import WIDTH, Actor, Critic, into_disc, subgoal_actor, vector_of
+from hrlnav.hrl.nets import KERNELS, WIDTH, Actor, Critic, into_disc, subgoal_actor, vector_of
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play
@@ -102,17 +102,20 @@ def hard_update(target: nn.Module, source: nn.Module) -> None:
     target.load_state_dict(source.state_dict())
 
 
-def make_networks(laser_range: float, v_pref: float, subgoal_radius: float, width: int = WIDTH) -> dict[str, nn.Module]:
+def make_networks(
+    laser_range: float, v_pref: float, subgoal_radius: float, width: int = WIDTH, kernels: tuple[int, int] = KERNELS
+) -> dict[str, nn.Module]:
     """Both levels' actors, critics and targets (``NETWORKS``), targets equal to their
     networks: one architecture, separate weights per level and role."""
+    shape: dict[str, Any] = dict(width=width, kernels=kernels)
     nets = {
-        "actor": Actor(laser_range, v_pref, width=width),
-        "critic": Critic(laser_range, v_pref, width=width),
-        "actor_target": Actor(laser_range, v_pref, width=width),
-        "critic_target": Critic(laser_range, v_pref, width=width),
-        "high_actor": subgoal_actor(laser_range, subgoal_radius, width=width),
-        "high_critic": Critic(laser_range, subgoal_radius, width=width),
-        "high_critic_target": Critic(laser_range, subgoal_radius, width=width),
+        "actor": Actor(laser_range, v_pref, **shape),
+        "critic": Critic(laser_range, v_pref, **shape),
+        "actor_target": Actor(laser_range, v_pref, **shape),
+        "critic_target": Critic(laser_range, v_pref, **shape),
+        "high_actor": subgoal_actor(laser_range, subgoal_radius, **shape),
+        "high_critic": Critic(laser_range, subgoal_radius, **shape),
+        "high_critic_target": Critic(laser_range, subgoal_radius, **shape),
     }
     for name in ("actor", "critic", "high_critic"):
         hard_update(nets[name + "_target"], nets[name])
@@ -176,7 +179,8 @@ class Trainer:
 
         # Networks and their optimizers.
         laser_range = float(sim_config["laser_range"])
-        for name, net in make_networks(laser_range, self.v_pref, self.subgoal_radius, c.run.width).items():
+        nets = make_networks(laser_range, self.v_pref, self.subgoal_radius, c.run.width, c.run.kernels)
+        for name, net in nets.items():
             setattr(self, name, net.to(self.device))
         self.actor_opt = adam(self.actor, c.low.actor_lr)
         self.critic_opt = adam(self.critic, c.low.critic_lr)
@@ -442,6 +446,7 @@ class Trainer:
             "low_scale": self.v_pref,
             "high_scale": self.subgoal_radius,
             "width": self.config.run.width,
+            "kernels": list(self.config.run.kernels),
             "low": on_cpu(self.actor.state_dict()),
             "high": on_cpu(self.high_actor.state_dict()) if self.hierarchical else None,
         }

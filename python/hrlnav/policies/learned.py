@@ -12,7 +12,7 @@ import torch
 from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.baselines.wait_go import WaitGoPolicy, read_waits
 from hrlnav.hrl.config import TrainConfig
-from hrlnav.hrl.nets import WIDTH, Actor, subgoal_actor, vector_of
+from hrlnav.hrl.nets import KERNELS, WIDTH, Actor, subgoal_actor, vector_of
 from hrlnav.policies.base import Policy, SubgoalRule
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
@@ -103,12 +103,13 @@ class LearnedPolicy:
         try:
             nets = payload["actors"]
             saved = deployed_config(payload, str(path))
-            width = nets.get("width", WIDTH)  # files from before the width was a setting: WIDTH
-            low = Actor(nets["laser_range"], nets["low_scale"], width=width)
+            # files from before the width and the kernels were settings: WIDTH, KERNELS
+            shape = dict(width=nets.get("width", WIDTH), kernels=tuple(nets.get("kernels", KERNELS)))
+            low = Actor(nets["laser_range"], nets["low_scale"], **shape)
             low.load_state_dict(nets["low"])
             high = None
             if nets.get("high") is not None:
-                high = subgoal_actor(nets["laser_range"], nets["high_scale"], width=width)
+                high = subgoal_actor(nets["laser_range"], nets["high_scale"], **shape)
                 high.load_state_dict(nets["high"])
         except (KeyError, RuntimeError, TypeError) as e:
             raise ValueError(f"{path} does not hold hrlnav actors ({type(e).__name__}: {e})") from None
