@@ -1,9 +1,12 @@
 """The network pieces: the patch convolution is a 1-D convolution, actors start straight
-at their target, and critics split into features and value without changing the answer."""
+at their target, critics split into features and value without changing the answer, and
+the encoder's cells are a named setting that must tile the laser."""
 
+import pytest
 import torch
 
-from hrlnav.hrl.nets import Actor, Critic, PatchConv1d, subgoal_actor
+from hrlnav.hrl.config import ENCODERS
+from hrlnav.hrl.nets import KERNELS, Actor, Critic, LaserEncoder, PatchConv1d, subgoal_actor
 
 
 def test_a_patch_convolution_is_a_conv1d_whose_kernel_equals_its_stride():
@@ -50,3 +53,22 @@ def test_critic_value_of_its_features_is_its_forward_pass():
     laser, vector = observation(4.0)
     action = torch.rand(3, 2)
     torch.testing.assert_close(critic.value(critic.features(laser), vector, action), critic(laser, vector, action))
+
+
+def test_encoders_by_name_tile_the_laser_and_wider_cells_shrink_the_last_layer():
+    shapes = {name: Actor(6.0, 1.0, kernels=kernels).encoder.out.in_features for name, kernels in ENCODERS.items()}
+    assert shapes == {"8-degree": 32 * 45, "24-degree": 32 * 15}
+    assert ENCODERS["8-degree"] == KERNELS, "the default is every shipped file's"
+    action = Actor(6.0, 1.0, kernels=ENCODERS["24-degree"])(*observation(3.0))
+    assert action.shape == (3, 2)
+    with pytest.raises(ValueError, match="tile the 360 beams"):
+        LaserEncoder(kernels=(7, 2))
+
+
+def test_a_batch_stored_beam_by_beam_gives_the_same_bits_as_one_stored_as_observed():
+    torch.manual_seed(3)
+    actor, critic = Actor(6.0, 1.0), Critic(6.0, 1.0)
+    laser, vector = observation(3.0, batch=8)
+    beam_major = laser.transpose(1, 2).contiguous().transpose(1, 2)  # the replay's layout
+    assert torch.equal(actor(laser, vector), actor(beam_major, vector))
+    assert torch.equal(critic.features(laser), critic.features(beam_major))

@@ -133,6 +133,16 @@ def test_mono_trains_without_a_high_level(tmp_path):
     assert policy.high is None and policy.name == "mono"
 
 
+def test_a_run_with_wider_encoder_cells_ships_them_in_its_policy_file(tmp_path):
+    t = Trainer(tiny(steps=120, checkpoint_every=1000, encoder="24-degree"), tmp_path / "w")
+    t.run()
+    export_policy(tmp_path / "w" / "best.pt", tmp_path / "w.pt")
+    policy = LearnedPolicy.load(tmp_path / "w.pt")
+    assert policy.low.kernels == policy.high.kernels == (8, 3) == t.actor.kernels  # type: ignore[union-attr]
+    shipped = pathlib.Path(hrlnav.__file__).parent / "policies" / "circle-hrl.pt"
+    assert LearnedPolicy.load(shipped).low.kernels == (4, 2), "older files: 8-degree cells"
+
+
 def test_an_exported_policy_acts_as_the_run_did(tmp_path):
     t = Trainer(tiny(steps=120, checkpoint_every=1000), tmp_path / "h")
     t.run()

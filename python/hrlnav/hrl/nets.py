@@ -33,7 +33,7 @@ class Normalizer(nn.Module):
 WIDTH = 128  # every shipped hierarchy's; TrainConfig's ``run.width`` chooses another
 
 #: Every shipped hierarchy's encoder kernels, (beams per patch, patches per cell): 8-degree
-#: cells. TrainConfig's ``run.beam_kernel`` and ``run.cell_kernel`` choose others.
+#: cells. TrainConfig's ``run.encoder`` chooses others (``config.ENCODERS``).
 KERNELS = (4, 2)
 
 
