@@ -250,6 +250,13 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
     assert TrainConfig.from_toml(recipe) == TrainConfig.of_saved(saved, str(path), resuming=True)
 
 
+@pytest.mark.parametrize("scene", ["squeeze", "circle", "square"])
+def test_the_fast_recipes_are_the_retrained_ones_with_24_degree_cells(scene):
+    retrained = TrainConfig.from_toml(CONFIGS / "retrained" / f"{scene}-hrl.toml")
+    fast = TrainConfig.from_toml(CONFIGS / "fast" / f"{scene}-hrl.toml")
+    assert retrained.changes(fast) == {"run.encoder": "24-degree"}
+
+
 #: Recipes whose policy is not trained yet: each leaves this list when its file ships.
 AWAITING_THEIR_RUN: tuple[str, ...] = ()
 
