@@ -4,7 +4,9 @@
 //! builds give the same bits.
 //!
 //! Run: `cargo run --release -p crowdsim --example step_count -- pillars20 64 100`
-//! (world `circle20` or `pillars20`, batch size, steps).
+//! (world `circle20` or `pillars20`, batch size, steps). The digest covers the last
+//! step's observations and every world's state; a fourth argument `every` makes it
+//! cover every step's observations too (slower: it hashes each byte).
 use crowdsim::{Batch, Fnv1a64, SceneConfig, Stream};
 
 /// The bench's worlds (benches/step.rs): circle with 20 humans, or the pillars scene's
@@ -26,10 +28,15 @@ fn main() {
     let name = args.first().map_or("circle20", String::as_str);
     let envs: usize = args.get(1).map_or(1, |a| a.parse().expect("batch size"));
     let steps: usize = args.get(2).map_or(100, |a| a.parse().expect("steps"));
+    let every = match args.get(3).map(String::as_str) {
+        None => false,
+        Some("every") => true,
+        Some(other) => panic!("the fourth argument may only be `every`, got {other}"),
+    };
     let mut batch = Batch::new(config(name), Stream::Train, 0, envs).unwrap();
     let mut actions = vec![0.0f32; 2 * envs];
     let mut digest = Fnv1a64::new();
-    for _ in 0..steps {
+    for step in 0..steps {
         // The golden files' action rule: full speed straight at the final goal.
         for (w, a) in batch.worlds().iter().zip(actions.chunks_exact_mut(2)) {
             let d = w.robot_goal() - w.robot_position();
@@ -37,6 +44,9 @@ fn main() {
             a[1] = d.y as f32;
         }
         batch.step(&actions).unwrap();
+        if !every && step + 1 < steps {
+            continue;
+        }
         for r in batch.laser().iter().chain(batch.vector()) {
             digest.write(&r.to_bits().to_le_bytes());
         }
