@@ -224,11 +224,57 @@ impl ObstacleSet {
     /// The obstacle edges (by first vertex) within `sqrt(range_sq)` of `position` whose
     /// outside faces it, closest first, in RVO2's order; written into `out`. As in RVO2,
     /// polygons added since the last [`ObstacleSet::process`] are not seen.
+    ///
+    /// # Performance
+    /// RVO2's recursive walk of the partition, unrolled onto a fixed stack of
+    /// `QUERY_STACK` nodes (a subtree deeper than that is walked by recursion): the
+    /// same nodes in the same order, so the same list, without a call per node.
     pub fn neighbors(&self, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
         out.clear();
-        self.query(self.root, position, range_sq, out);
+        self.walk(self.root, position, range_sq, out);
     }
 
+    /// RVO2's `queryObstacleTreeRecursive` from `node`: the near side of each node's
+    /// line, then the node's own edge and its far side if the line lies within range.
+    fn walk(&self, mut node: Option<usize>, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
+        // Nodes whose near side is being walked, with the agent's `left_of` their line.
+        let mut stack = [(0usize, 0.0f64); QUERY_STACK];
+        let mut depth = 0;
+        loop {
+            while let Some(n) = node {
+                if depth == QUERY_STACK {
+                    self.walk(node, position, range_sq, out);
+                    break;
+                }
+                let nd = &self.nodes[n];
+                let agent_left_of_line = left_of(nd.p1, nd.p2, position);
+                stack[depth] = (n, agent_left_of_line);
+                depth += 1;
+                node = if agent_left_of_line >= 0.0 { nd.left } else { nd.right };
+            }
+            if depth == 0 {
+                return;
+            }
+            depth -= 1;
+            let (n, agent_left_of_line) = stack[depth];
+            let nd = &self.nodes[n];
+            let dist_sq_line = agent_left_of_line * agent_left_of_line / nd.length_sq;
+            node = None;
+            if dist_sq_line < range_sq {
+                if agent_left_of_line < 0.0 {
+                    // The agent is on the edge's outer (right) side.
+                    let dist_sq = segment_distance_sq(nd.p1, nd.p2, nd.length_sq, position);
+                    if dist_sq < range_sq {
+                        insert_sorted(out, (dist_sq, nd.vertex));
+                    }
+                }
+                node = if agent_left_of_line >= 0.0 { nd.right } else { nd.left };
+            }
+        }
+    }
+
+    /// The recursive walk [`ObstacleSet::walk`] unrolls, RVO2's code line for line.
+    #[cfg(test)]
     fn query(&self, node: Option<usize>, position: Vec2, range_sq: f64, out: &mut Vec<(f64, usize)>) {
         let Some(node) = node.map(|n| &self.nodes[n]) else { return };
         let (p1, p2) = (node.p1, node.p2);
@@ -249,6 +295,10 @@ impl ObstacleSet {
     }
 }
 
+/// Depth of [`ObstacleSet::walk`]'s fixed stack; RVO2's balanced splits keep a
+/// partition of thousands of edges well within it.
+const QUERY_STACK: usize = 48;
+
 /// Squared distance from `p` to the segment `a`-`b` (`length_sq = |b - a|²`),
 /// computed as RVO2 does.
 fn segment_distance_sq(a: Vec2, b: Vec2, length_sq: f64, p: Vec2) -> f64 {
@@ -267,4 +317,91 @@ fn segment_distance_sq(a: Vec2, b: Vec2, length_sq: f64, p: Vec2) -> f64 {
 fn insert_sorted(out: &mut Vec<(f64, usize)>, item: (f64, usize)) {
     let at = out.partition_point(|e| e.0 <= item.0);
     out.insert(at, item);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small xorshift generator, so the test needs no dependency.
+    struct Xorshift(u64);
+
+    impl Xorshift {
+        fn unit(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The recursive walk's list, for comparison.
+    fn recursive(set: &ObstacleSet, position: Vec2, range_sq: f64) -> Vec<(f64, usize)> {
+        let mut out = Vec::new();
+        set.query(set.root, position, range_sq, &mut out);
+        out
+    }
+
+    #[test]
+    fn unrolled_walk_lists_what_rvo2s_recursion_lists() {
+        let mut rng = Xorshift(0x9e37_79b9_7f4a_7c15);
+        let mut out = Vec::new();
+        let mut listed = 0;
+        for case in 0..200 {
+            let mut set = ObstacleSet::new();
+            // Squares and triangles at random, overlapping ones included (RVO2 cuts the
+            // edges that straddle a split line), and a segment now and then.
+            for _ in 0..1 + case % 12 {
+                let (cx, cy, s) = (rng.unit() * 20.0 - 10.0, rng.unit() * 20.0 - 10.0, 0.2 + rng.unit() * 3.0);
+                let polygon = match case % 3 {
+                    0 => {
+                        vec![Vec2::new(cx, cy), Vec2::new(cx + s, cy), Vec2::new(cx + s, cy + s), Vec2::new(cx, cy + s)]
+                    }
+                    1 => vec![Vec2::new(cx, cy), Vec2::new(cx + s, cy + 0.3 * s), Vec2::new(cx + 0.2 * s, cy + s)],
+                    _ => vec![Vec2::new(cx, cy), Vec2::new(cx + s, cy - s)],
+                };
+                let _ = set.add_polygon(&polygon).unwrap();
+            }
+            set.process();
+            for _ in 0..50 {
+                let p = Vec2::new(rng.unit() * 30.0 - 15.0, rng.unit() * 30.0 - 15.0);
+                let range_sq = (rng.unit() * 8.0).powi(2);
+                set.neighbors(p, range_sq, &mut out);
+                let expected = recursive(&set, p, range_sq);
+                assert_eq!(out.len(), expected.len(), "case {case} at {p:?}");
+                for (a, b) in out.iter().zip(&expected) {
+                    assert_eq!((a.0.to_bits(), a.1), (b.0.to_bits(), b.1), "case {case} at {p:?}");
+                }
+                listed += out.len();
+            }
+        }
+        assert!(listed > 5_000, "the cases list too few edges to test anything: {listed}");
+    }
+
+    #[test]
+    fn a_partition_deeper_than_the_stack_is_walked_in_the_same_order() {
+        // A convex polygon: every edge's line has all the others on one side, so the
+        // partition is a path as deep as the polygon has edges.
+        let mut set = ObstacleSet::new();
+        let ring: Vec<Vec2> = (0..200)
+            .map(|i| {
+                let a = i as f64 * std::f64::consts::TAU / 200.0;
+                Vec2::new(5.0 * a.cos(), 5.0 * a.sin())
+            })
+            .collect();
+        let _ = set.add_polygon(&ring).unwrap();
+        set.process();
+        fn depth(set: &ObstacleSet, node: Option<usize>) -> usize {
+            node.map_or(0, |n| 1 + depth(set, set.nodes[n].left).max(depth(set, set.nodes[n].right)))
+        }
+        assert!(depth(&set, set.root) > 2 * QUERY_STACK, "depth {}", depth(&set, set.root));
+        let (mut out, mut listed) = (Vec::new(), 0);
+        for i in 0..100 {
+            let p = Vec2::new(i as f64 * 0.3 - 15.0, (i % 7) as f64 * 2.0 - 6.0);
+            set.neighbors(p, 100.0, &mut out);
+            assert_eq!(out, recursive(&set, p, 100.0), "at {p:?}");
+            listed += out.len();
+        }
+        assert!(listed > 1000, "too few edges listed to test anything: {listed}");
+    }
 }
