@@ -5,7 +5,7 @@
 //! meets, or the range when it meets none within the range; from inside a disc every
 //! beam reads 0.
 
-use parry2d_f64::math::{Point, Vector};
+use parry2d_f64::math::{Point, Vector, DEFAULT_EPSILON};
 use parry2d_f64::query::{Ray, RayCast};
 use parry2d_f64::shape::Segment;
 
@@ -148,6 +148,15 @@ pub fn scan(centres: impl IntoIterator<Item = Vec2>, radius: f64, range: f64, ou
 pub fn scan_discs(discs: impl IntoIterator<Item = (Vec2, f64)>, range: f64, out: &mut [f32]) {
     let out = &mut out[..BEAMS];
     out.fill(range as f32);
+    lower_by_discs(discs, range, out);
+}
+
+/// Lowers each of the [`BEAMS`] readings in `out` to its beam's first disc hit where
+/// that is nearer (`t as f32 < reading`), or fills `out` with 0 if the origin lies
+/// inside a disc. With `out` filled with the range first this is [`scan_discs`]; every
+/// reading must be at most the range (as `f32`), since discs beyond it are skipped.
+pub(crate) fn lower_by_discs(discs: impl IntoIterator<Item = (Vec2, f64)>, range: f64, out: &mut [f32]) {
+    let out = &mut out[..BEAMS];
     for (c, radius) in discs {
         let r2 = radius * radius;
         // A disc whose nearest point is at or beyond the range cannot lower a reading.
@@ -194,10 +203,9 @@ pub fn scan_discs(discs: impl IntoIterator<Item = (Vec2, f64)>, range: f64, out:
 /// are cast; a segment through or nearly through the origin, whose bearings are half a
 /// turn apart, gets every beam.
 pub(crate) fn cast_segment(a: Vec2, b: Vec2, range: f64, out: &mut [f32]) {
-    let segment = Segment::new(Point::new(a.x, a.y), Point::new(b.x, b.y));
+    let rays = SegmentRays::new(a, b);
     let mut cast = |k: usize| {
-        let ray = Ray::new(Point::origin(), Vector::new(BEAM_X[k], BEAM_Y[k]));
-        if let Some(t) = segment.cast_local_ray(&ray, range, true) {
+        if let Some(t) = rays.time_of_impact(k, range) {
             if (t as f32) < out[k] {
                 out[k] = t as f32;
             }
@@ -212,6 +220,68 @@ pub(crate) fn cast_segment(a: Vec2, b: Vec2, range: f64, out: &mut [f32]) {
     let lo = ceil_i64(from.min(from + turn) - ANGLE_SLACK_DEG);
     let hi = floor_i64(from.max(from + turn) + ANGLE_SLACK_DEG);
     (lo..=hi).for_each(|k| cast(k.rem_euclid(BEAMS as i64) as usize));
+}
+
+/// `parry`'s ray cast against one segment from the origin (`Segment::cast_local_ray`,
+/// 2-D: the closest points of the ray's and the segment's lines, Ericson's method),
+/// with what every beam shares computed once: the same operations in the same order,
+/// so the same bits.
+///
+/// # Performance
+/// `parry` itself decides the cases its tolerances decide: a segment of squared length
+/// at most `f64::EPSILON`, and a beam whose line is parallel to the segment's or
+/// nearly (`a e - b²` within `1e-12` of their size of each other, which includes
+/// every case `parry`'s four-ulp test calls parallel).
+#[derive(Debug, Clone, Copy)]
+struct SegmentRays {
+    segment: Segment,
+    /// Origin minus the segment's first end, `parry`'s `r`.
+    r: Vector<f64>,
+    /// End minus start, `parry`'s `dir2`.
+    along: Vector<f64>,
+    /// `along`'s squared norm, `parry`'s `e`.
+    e: f64,
+    /// `along . r`, `parry`'s `f`.
+    f: f64,
+    /// The segment's unit normal (zero when `parry`'s `normal()` is `None`).
+    normal: Vector<f64>,
+    /// Whether `e` is above `parry`'s epsilon, so the general case applies.
+    general: bool,
+}
+
+impl SegmentRays {
+    fn new(a: Vec2, b: Vec2) -> Self {
+        let segment = Segment::new(Point::new(a.x, a.y), Point::new(b.x, b.y));
+        let r = Point::origin() - segment.a;
+        let along = segment.scaled_direction();
+        let e = along.norm_squared();
+        let normal = segment.normal().map(|n| *n).unwrap_or_else(Vector::zeros);
+        SegmentRays { segment, r, along, e, f: along.dot(&r), normal, general: e > DEFAULT_EPSILON }
+    }
+
+    /// `segment.cast_local_ray(&Ray::new(origin, beam k's direction), range, true)`.
+    #[inline]
+    fn time_of_impact(&self, k: usize, range: f64) -> Option<f64> {
+        let dir = Vector::new(BEAM_X[k], BEAM_Y[k]);
+        let a = dir.norm_squared();
+        let (c, b) = (dir.dot(&self.r), dir.dot(&self.along));
+        let (ae, bb) = (a * self.e, b * b);
+        let denom = ae - bb;
+        let maybe_parallel =
+            denom <= DEFAULT_EPSILON || (ae - bb).abs() <= DEFAULT_EPSILON.max(1e-12 * ae.abs().max(bb.abs()));
+        if !self.general || a <= DEFAULT_EPSILON || maybe_parallel {
+            return self.segment.cast_local_ray(&Ray::new(Point::origin(), dir), range, true);
+        }
+        let s = (b * self.f - c * self.e) / denom;
+        let t = (b * s + self.f) / self.e;
+        if s >= 0.0 && s <= range && t >= 0.0 && t <= 1.0 {
+            let dot = self.normal.dot(&dir);
+            // Zero only for a zero normal here (the lines are not parallel).
+            (dot > 0.0 || dot < 0.0).then_some(s)
+        } else {
+            None
+        }
+    }
 }
 
 /// Extra angle (degrees) added to each side of a disc's cone, beyond the approximation
@@ -301,6 +371,45 @@ mod tests {
             assert!((x + a.sin()).abs() < 1e-15, "beam {k}");
             assert!((y - a.cos()).abs() < 1e-15, "beam {k}");
         }
+    }
+
+    #[test]
+    fn segment_rays_equal_parrys_ray_cast_bit_for_bit() {
+        let mut state = 0x0bad_5eed_1234_5678u64;
+        let mut unit = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut hits, mut cases) = (0, 0);
+        for case in 0..3000 {
+            let a = Vec2::new(unit() * 16.0 - 8.0, unit() * 16.0 - 8.0);
+            let b = match case % 6 {
+                // Along a beam (parallel to it), through the origin, tiny, an end on a
+                // beam, or anywhere.
+                0 => {
+                    let k = case % BEAMS;
+                    a + Vec2::new(BEAM_X[k], BEAM_Y[k]) * (unit() * 4.0 - 2.0)
+                }
+                1 => a * -(unit() * 2.0),
+                2 => a + Vec2::new(unit() - 0.5, unit() - 0.5) * 1e-8,
+                3 => Vec2::new(BEAM_X[case % BEAMS], BEAM_Y[case % BEAMS]) * (unit() * 7.0),
+                _ => Vec2::new(unit() * 16.0 - 8.0, unit() * 16.0 - 8.0),
+            };
+            let segment = Segment::new(Point::new(a.x, a.y), Point::new(b.x, b.y));
+            let rays = SegmentRays::new(a, b);
+            let range = 0.5 + unit() * 9.0;
+            for k in 0..BEAMS {
+                let ray = Ray::new(Point::origin(), Vector::new(BEAM_X[k], BEAM_Y[k]));
+                let expected = segment.cast_local_ray(&ray, range, true);
+                let got = rays.time_of_impact(k, range);
+                assert_eq!(got.map(f64::to_bits), expected.map(f64::to_bits), "case {case} beam {k}: {a:?} {b:?}");
+                hits += usize::from(got.is_some());
+                cases += 1;
+            }
+        }
+        assert!(hits > cases / 50, "too few hits to test anything: {hits} of {cases}");
     }
 
     #[test]
