@@ -99,20 +99,19 @@ pub struct ObservationInput<'a> {
 pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32]) {
     let frame = input.frame;
     let range = input.laser_range as f32;
-    let mut walls = [range; BEAMS];
-    if !input.obstacles.is_empty() {
+    let walls = (!input.obstacles.is_empty()).then(|| {
+        let mut walls = [range; BEAMS];
         input.obstacles.scan(&frame, input.laser_range, &mut walls);
-    }
+        walls
+    });
     // Every reading positive: starting from the walls gives each beam `min(discs,
-    // walls)` exactly (equal positive floats have equal bits). Without obstacles the
-    // walls read the range, where every channel starts anyway.
-    let start_from_walls = input.obstacles.is_empty() || walls.iter().all(|&w| w > 0.0);
+    // walls)` exactly (equal positive floats have equal bits).
+    let start_from_walls = walls.as_ref().is_some_and(|w| w.iter().all(|&w| w > 0.0));
     let channels = laser[..CHANNELS * BEAMS].chunks_exact_mut(BEAMS);
     for (c, channel) in channels.enumerate() {
-        if start_from_walls {
-            channel.copy_from_slice(&walls);
-        } else {
-            channel.fill(range);
+        match &walls {
+            Some(walls) if start_from_walls => channel.copy_from_slice(walls),
+            _ => channel.fill(range),
         }
         let humans = input.humans.iter();
         if c < HISTORY_FRAMES {
@@ -128,8 +127,8 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
                 channel,
             );
         }
-        if !start_from_walls {
-            for (o, &w) in channel.iter_mut().zip(&walls) {
+        if let Some(walls) = walls.as_ref().filter(|_| !start_from_walls) {
+            for (o, &w) in channel.iter_mut().zip(walls) {
                 *o = o.min(w);
             }
         }
