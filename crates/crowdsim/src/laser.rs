@@ -274,10 +274,12 @@ impl SegmentRays {
         }
         let s = (b * self.f - c * self.e) / denom;
         let t = (b * s + self.f) / self.e;
-        if s >= 0.0 && s <= range && t >= 0.0 && t <= 1.0 {
+        if (0.0..=range).contains(&s) && (0.0..=1.0).contains(&t) {
             let dot = self.normal.dot(&dir);
-            // Zero only for a zero normal here (the lines are not parallel).
-            (dot > 0.0 || dot < 0.0).then_some(s)
+            // Zero only for a zero normal here (the lines are not parallel); `parry`
+            // asks `dot > 0` and `dot < 0`, so a NaN would miss too.
+            let side = dot.partial_cmp(&0.0);
+            matches!(side, Some(std::cmp::Ordering::Greater | std::cmp::Ordering::Less)).then_some(s)
         } else {
             None
         }
