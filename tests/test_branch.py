@@ -61,6 +61,8 @@ def test_a_branch_keeps_what_its_memories_and_random_streams_depend_on(tmp_path,
         ({"seed": "4"}, "run.seed"),
         ({"high_collision_reward": "-5"}, "high.collision_reward"),
         ({"high.gamma": "0.5"}, "high.gamma"),
+        ({"encoder": "24-degree"}, "run.encoder"),
+        ({"width": "64"}, "run.width"),
         ({"steps": "120"}, "parent's steps too"),
     ):
         with pytest.raises(ValueError, match=name):

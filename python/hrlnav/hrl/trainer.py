@@ -596,10 +596,12 @@ def train(config: TrainConfig, out: Path, device: str = "cpu") -> Trainer:
     return trainer
 
 
-# What a branch keeps from its parent: its identity (policy, seed, whose random streams
+# What a branch keeps from its parent: its identity (policy, networks' shape, seed, whose random streams
 # it continues), the memories' capacities and what the high memory's values mean.
 KEPT_BY_A_BRANCH = (
     "run.policy",
+    "run.width",  # the networks' shape: the parent's weights would not fit another
+    "run.encoder",
     "run.seed",
     "low.replay_size",
     "high.replay_size",
