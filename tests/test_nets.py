@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from hrlnav.hrl.config import ENCODERS
-from hrlnav.hrl.nets import KERNELS, Actor, Critic, LaserEncoder, PatchConv1d, subgoal_actor
+from hrlnav.hrl.nets import Actor, Critic, LaserEncoder, PatchConv1d, subgoal_actor
 
 
 def test_a_patch_convolution_is_a_conv1d_whose_kernel_equals_its_stride():
@@ -58,7 +58,6 @@ def test_critic_value_of_its_features_is_its_forward_pass():
 def test_encoders_by_name_tile_the_laser_and_wider_cells_shrink_the_last_layer():
     shapes = {name: Actor(6.0, 1.0, kernels=kernels).encoder.out.in_features for name, kernels in ENCODERS.items()}
     assert shapes == {"8-degree": 32 * 45, "24-degree": 32 * 15}
-    assert ENCODERS["8-degree"] == KERNELS, "the default is every shipped file's"
     action = Actor(6.0, 1.0, kernels=ENCODERS["24-degree"])(*observation(3.0))
     assert action.shape == (3, 2)
     with pytest.raises(ValueError, match="tile the 360 beams"):

@@ -268,7 +268,7 @@ impl SegmentRays {
         let (ae, bb) = (a * self.e, b * b);
         let denom = ae - bb;
         let maybe_parallel =
-            denom <= DEFAULT_EPSILON || (ae - bb).abs() <= DEFAULT_EPSILON.max(1e-12 * ae.abs().max(bb.abs()));
+            denom <= DEFAULT_EPSILON || denom.abs() <= DEFAULT_EPSILON.max(1e-12 * ae.abs().max(bb.abs()));
         if !self.general || a <= DEFAULT_EPSILON || maybe_parallel {
             return self.segment.cast_local_ray(&Ray::new(Point::origin(), dir), range, true);
         }

@@ -61,6 +61,7 @@ from hrlnav.hrl.config import (
 from hrlnav.hrl.nets import Actor, vector_of
 from hrlnav.policies import LearnedPolicy, SubgoalRule
 from hrlnav.policies.harness import run_episodes
+from hrlnav.policies.learned import actors_payload
 from hrlnav.sim.batch import BatchSim
 
 DEMO_SEEDS = 100_000  # train seeds of a run set aside for the route's episodes, after its own 900,000
@@ -638,15 +639,7 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
         loss=r.loss,
     )
     val = validate(LearnedPolicy(low, high, "hrl", c.guard, rule), w, c.run.val_episodes).success
-    actors = {
-        "laser_range": laser_range,
-        "low_scale": v_pref,
-        "high_scale": subgoal_radius,
-        "width": low.width,
-        "kernels": list(low.kernels),
-        "low": low.state_dict(),
-        "high": high.state_dict(),
-    }
+    actors = actors_payload(low, high, laser_range, v_pref, subgoal_radius)
     checkpoint.save(
         {
             "config": c.train_config().as_dict(),

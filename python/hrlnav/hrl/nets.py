@@ -11,6 +11,7 @@ from torch import nn
 
 from hrlnav._sim import BEAMS, LASER_CHANNELS
 from hrlnav._sim import VECTOR_LEN as VECTOR
+from hrlnav.hrl.config import ENCODERS
 
 
 class Normalizer(nn.Module):
@@ -33,8 +34,8 @@ class Normalizer(nn.Module):
 WIDTH = 128  # every shipped hierarchy's; TrainConfig's ``run.width`` chooses another
 
 #: Every shipped hierarchy's encoder kernels, (beams per patch, patches per cell): 8-degree
-#: cells. TrainConfig's ``run.encoder`` chooses others (``config.ENCODERS``).
-KERNELS = (4, 2)
+#: cells. TrainConfig's ``run.encoder`` chooses others.
+KERNELS = ENCODERS["8-degree"]
 
 
 def check_kernels(kernels: tuple[int, int]) -> None:

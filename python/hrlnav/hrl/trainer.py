@@ -52,6 +52,7 @@ from hrlnav.hrl.nets import KERNELS, WIDTH, Actor, Critic, into_disc, subgoal_ac
 from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play
+from hrlnav.policies.learned import actors_payload
 from hrlnav.runs import (
     CLOCK_FIELDS,
     HRL_TAGS,
@@ -91,11 +92,6 @@ def soft_update(target: nn.Module, source: nn.Module, tau: float) -> None:
         sources: list[torch.Tensor] = list(source.parameters())
         torch._foreach_mul_(targets, 1 - tau)
         torch._foreach_add_(targets, sources, alpha=tau)
-
-
-def on_cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    """A state dict on the CPU: policy files load on machines without a GPU."""
-    return {k: v.cpu() for k, v in state.items()}
 
 
 def hard_update(target: nn.Module, source: nn.Module) -> None:
@@ -441,15 +437,8 @@ class Trainer:
         return result
 
     def _actors(self) -> dict[str, Any]:
-        return {
-            "laser_range": float(self.sim.config["laser_range"]),
-            "low_scale": self.v_pref,
-            "high_scale": self.subgoal_radius,
-            "width": self.config.run.width,
-            "kernels": list(self.config.run.kernels),
-            "low": on_cpu(self.actor.state_dict()),
-            "high": on_cpu(self.high_actor.state_dict()) if self.hierarchical else None,
-        }
+        high = self.high_actor if self.hierarchical else None
+        return actors_payload(self.actor, high, float(self.sim.config["laser_range"]), self.v_pref, self.subgoal_radius)
 
     def state(self) -> dict[str, Any]:
         """Everything a resumed run needs (the worlds restart at checkpoints, see the

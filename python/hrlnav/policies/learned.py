@@ -116,6 +116,28 @@ class LearnedPolicy:
         return cls(low, high, saved.run.policy, saved.guard, SubgoalRule.of_config(saved))
 
 
+def actors_payload(
+    low: Actor, high: Actor | None, laser_range: float, low_scale: float, high_scale: float
+) -> dict[str, Any]:
+    """The ``actors`` entry of a checkpoint or policy file, as ``LearnedPolicy.load``
+    reads it: the actors' weights on the CPU and what builds them again (their shape is
+    the low actor's; both levels share it)."""
+    return {
+        "laser_range": laser_range,
+        "low_scale": low_scale,
+        "high_scale": high_scale,
+        "width": low.width,
+        "kernels": list(low.kernels),
+        "low": on_cpu(low.state_dict()),
+        "high": None if high is None else on_cpu(high.state_dict()),
+    }
+
+
+def on_cpu(state: dict[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """A state dict on the CPU: policy files load on machines without a GPU."""
+    return {k: v.cpu() for k, v in state.items()}
+
+
 SHIPPED = Path(__file__).resolve().parent
 
 #: Shipped hierarchies: ``hrl``, the paper's method, ``route``, whose high actor is a
