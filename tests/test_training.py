@@ -454,6 +454,21 @@ def test_a_memory_saves_its_filled_rows_only_and_restores_to_full_capacity():
     np.testing.assert_array_equal(older.laser, again.laser)
 
 
+def test_a_laser_is_stored_with_the_same_bits_as_an_observation_or_as_a_stored_row():
+    from hrlnav.hrl.replay import TransitionBuffer, stored_lasers
+
+    laser = np.random.default_rng(0).uniform(0, 6, (4, 9, 360)).astype(np.float32)
+    rows = stored_lasers(laser)
+    assert rows.dtype == np.float16 and rows.shape == (4, 360, 9)
+    np.testing.assert_array_equal(rows, laser.transpose(0, 2, 1).astype(np.float16))  # numpy's rounding
+    as_obs, as_rows = TransitionBuffer(10), TransitionBuffer(10)
+    rest = (np.ones((4, 5)), np.ones((4, 2)), np.arange(4), np.ones((4, 5)), np.zeros(4), np.ones(4))
+    as_obs.add(laser, *rest[:3], laser, *rest[3:])
+    as_rows.add(rows, *rest[:3], rows, *rest[3:])
+    np.testing.assert_array_equal(as_obs.laser, as_rows.laser)
+    np.testing.assert_array_equal(as_obs.take(np.arange(4))["laser"].numpy(), laser.astype(np.float16))
+
+
 def test_a_low_level_that_never_learns_keeps_no_memory(tmp_path):
     t = Trainer(tiny(steps=300, checkpoint_every=1000, updates_per_step=0.0), tmp_path / "h")
     t.run()

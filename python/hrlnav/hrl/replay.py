@@ -80,15 +80,26 @@ def laser_rows(capacity: int) -> np.ndarray:
     return np.zeros((capacity, BEAMS, LASER_CHANNELS), np.float16)
 
 
+def stored_lasers(lasers: np.ndarray) -> np.ndarray:
+    """``(n, LASER_CHANNELS, BEAMS)`` float32 lasers as the rows ``laser_rows`` holds:
+    float16, beam by beam. torch rounds as numpy does, bit for bit, and several times
+    faster; the trainer makes them once per step for all its worlds, so a finished
+    option's rows are copied, not converted."""
+    out = torch.empty((len(lasers), BEAMS, LASER_CHANNELS), dtype=torch.float16)
+    out.copy_(torch.as_tensor(np.asarray(lasers)).transpose(1, 2))
+    return out.numpy()
+
+
 def put_lasers(rows: np.ndarray, idx: np.ndarray, lasers: np.ndarray | float) -> None:
-    """Stores ``(n, LASER_CHANNELS, BEAMS)`` lasers (or one value broadcast) at ``idx`` of
-    ``laser_rows``. torch rounds float32 to float16 as numpy does, bit for bit, and
-    several times faster."""
+    """Stores lasers at ``idx`` of ``laser_rows``: rows as ``stored_lasers`` makes them
+    (float16, beam by beam), lasers as observations show them (``(n, LASER_CHANNELS,
+    BEAMS)``, rounded the same way), or one value broadcast."""
     if np.ndim(lasers) == 0:
         rows[idx] = lasers
         return
-    laser = torch.as_tensor(np.asarray(lasers)).transpose(1, 2).to(torch.float16)
-    torch.from_numpy(rows)[torch.from_numpy(np.asarray(idx, np.int64))] = laser
+    lasers = np.asarray(lasers)
+    stored = lasers.dtype == np.float16 and lasers.shape[1:] == rows.shape[1:]
+    rows[idx] = lasers if stored else stored_lasers(lasers)
 
 
 def gather(array: np.ndarray, idx: np.ndarray) -> torch.Tensor:

@@ -49,7 +49,7 @@ from hrlnav.devices import torch_device
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import TrainConfig, read_toml, toml_line
 from hrlnav.hrl.nets import KERNELS, WIDTH, Actor, Critic, into_disc, subgoal_actor, vector_of
-from hrlnav.hrl.replay import OptionReplay, SubgoalReplay
+from hrlnav.hrl.replay import OptionReplay, SubgoalReplay, stored_lasers
 from hrlnav.policies import LearnedPolicy, Policy, SubgoalRule, replan_mask
 from hrlnav.policies.harness import play
 from hrlnav.policies.learned import actors_payload
@@ -224,9 +224,12 @@ class Trainer:
         self.obs = self._copy_obs(obs)
 
     @staticmethod
-    def _copy_obs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        """(laser, vector) copies: ``obs`` is overwritten by the next step."""
-        return obs["laser"].copy(), vector_of(obs).numpy()
+    def _copy_obs(obs: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(laser, vector, the laser as the replay stores it) copies: ``obs`` is
+        overwritten by the next step. Storing every world's laser once per step costs a
+        fraction of converting each finished option's (``replay.stored_lasers``)."""
+        laser = obs["laser"].copy()
+        return laser, vector_of(obs).numpy(), stored_lasers(laser)
 
     def _plan(self, mask: np.ndarray) -> None:
         """New options for the envs in ``mask``: explored high-level sub-goals made options
@@ -235,7 +238,7 @@ class Trainer:
         if not self.hierarchical:
             return
         obs = self.sim.observe()
-        with torch.no_grad():
+        with torch.inference_mode():
             offsets = self.high_actor(self._tensor(obs["laser"]), vector_of(obs).to(self.device)).cpu().numpy()
         noisy = offsets + self.rng.normal(0, self.config.high.noise, offsets.shape)
         offsets = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.subgoal_radius).numpy()
@@ -264,15 +267,16 @@ class Trainer:
 
     def collect_step(self) -> int:
         """One step of every world; returns how many options finished."""
-        laser, vector = self.obs
-        with torch.no_grad():
+        laser, vector, stored = self.obs
+        with torch.inference_mode():
             action = self.actor(self._tensor(laser), self._tensor(vector)).cpu().numpy()
         noisy = action + self.rng.normal(0, self._noise_std(), action.shape)
         pace = self.pace.copy()  # this step's options' caps: replanning below changes them
         action = into_disc(torch.as_tensor(noisy, dtype=torch.float32), self.v_pref).numpy() * pace[:, None]
         obs, reward, terminated, truncated, info = self.sim.step(action, local=True)
         event = info["event"]
-        next_laser, next_vector = self._copy_obs(obs)
+        next_obs = self._copy_obs(obs)
+        _, next_vector, next_stored = next_obs
         state = self.sim.state()
         reached = np.linalg.norm(state["robot_pos"] - state["subgoal"], axis=1) < self.robot_radius
         terminal = (event == "collision") | (event == "success") | reached
@@ -282,7 +286,16 @@ class Trainer:
             if event[i] == "reset":
                 continue  # the autoreset step: the action was ignored
             self.option_steps[i].append(
-                (laser[i], vector[i], action[i], reward[i], next_laser[i], next_vector[i], float(terminal[i]), pace[i])
+                (
+                    stored[i],
+                    vector[i],
+                    action[i],
+                    reward[i],
+                    next_stored[i],
+                    next_vector[i],
+                    float(terminal[i]),
+                    pace[i],
+                )
             )
             if option_done[i]:
                 self._finish_option(i, str(event[i]), float(info["option"]["reward"][i]))
@@ -296,7 +309,7 @@ class Trainer:
             self._plan(replan)  # re-renders ``obs`` in place: new targets turn its frame
             self.obs = self._copy_obs(obs)
         else:
-            self.obs = (next_laser, next_vector)  # read-only from here: the memories hold their rows
+            self.obs = next_obs  # read-only from here: the memories hold their rows
         return finished_options
 
     def _finish_option(self, i: int, event: str, option_reward: float | None) -> None:

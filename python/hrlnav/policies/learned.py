@@ -24,7 +24,7 @@ from hrlnav.sim.guard import Guard
 INFERENCE_ROWS = 64
 
 
-@torch.no_grad()
+@torch.inference_mode()
 def infer(actor: Actor, obs: dict[str, np.ndarray]) -> np.ndarray:
     """``actor``'s actions (B, 2) for a ``BatchSim`` observation, in the fixed layout of
     ``INFERENCE_ROWS`` rows per pass."""
