@@ -94,6 +94,19 @@ def test_same_seed_gives_the_same_run_and_resume_continues_it_exactly(tmp_path):
     assert validated_at(tmp_path / "c") == validated_at(tmp_path / "a"), "and validates where it would have"
 
 
+def test_a_shorter_run_on_a_longer_runs_noise_schedule_learns_what_that_run_had_by_then(tmp_path):
+    schedule = dict(checkpoint_every=240, val_every=240)
+    longer = Trainer(tiny(steps=480, **schedule), tmp_path / "longer")
+    longer.run(until=240)
+    shorter = Trainer(tiny(steps=240, noise_steps=480, **schedule), tmp_path / "shorter")
+    shorter.run()
+    for x, y in zip(weights(longer), weights(shorter)):
+        assert torch.equal(x, y), "the same schedule, the same bits"
+    own = Trainer(tiny(steps=240, **schedule), tmp_path / "own")
+    own.run()
+    assert not all(torch.equal(x, y) for x, y in zip(weights(shorter), weights(own))), "noise over its own steps"
+
+
 def episode_seeds(trainer: Trainer) -> list[int]:
     """Every train-stream seed ``trainer`` starts an episode at while it runs."""
     seeds, reset = [], trainer.sim.reset
@@ -251,10 +264,11 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
 
 
 @pytest.mark.parametrize("scene", ["squeeze", "circle", "square"])
-def test_the_fast_recipes_are_the_retrained_ones_with_24_degree_cells(scene):
+def test_the_fast_recipes_are_the_retrained_ones_with_24_degree_cells_for_half_their_steps(scene):
     retrained = TrainConfig.from_toml(CONFIGS / "retrained" / f"{scene}-hrl.toml")
     fast = TrainConfig.from_toml(CONFIGS / "fast" / f"{scene}-hrl.toml")
-    assert retrained.changes(fast) == {"run.encoder": "24-degree"}
+    steps = retrained.run.steps
+    assert retrained.changes(fast) == {"run.encoder": "24-degree", "run.steps": steps // 2, "low.noise_steps": steps}
 
 
 #: Recipes whose policy is not trained yet: each leaves this list when its file ships.

@@ -166,7 +166,9 @@ class Low:
     noise_start: float = 0.4
     """Std of Gaussian exploration noise on actions (m/s) at the start of training..."""
     noise_end: float = 0.05
-    """...decayed linearly to this by the end."""
+    """...decayed linearly to this by the end..."""
+    noise_steps: int = 0
+    """...over this many environment steps (0: ``run.steps``; more: a shorter run on a longer one's schedule)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -343,6 +345,7 @@ RANGES: dict[str, Range] = {
     "low.updates_per_step": Range(0, 100),
     "low.noise_start": _AT_LEAST_0,
     "low.noise_end": _AT_LEAST_0,
+    "low.noise_steps": _AT_LEAST_0,
     "high.actor_lr": _RATE,
     "high.critic_lr": _RATE,
     "high.batch_size": Range(1, 8192),

@@ -262,7 +262,7 @@ class Trainer:
 
     def _noise_std(self) -> float:
         c = self.config
-        frac = min(1.0, self.env_steps / c.run.steps)
+        frac = min(1.0, self.env_steps / (c.low.noise_steps or c.run.steps))
         return c.low.noise_start + frac * (c.low.noise_end - c.low.noise_start)
 
     def collect_step(self) -> int:
