@@ -157,13 +157,15 @@ def recipe_head(recipe: Path) -> tuple[dict[str, object], int]:
     return {k: tomllib.loads(f"v = {v}")["v"] for k, v in settings}, tomllib.loads(recipe.read_text())["run"]["steps"]
 
 
-@pytest.mark.parametrize("name, cells", [("table1", 3), ("table3", 2)])
-def test_the_shipped_sweeps_train_and_export_as_their_recipes_say(name, cells):
+@pytest.mark.parametrize(
+    "name, recipes, cells", [("table1", "retrained", 3), ("table1-fast", "fast", 3), ("table3", "", 2)]
+)
+def test_the_shipped_sweeps_train_and_export_as_their_recipes_say(name, recipes, cells):
     sweep = load_sweep(ROOT / "sweeps" / f"{name}.toml")
     assert len(sweep.seeds) >= 3 and len(sweep.trials) == cells * len(sweep.seeds)
     assert sweep.episodes == 500
     for trial in sweep.trials:
-        recipe = ROOT / "configs" / ("retrained" if name == "table1" else "") / f"{trial.scene}-{trial.method}.toml"
+        recipe = ROOT / "configs" / recipes / f"{trial.scene}-{trial.method}.toml"
         deploy, steps = recipe_head(recipe)
         assert trial.deployment == deploy, trial.name
         assert trial.config.run.steps == steps
