@@ -245,8 +245,6 @@ struct SegmentRays {
     f: f64,
     /// The segment's unit normal (zero when `parry`'s `normal()` is `None`).
     normal: Vector<f64>,
-    /// Whether `e` is above `parry`'s epsilon, so the general case applies.
-    general: bool,
 }
 
 impl SegmentRays {
@@ -256,7 +254,7 @@ impl SegmentRays {
         let along = segment.scaled_direction();
         let e = along.norm_squared();
         let normal = segment.normal().map(|n| *n).unwrap_or_else(Vector::zeros);
-        SegmentRays { segment, r, along, e, f: along.dot(&r), normal, general: e > DEFAULT_EPSILON }
+        SegmentRays { segment, r, along, e, f: along.dot(&r), normal }
     }
 
     /// `segment.cast_local_ray(&Ray::new(origin, beam k's direction), range, true)`.
@@ -267,9 +265,9 @@ impl SegmentRays {
         let (c, b) = (dir.dot(&self.r), dir.dot(&self.along));
         let (ae, bb) = (a * self.e, b * b);
         let denom = ae - bb;
-        let maybe_parallel =
-            denom <= DEFAULT_EPSILON || denom.abs() <= DEFAULT_EPSILON.max(1e-12 * ae.abs().max(bb.abs()));
-        if !self.general || a <= DEFAULT_EPSILON || maybe_parallel {
+        // Both products are squares' sums, never negative.
+        let maybe_parallel = denom <= DEFAULT_EPSILON.max(1e-12 * ae.max(bb));
+        if self.e <= DEFAULT_EPSILON || a <= DEFAULT_EPSILON || maybe_parallel {
             return self.segment.cast_local_ray(&Ray::new(Point::origin(), dir), range, true);
         }
         let s = (b * self.f - c * self.e) / denom;
@@ -277,7 +275,7 @@ impl SegmentRays {
         if (0.0..=range).contains(&s) && (0.0..=1.0).contains(&t) {
             let dot = self.normal.dot(&dir);
             // Zero only for a zero normal here (the lines are not parallel); `parry`
-            // asks `dot > 0` and `dot < 0`, so a NaN would miss too.
+            // asks `dot > 0` and `dot < 0`, so a NaN misses too (`dot != 0` would hit).
             let side = dot.partial_cmp(&0.0);
             matches!(side, Some(std::cmp::Ordering::Greater | std::cmp::Ordering::Less)).then_some(s)
         } else {
@@ -377,13 +375,8 @@ mod tests {
 
     #[test]
     fn segment_rays_equal_parrys_ray_cast_bit_for_bit() {
-        let mut state = 0x0bad_5eed_1234_5678u64;
-        let mut unit = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::SimRng::new(0x0bad_5eed, 7);
+        let mut unit = move || rng.next_f64();
         let (mut hits, mut cases) = (0, 0);
         for case in 0..3000 {
             let a = Vec2::new(unit() * 16.0 - 8.0, unit() * 16.0 - 8.0);

@@ -104,14 +104,18 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
         input.obstacles.scan(&frame, input.laser_range, &mut walls);
         walls
     });
-    // Every reading positive: starting from the walls gives each beam `min(discs,
-    // walls)` exactly (equal positive floats have equal bits).
-    let start_from_walls = walls.as_ref().is_some_and(|w| w.iter().all(|&w| w > 0.0));
+    // Every wall reading positive: starting from the walls gives each beam `min(discs,
+    // walls)` exactly (equal positive floats have equal bits). Otherwise the walls'
+    // minimum is taken after the discs, as `f32::min` combines signed zeros.
+    let (start, lower_after) = match walls {
+        Some(walls) if walls.iter().all(|&w| w > 0.0) => (Some(walls), None),
+        walls => (None, walls),
+    };
     let channels = laser[..CHANNELS * BEAMS].chunks_exact_mut(BEAMS);
     for (c, channel) in channels.enumerate() {
-        match &walls {
-            Some(walls) if start_from_walls => channel.copy_from_slice(walls),
-            _ => channel.fill(range),
+        match &start {
+            Some(walls) => channel.copy_from_slice(walls),
+            None => channel.fill(range),
         }
         let humans = input.humans.iter();
         if c < HISTORY_FRAMES {
@@ -127,7 +131,7 @@ pub fn render(input: &ObservationInput<'_>, laser: &mut [f32], vector: &mut [f32
                 channel,
             );
         }
-        if let Some(walls) = walls.as_ref().filter(|_| !start_from_walls) {
+        if let Some(walls) = &lower_after {
             for (o, &w) in channel.iter_mut().zip(walls) {
                 *o = o.min(w);
             }

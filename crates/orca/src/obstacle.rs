@@ -323,7 +323,8 @@ fn insert_sorted(out: &mut Vec<(f64, usize)>, item: (f64, usize)) {
 mod tests {
     use super::*;
 
-    /// A small xorshift generator, so the test needs no dependency.
+    /// A small xorshift generator: the test counts what it lists over all its cases (a
+    /// too-small count fails), which proptest's independent cases would not allow.
     struct Xorshift(u64);
 
     impl Xorshift {

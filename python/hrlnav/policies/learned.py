@@ -65,7 +65,6 @@ class LearnedPolicy:
         self.guard, self.rule = guard, rule
         self.pace: np.ndarray | None = None  # per env, set as options begin
 
-    @torch.no_grad()
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
         if self.high is None:
             return
@@ -82,7 +81,6 @@ class LearnedPolicy:
         assert self.high is not None
         return infer(self.high, obs)
 
-    @torch.no_grad()
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
         velocity = infer(self.low, obs)
         return velocity * self.pace[:, None] if self.pace is not None else velocity
