@@ -10,12 +10,16 @@ of ``tests/reference.py`` (built like CrowdNav's: Python loops, RVO2 through pyr
 numpy laser).
 
 ``train``: where a training env-step's time goes, on the real ``Trainer`` with the
-default config (16 circle worlds, torch on every core, as ``hrlnav train`` runs) or
-``--set``'s changes to it (``--set batch_size=512 --set updates_per_step=0.0625``: a
-larger batch less often): the simulator step alone,
+default config (16 circle worlds, torch on every core, as ``hrlnav train`` runs), a
+recipe (``--config configs/fast/circle-hrl.toml``; torch still on every core unless
+``--threads``), or ``--set``'s changes to either (``--set batch_size=512 --set
+updates_per_step=0.0625``: a larger batch less often): the simulator step alone,
 collecting (simulator, actor inference with exploration, replay bookkeeping), one
-low-level update and one high-level update; then the env-steps/s these imply at the
-configured update rates.
+low-level update and one high-level update (past the first target copy, so its actor
+learns as it does for most of a run); then the env-steps/s these imply at the
+configured update rates. Each part is timed in three rounds (``--rounds``) and the table
+shows the medians, with the rounds' range of env-steps/s: on this shared machine the
+same command moves by 10-30 % from one minute to the next.
 
 ``lookahead``: the value-based baselines' evaluation (CADRL, LSTM-RL, SARL choosing among
 81 actions by a one-step lookahead) at batch 64 in circle with 5 humans: real env-steps/s
@@ -238,9 +242,18 @@ def setting(text: str) -> str:
     return text
 
 
-def bench_train(scene: str, threads: int, min_seconds: float, settings: Sequence[str] = ()) -> dict:
-    """Times the parts of a training step; returns them in seconds and prints the table.
-    ``settings``: ``name=value`` changes to the config, as ``hrlnav train``'s flags take them."""
+def bench_train(
+    scene: str | None,
+    threads: int,
+    min_seconds: float,
+    settings: Sequence[str] = (),
+    recipe: Path | None = None,
+    rounds: int = 1,
+) -> dict:
+    """Times the parts of a training step in ``rounds`` rounds; returns each part's median
+    in seconds and prints the table. ``recipe``: a config file to start from instead of
+    the defaults (its scene unless ``scene`` is given; the bench's ``threads`` either way);
+    ``settings``: ``name=value`` changes to it, as ``hrlnav train``'s flags take them."""
     import tempfile
 
     import torch
@@ -248,31 +261,51 @@ def bench_train(scene: str, threads: int, min_seconds: float, settings: Sequence
     from hrlnav.hrl.config import TrainConfig
     from hrlnav.hrl.trainer import Trainer
 
+    if rounds < 1:
+        raise ValueError(f"rounds must be >= 1, got {rounds}")
+    base = TrainConfig.from_toml(recipe) if recipe else TrainConfig()
     changes = dict(setting.split("=", 1) for setting in settings)
-    config = TrainConfig().updated({"world.scene": scene, "run.torch_threads": threads, **changes}, "bench --set")
+    if scene is not None or recipe is None:
+        changes["world.scene"] = scene or "circle"
+    config = base.updated({"run.torch_threads": threads, **changes}, "bench --set")
+    scene = config.world.scene
     with tempfile.TemporaryDirectory() as out:
         trainer = Trainer(config, Path(out))
         threads = trainer.config.run.torch_threads  # 0 resolved
         options = 0
         while len(trainer.replay) < config.low.learning_starts or len(trainer.high_replay) < config.high.batch_size:
             options += trainer.collect_step()
-        steps_so_far = trainer.env_steps
-        collect = mean_seconds(trainer.collect_step, min_seconds)
+        options_per_step = options / max(trainer.env_steps, 1)
+        # Past the first target copy the high actor learns too, as it does for the rest
+        # of a run: an update then costs about twice what it did before.
+        while trainer.high_updates < config.high.target_every:
+            trainer.update_high()
         actions = np.zeros((config.run.num_envs, 2), np.float32)
-        sim = mean_seconds(lambda: trainer.sim.step(actions, local=True), min_seconds)
-        low = mean_seconds(trainer.update_low, min_seconds)
-        high = mean_seconds(trainer.update_high, min_seconds)
-    options_per_step = options / max(steps_so_far, 1)
-    per_step = {
-        "simulator": sim / config.run.num_envs,
-        "inference and bookkeeping": (collect - sim) / config.run.num_envs,
-        "low-level updates": low * config.low.updates_per_step,
-        "high-level updates": high * config.high.updates_per_option * options_per_step,
-    }
+        parts: list[dict[str, float]] = []  # each round's seconds per env-step, by part
+        updates: list[tuple[float, float]] = []  # each round's low- and high-level update
+        for _ in range(rounds):
+            collect = mean_seconds(trainer.collect_step, min_seconds)
+            sim = mean_seconds(lambda: trainer.sim.step(actions, local=True), min_seconds)
+            low = mean_seconds(trainer.update_low, min_seconds)
+            high = mean_seconds(trainer.update_high, min_seconds)
+            updates.append((low, high))
+            parts.append(
+                {
+                    "simulator": sim / config.run.num_envs,
+                    "inference and bookkeeping": (collect - sim) / config.run.num_envs,
+                    "low-level updates": low * config.low.updates_per_step,
+                    "high-level updates": high * config.high.updates_per_option * options_per_step,
+                }
+            )
+    per_step = {name: float(np.median([p[name] for p in parts])) for name in parts[0]}
+    low, high = (float(np.median(u)) for u in zip(*updates))
     total = sum(per_step.values())
+    round_rates = sorted(1 / sum(p.values()) for p in parts)
     print(
         f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
         f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part"
+        + (f", median of {rounds} rounds" if rounds > 1 else "")
+        + (f", {recipe}" if recipe else "")
         + (f", {' '.join(settings)}" if settings else "")
     )
     print(
@@ -286,7 +319,8 @@ def bench_train(scene: str, threads: int, min_seconds: float, settings: Sequence
     print(f"{'part':>28} {'ms per env-step':>16} {'share':>7}")
     for name, seconds in per_step.items():
         print(f"{name:>28} {seconds * 1e3:>16.3f} {seconds / total:>6.1%}")
-    print(f"{'total':>28} {total * 1e3:>16.3f}  -> {1 / total:,.0f} env-steps/s")
+    spread = f" (rounds: {round_rates[0]:,.0f}-{round_rates[-1]:,.0f})" if rounds > 1 else ""
+    print(f"{'total':>28} {total * 1e3:>16.3f}  -> {1 / total:,.0f} env-steps/s{spread}")
     return per_step
 
 
@@ -474,11 +508,13 @@ def main(argv: list[str] | None = None) -> None:
     sim.add_argument("--humans", type=int, nargs="+", default=[5, 20])
     sim.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per cell")
     tr = sub.add_parser("train", help="where a training env-step's time goes")
-    tr.add_argument("--scene", default="circle")
+    tr.add_argument("--scene", help="the scene (default: the recipe's, else circle)")
+    tr.add_argument("--config", type=Path, metavar="TOML", help="a training recipe to time instead of the defaults")
     tr.add_argument(
         "--threads", type=int, default=0, help="torch threads (0, the trainer's default: every core it may use)"
     )
     tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
+    tr.add_argument("--rounds", type=int, default=3, help="rounds of every part; the table shows medians")
     tr.add_argument(
         "--set", type=setting, action="append", default=[], metavar="NAME=VALUE", help="a config change (repeatable)"
     )
@@ -495,7 +531,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.which == "lookahead":
         bench_lookahead(args.envs, args.humans, args.seconds)
     elif args.which == "train":
-        bench_train(args.scene, args.threads, args.seconds, args.set)
+        bench_train(args.scene, args.threads, args.seconds, args.set, args.config, args.rounds)
     elif args.which == "orca":
         bench_orca(args.sizes, args.seconds)
     elif args.which == "sim":
