@@ -238,3 +238,17 @@ def test_bad_world_flags_are_named(flags, message):
         text=True,
     )
     assert done.returncode != 0 and message in done.stderr and "Traceback" not in done.stderr, done.stderr
+
+
+def test_a_probe_on_every_step_sees_each_step_and_changes_no_episode():
+    from hrlnav.policies.harness import episode_worlds, run_episodes
+
+    def played(on_step=None):
+        sim = episode_worlds(OrcaPolicy(), "circle", episodes=6, stream="test", num_envs=3)
+        return run_episodes(OrcaPolicy(), sim, 6, on_step=on_step)
+
+    seen: list[int] = []
+    probed = played(lambda actions, info: seen.append(len(actions)))
+    assert probed == played()
+    assert set(seen) == {3}
+    assert len(seen) >= max(e.steps for e in probed)

@@ -4,6 +4,7 @@ each under the policy's guard and returns their metrics, whatever the batch size
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -26,8 +27,15 @@ class Episode:
     discomfort_steps: int
 
 
-def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
-    """Plays seeds ``sim.seed .. sim.seed + episodes - 1`` once each; returns them by seed."""
+def run_episodes(
+    policy: Policy,
+    sim: BatchSim,
+    episodes: int,
+    on_step: Callable[[np.ndarray, dict[str, Any]], None] | None = None,
+) -> list[Episode]:
+    """Plays seeds ``sim.seed .. sim.seed + episodes - 1`` once each; returns them by seed.
+    ``on_step(actions, info)``, if given, sees every step's actions and ``info`` before the
+    finished episodes are read (a probe's way in without a loop of its own)."""
     obs = sim.reset()
     done: dict[int, Episode] = {}
     policy.begin_options(sim, np.ones(sim.num_envs, bool))
@@ -35,6 +43,8 @@ def run_episodes(policy: Policy, sim: BatchSim, episodes: int) -> list[Episode]:
     while len(done) < episodes:
         actions = policy.act(sim, obs)
         obs, _, terminated, truncated, info = sim.step(actions, local=True)
+        if on_step is not None:
+            on_step(actions, info)
         finished = terminated | truncated
         if finished.any():
             seeds = sim.state()["seed"]
