@@ -263,6 +263,20 @@ def test_each_shipped_policy_has_a_recipe_that_is_its_saved_config(path):
     assert TrainConfig.from_toml(recipe) == TrainConfig.of_saved(saved, str(path), resuming=True)
 
 
+@pytest.mark.parametrize("path", [p for p in SHIPPED if not p.stem.endswith("-route")], ids=lambda p: p.stem)
+def test_each_shipped_policy_is_deployed_as_its_recipes_export_line_says(path):
+    """The ``--deploy`` settings of the ``hrlnav export`` line in the recipe's head are
+    the file's: it runs as its recipe says it was shipped."""
+    from hrlnav.policies.learned import deployed_config
+
+    recipe = CONFIGS / f"{path.stem}.toml"
+    (line,) = [line for line in recipe.read_text().splitlines() if line.startswith("#   hrlnav export")]
+    words = line.split()
+    said = dict(words[k + 1].split("=", 1) for k, word in enumerate(words) if word == "--deploy")
+    payload = checkpoint.load(path)
+    assert deployed_config({**payload, "deployment": said}, str(recipe)) == deployed_config(payload, str(path))
+
+
 @pytest.mark.parametrize("scene", ["squeeze", "circle", "square"])
 def test_the_fast_recipes_are_the_retrained_ones_with_24_degree_cells_for_half_their_steps(scene):
     retrained = TrainConfig.from_toml(CONFIGS / "retrained" / f"{scene}-hrl.toml")
