@@ -1,13 +1,15 @@
 """The val success of a learned policy file under each of several deployments (the
 settings between its actors and the world: its guard and, for a hierarchy, its goal
-snap) on every column of the resilience grid:
+and opening snaps) on every column of the resilience grid:
 
     python scripts/pick_deployment.py [POLICY] --vary high.goal_snap_distance=2,5,6,7,7.5,8
     python scripts/pick_deployment.py --vary guard.orca_safety_margin=0.4,0.6 --vary guard.orca_imminent_horizon=0.5,1
+    python scripts/pick_deployment.py --vary high.opening_distance=0,0.5,1 --scene concentric
 
 Each ``--vary NAME=V1,V2,...`` names one setting of ``DEPLOYMENT_SETTINGS`` and its
 values; the deployments tried are every combination, one column each (POLICY defaults
-to ``policies/mix-hrl.pt``). It prints one row per grid column and the average, and
+to ``policies/mix-hrl.pt``); ``--scene S`` adds a row of scene S's own world. It prints
+one row per grid column and the average over all of them, and
 names the deployment with the best average (the earlier among ties); ``hrlnav export
 --deploy NAME=V`` then ships it (docs/results.md). Val, not test: what picks a setting
 is not what reports it.
@@ -56,11 +58,14 @@ def label(settings: dict[str, float]) -> str:
 
 
 def deploy(policy: LearnedPolicy, settings: dict[str, float]) -> None:
-    """Puts ``settings`` (full names) on ``policy`` in place."""
-    guard: dict[str, Any] = {k.split(".", 1)[1]: v for k, v in settings.items() if k.startswith("guard.")}
-    policy.guard = dataclasses.replace(policy.guard, **guard)
-    if "high.goal_snap_distance" in settings:
-        policy.rule = dataclasses.replace(policy.rule, goal_snap_distance=settings["high.goal_snap_distance"])
+    """Puts ``settings`` (full names) on ``policy`` in place: the guard's on its guard,
+    the high level's on its sub-goal rule."""
+    parts: dict[str, dict[str, Any]] = {"guard": {}, "high": {}}
+    for name, value in settings.items():
+        section, field = name.split(".", 1)
+        parts[section][field] = value
+    policy.guard = dataclasses.replace(policy.guard, **parts["guard"])
+    policy.rule = dataclasses.replace(policy.rule, **parts["high"])
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -74,6 +79,9 @@ def main(argv: list[str] | None = None) -> None:
         help=f"NAME=V1,V2,... with NAME one of {', '.join(NUMBERS)}",
     )
     parser.add_argument("--episodes", type=int, default=100, help="val episodes per cell")
+    parser.add_argument(
+        "--scene", action="append", default=[], help="also a column of this scene's own world (repeatable)"
+    )
     args = parser.parse_args(argv)
     policy = load_policy_file(args.policy)
     if not isinstance(policy, LearnedPolicy):
@@ -81,17 +89,18 @@ def main(argv: list[str] | None = None) -> None:
     names = [name for name, _ in args.vary]
     if len(set(names)) < len(names):
         raise SystemExit(f"--vary names a setting twice: {', '.join(names)}")
-    if "high.goal_snap_distance" in names and policy.high is None:
+    if any(name.startswith("high.") for name in names) and policy.high is None:
         raise SystemExit(f"{args.policy} is not a hierarchy: it has no sub-goals to snap")
+    columns = [*RESILIENCE_CROWDS, *((scene, scene, {}) for scene in args.scene)]
     tried = [dict(zip(names, values)) for values in itertools.product(*(values for _, values in args.vary))]
     guard, rule = policy.guard, policy.rule
     own = {f"guard.{k}": v for k, v in guard.sim_settings().items()}
-    own["high.goal_snap_distance"] = rule.goal_snap_distance
+    own.update({f"high.{k}": v for k, v in dataclasses.asdict(rule).items()})
     print(f"({', '.join(names)}); the file deploys {label({n: own[n] for n in names})}")
     print(f"| column | {' | '.join(label(s) for s in tried)} |")
     print("|---|" + "---|" * len(tried))
-    rates = np.zeros((len(RESILIENCE_CROWDS), len(tried)))
-    for c, (column, scene, world) in enumerate(RESILIENCE_CROWDS):
+    rates = np.zeros((len(columns), len(tried)))
+    for c, (column, scene, world) in enumerate(columns):
         for k, settings in enumerate(tried):
             policy.guard, policy.rule = guard, rule
             deploy(policy, settings)

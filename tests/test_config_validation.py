@@ -25,9 +25,9 @@ def replaced(config, name, value):
     return dataclasses.replace(config, **{section: dataclasses.replace(getattr(config, section), **{leaf: value})})
 
 
-def test_the_config_is_nested_in_five_sections_of_at_most_46_fields_with_one_line_docs():
+def test_the_config_is_nested_in_five_sections_of_at_most_47_fields_with_one_line_docs():
     assert list(TrainConfig.sections()) == ["world", "guard", "low", "high", "run"]
-    assert len(TYPES) <= 46, f"{len(TYPES)} fields"
+    assert len(TYPES) <= 47, f"{len(TYPES)} fields"
     for section, kind in TrainConfig.sections().items():
         docs = field_docs(kind)
         for field in dataclasses.fields(kind):

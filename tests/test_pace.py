@@ -70,3 +70,21 @@ def test_training_with_the_pace_stores_and_obeys_each_options_cap(tmp_path):
     assert pace.min() < 0.9, "noisy sub-goals give slower options"
     assert np.all(speed <= pace * 1.0 + 1e-5), "no action beats its option's cap"
     assert LearnedPolicy.load(tmp_path / "p" / "best.pt").rule.paced
+
+
+def test_with_an_opening_distance_the_high_level_plays_each_episodes_opening_only():
+    """Slow sub-goals until the robot is 0.5 m on its way, then the goal at full speed:
+    in every episode of a batch that resets, not only in its first."""
+    from hrlnav.policies.harness import play
+
+    def nav_steps(opening: float) -> list[int]:
+        policy = paced_policy(0.4, True)
+        policy.rule = SubgoalRule(True, goal_snap_distance=0.0, opening_distance=opening)
+        episodes = play(policy, "squeeze", episodes=6, stream="test", num_envs=2, humans=0)
+        assert all(e.outcome == "success" for e in episodes)
+        return [e.steps for e in episodes]
+
+    slow, opened = nav_steps(0.0), nav_steps(0.5)
+    # 8 m: an opening option of 5 s at 0.4 m/s, then about 6 m at full speed (4 steps a second).
+    assert all(4 * 8.5 < steps < 4 * 12.0 for steps in opened), opened
+    assert all(steps > 4 * 12.0 for steps in slow), slow

@@ -1,8 +1,10 @@
 """``SubgoalRule``: how a hierarchy turns its high actor's offsets into options, the same
-in training and at evaluation. Near the goal (``goal_snap_distance``) the option aims at
-the goal itself at full pace; elsewhere the offsets stand, paced or not."""
+in training and at evaluation. Near the goal (``goal_snap_distance``), or, at evaluation,
+once the robot is on its way (``opening_distance``), the option aims at the goal itself
+at full pace; elsewhere the offsets stand, paced or not."""
 
 import numpy as np
+import pytest
 
 from hrlnav.hrl.config import TrainConfig
 from hrlnav.policies import SubgoalRule
@@ -34,6 +36,26 @@ def test_a_snapped_subgoal_stays_inside_the_disc():
     np.testing.assert_array_equal(snapped[0], [0.0, 5.0])
 
 
+def test_an_opening_distance_snaps_once_the_robot_is_that_much_nearer_than_it_started():
+    offsets = np.array([[1.0, 0.5], [1.0, 0.5], [1.0, 0.5]], np.float32)
+    goal_distance = np.array([15.6, 15.4, 12.0], np.float32)
+    start = np.array([16.0, 16.0, 16.0], np.float32)
+    rule = SubgoalRule(paced=True, goal_snap_distance=7.5, opening_distance=0.5)
+    snapped, pace = rule.options(offsets, goal_distance, 5.0, start)
+    np.testing.assert_array_equal(snapped[0], offsets[0])  # 0.4 m on its way: still the opening
+    np.testing.assert_array_equal(snapped[1:], [[0.0, 5.0], [0.0, 5.0]])
+    assert pace[0] < 1.0 and pace[1] == pace[2] == 1.0
+    with pytest.raises(ValueError, match="start_distance"):
+        rule.options(offsets, goal_distance, 5.0)
+
+
+def test_training_refuses_an_opening_distance_by_name(tmp_path):
+    from hrlnav.hrl.trainer import Trainer
+
+    with pytest.raises(ValueError, match=r"high.opening_distance = 0.5: a deployment setting"):
+        Trainer(TrainConfig().updated({"high": {"opening_distance": 0.5}}, "test"), tmp_path)
+
+
 def test_a_runs_rule_comes_from_its_saved_config_and_old_runs_keep_theirs():
     of_run = lambda saved: SubgoalRule.of_config(TrainConfig.of_saved(saved, "test"))  # noqa: E731
     assert of_run({"subgoal_pace": True, "goal_snap_distance": 1.0}) == SubgoalRule(True, 1.0)
@@ -42,8 +64,6 @@ def test_a_runs_rule_comes_from_its_saved_config_and_old_runs_keep_theirs():
 
 
 def test_a_negative_snap_distance_is_refused_by_name():
-    import pytest
-
     with pytest.raises(ValueError, match="goal_snap_distance"):
         TrainConfig().updated({"goal_snap_distance": -1.0}, "test")
     with pytest.raises(ValueError, match="high.goal_snap_distance must be finite and >= 0"):

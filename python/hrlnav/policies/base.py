@@ -30,24 +30,35 @@ if TYPE_CHECKING:
 @dataclasses.dataclass(frozen=True)
 class SubgoalRule:
     """How a hierarchical policy turns its high actor's offsets into options, the same
-    in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``) and
-    ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``)."""
+    in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``),
+    ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``) and, at evaluation
+    only, ``opening_distance`` (``TrainConfig.high.opening_distance``)."""
 
     paced: bool = True
     goal_snap_distance: float = 2.0
+    opening_distance: float = 0.0
 
     @classmethod
     def of_config(cls, config: TrainConfig) -> SubgoalRule:
-        return cls(config.high.subgoal_pace, config.high.goal_snap_distance)
+        return cls(config.high.subgoal_pace, config.high.goal_snap_distance, config.high.opening_distance)
 
     def options(
-        self, offsets: np.ndarray, goal_distance: np.ndarray, subgoal_radius: float
+        self,
+        offsets: np.ndarray,
+        goal_distance: np.ndarray,
+        subgoal_radius: float,
+        start_distance: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(sub-goal offsets in the goal frame, speed caps as shares of ``v_pref``) for
         new options from the high actor's ``offsets``: the goal itself, at full pace,
-        where it is within ``goal_snap_distance``."""
+        where it is within ``goal_snap_distance``, or, with an ``opening_distance``,
+        where it is that much nearer than at the episode's start (``start_distance``)."""
         offsets = offsets.copy()
         near = goal_distance <= self.goal_snap_distance
+        if self.opening_distance > 0:
+            if start_distance is None:
+                raise ValueError("an opening_distance needs each episode's start_distance to the goal")
+            near |= start_distance - goal_distance >= self.opening_distance
         offsets[near, 0] = 0.0
         offsets[near, 1] = np.minimum(goal_distance[near], subgoal_radius)
         if not self.paced:

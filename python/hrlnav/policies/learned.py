@@ -64,16 +64,30 @@ class LearnedPolicy:
         self.low, self.high, self.name = low.eval(), (high.eval() if high is not None else None), name
         self.guard, self.rule = guard, rule
         self.pace: np.ndarray | None = None  # per env, set as options begin
+        self.start_distance: np.ndarray | None = None  # per env, kept as episodes begin (``rule.opening_distance``)
 
     def begin_options(self, sim: BatchSim, mask: np.ndarray) -> None:
         if self.high is None:
             return
         obs = sim.observe()
-        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), obs["goal_distance"][:, 0], sim.subgoal_radius)
+        distance = obs["goal_distance"][:, 0]
+        start = self._start_distance(sim, distance, mask) if self.rule.opening_distance > 0 else None
+        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), distance, sim.subgoal_radius, start)
         sim.set_subgoal_offsets(offsets, mask)
         if self.pace is None or len(self.pace) != sim.num_envs:
             self.pace = np.ones(sim.num_envs, np.float32)
         self.pace[mask] = pace[mask]
+
+    def _start_distance(self, sim: BatchSim, distance: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """Each env's goal distance at its episode's first step: options begin there, so
+        an env in ``mask`` at step 0 starts an episode and its distance is kept."""
+        if self.start_distance is None or len(self.start_distance) != sim.num_envs:
+            self.start_distance = np.full(sim.num_envs, np.nan, np.float32)
+        starting = mask & (sim.state()["steps"] == 0)
+        self.start_distance[starting] = distance[starting]
+        if np.isnan(self.start_distance[mask]).any():
+            raise ValueError("an opening_distance needs options begun at every episode's first step")
+        return self.start_distance
 
     def offsets(self, sim: BatchSim, obs: dict[str, np.ndarray], mask: np.ndarray) -> np.ndarray:
         """The high level's sub-goal offsets (B, 2, goal frame) from its observation
@@ -204,6 +218,7 @@ DEPLOYMENT_SETTINGS = (
     "guard.orca_margin_scales_with_speed",
     "guard.orca_imminent_horizon",
     "high.goal_snap_distance",
+    "high.opening_distance",
 )
 
 

@@ -376,6 +376,7 @@ def export_onnx(source: Path, out: Path) -> OnnxExport:
             "subgoal_radius": levels[0].radius,
             "paced": policy.rule.paced,
             "goal_snap_distance": policy.rule.goal_snap_distance,
+            "opening_distance": policy.rule.opening_distance,
             "ends": "after option_steps steps, when the robot's centre comes within robot_radius of the "
             "sub-goal, or with the episode",
         }
