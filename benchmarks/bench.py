@@ -44,12 +44,13 @@ import argparse
 import math
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from hrlnav import _sim
+from hrlnav.devices import DEVICES
 from hrlnav.sim import BatchSim
 from hrlnav.sim.orca import Simulator
 
@@ -249,11 +250,14 @@ def bench_train(
     settings: Sequence[str] = (),
     recipe: Path | None = None,
     rounds: int = 1,
+    device: str = "cpu",
 ) -> dict:
     """Times the parts of a training step in ``rounds`` rounds; returns each part's median
     in seconds and prints the table. ``recipe``: a config file to start from instead of
     the defaults (its scene unless ``scene`` is given; the bench's ``threads`` either way);
-    ``settings``: ``name=value`` changes to it, as ``hrlnav train``'s flags take them."""
+    ``settings``: ``name=value`` changes to it, as ``hrlnav train``'s flags take them;
+    ``device``: where torch runs, as ``hrlnav train --device`` (CUDA's queue is drained
+    after every timed call, so a part's time is its own)."""
     import tempfile
 
     import torch
@@ -270,8 +274,13 @@ def bench_train(
     config = base.updated({"run.torch_threads": threads, **changes}, "bench --set")
     scene = config.world.scene
     with tempfile.TemporaryDirectory() as out:
-        trainer = Trainer(config, Path(out))
+        trainer = Trainer(config, Path(out), device=device)
         threads = trainer.config.run.torch_threads  # 0 resolved
+        drained = torch.cuda.synchronize if trainer.device.type == "cuda" else lambda: None
+
+        def timed(part: Callable[[], object]) -> float:
+            return mean_seconds(lambda: (part(), drained()), min_seconds)
+
         options = 0
         while len(trainer.replay) < config.low.learning_starts or len(trainer.high_replay) < config.high.batch_size:
             options += trainer.collect_step()
@@ -284,10 +293,10 @@ def bench_train(
         parts: list[dict[str, float]] = []  # each round's seconds per env-step, by part
         updates: list[tuple[float, float]] = []  # each round's low- and high-level update
         for _ in range(rounds):
-            collect = mean_seconds(trainer.collect_step, min_seconds)
-            sim = mean_seconds(lambda: trainer.sim.step(actions, local=True), min_seconds)
-            low = mean_seconds(trainer.update_low, min_seconds)
-            high = mean_seconds(trainer.update_high, min_seconds)
+            collect = timed(trainer.collect_step)
+            sim = timed(lambda: trainer.sim.step(actions, local=True))
+            low = timed(trainer.update_low)
+            high = timed(trainer.update_high)
             updates.append((low, high))
             parts.append(
                 {
@@ -302,7 +311,7 @@ def bench_train(
     total = sum(per_step.values())
     round_rates = sorted(1 / sum(p.values()) for p in parts)
     print(
-        f"training step costs, {scene}, {config.run.num_envs} worlds, torch threads {threads} "
+        f"training step costs, {scene}, {config.run.num_envs} worlds, {trainer.device.type}, torch threads {threads} "
         f"(torch {torch.__version__}), >= {min_seconds:.1f} s per part"
         + (f", median of {rounds} rounds" if rounds > 1 else "")
         + (f", {recipe}" if recipe else "")
@@ -516,6 +525,9 @@ def main(argv: list[str] | None = None) -> None:
     tr.add_argument("--seconds", type=float, default=2.0, help="minimum timed seconds per part")
     tr.add_argument("--rounds", type=int, default=3, help="rounds of every part; the table shows medians")
     tr.add_argument(
+        "--device", choices=DEVICES, default="cpu", help="where torch runs (auto: cuda when present; default: cpu)"
+    )
+    tr.add_argument(
         "--set", type=setting, action="append", default=[], metavar="NAME=VALUE", help="a config change (repeatable)"
     )
     la = sub.add_parser("lookahead", help="CADRL, LSTM-RL and SARL evaluation, env-steps/s, and its bounds")
@@ -531,7 +543,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.which == "lookahead":
         bench_lookahead(args.envs, args.humans, args.seconds)
     elif args.which == "train":
-        bench_train(args.scene, args.threads, args.seconds, args.set, args.config, args.rounds)
+        bench_train(args.scene, args.threads, args.seconds, args.set, args.config, args.rounds, args.device)
     elif args.which == "orca":
         bench_orca(args.sizes, args.seconds)
     elif args.which == "sim":
