@@ -18,7 +18,6 @@ is not what reports it.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import itertools
 from typing import Any
 
@@ -26,8 +25,16 @@ import numpy as np
 
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.evaluation.tables import RESILIENCE_CROWDS
-from hrlnav.policies import SHIPPED
-from hrlnav.policies.learned import DEPLOYMENT_SETTINGS, LearnedPolicy, deployment_settings, load_policy_file
+from hrlnav.hrl import checkpoint
+from hrlnav.hrl.config import TrainConfig
+from hrlnav.policies import SHIPPED, SubgoalRule
+from hrlnav.policies.learned import (
+    DEPLOYMENT_SETTINGS,
+    LearnedPolicy,
+    deployed_config,
+    deployment_settings,
+    load_policy_file,
+)
 
 #: The deployment settings that are numbers (the others switch a behaviour on or off).
 NUMBERS = tuple(s for s in DEPLOYMENT_SETTINGS if s not in ("guard.protect", "guard.orca_margin_scales_with_speed"))
@@ -45,27 +52,19 @@ def varied(text: str) -> tuple[str, list[float]]:
     if full not in NUMBERS:
         raise argparse.ArgumentTypeError(f"--vary {text!r}: {full} is on or off, not a number to vary")
     try:
-        numbers = [float(v) for v in values.split(",")]
+        return full, [float(v) for v in values.split(",")]
     except ValueError:
         raise argparse.ArgumentTypeError(f"--vary {text!r}: the values must be numbers") from None
-    if not all(v >= 0 for v in numbers):  # NaN fails too
-        raise argparse.ArgumentTypeError(f"--vary {text!r}: the values must be at least 0")
-    return full, numbers
 
 
 def label(settings: dict[str, float]) -> str:
     return ", ".join(f"{v:g}" for v in settings.values())
 
 
-def deploy(policy: LearnedPolicy, settings: dict[str, float]) -> None:
-    """Puts ``settings`` (full names) on ``policy`` in place: the guard's on its guard,
-    the high level's on its sub-goal rule."""
-    parts: dict[str, dict[str, Any]] = {"guard": {}, "high": {}}
-    for name, value in settings.items():
-        section, field = name.split(".", 1)
-        parts[section][field] = value
-    policy.guard = dataclasses.replace(policy.guard, **parts["guard"])
-    policy.rule = dataclasses.replace(policy.rule, **parts["high"])
+def deployed(payload: dict[str, Any], settings: dict[str, float], source: str) -> TrainConfig:
+    """The config the file runs with under ``settings`` on top of its own deployment, as
+    ``hrlnav export --deploy`` would ship it (checked against the config's ranges)."""
+    return deployed_config({**payload, "deployment": {**payload.get("deployment", {}), **settings}}, source)
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -93,17 +92,19 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(f"{args.policy} is not a hierarchy: it has no sub-goals to snap")
     columns = [*RESILIENCE_CROWDS, *((scene, scene, {}) for scene in args.scene)]
     tried = [dict(zip(names, values)) for values in itertools.product(*(values for _, values in args.vary))]
-    guard, rule = policy.guard, policy.rule
-    own = {f"guard.{k}": v for k, v in guard.sim_settings().items()}
-    own.update({f"high.{k}": v for k, v in dataclasses.asdict(rule).items()})
-    print(f"({', '.join(names)}); the file deploys {label({n: own[n] for n in names})}")
+    payload = checkpoint.load(args.policy)
+    try:
+        configs = [deployed(payload, settings, f"--vary {label(settings)}") for settings in tried]
+    except ValueError as error:
+        raise SystemExit(f"error: {error}") from None
+    own = deployed(payload, {}, args.policy)
+    print(f"({', '.join(names)}); the file deploys {label({n: own.get(n) for n in names})}")
     print(f"| column | {' | '.join(label(s) for s in tried)} |")
     print("|---|" + "---|" * len(tried))
     rates = np.zeros((len(columns), len(tried)))
     for c, (column, scene, world) in enumerate(columns):
-        for k, settings in enumerate(tried):
-            policy.guard, policy.rule = guard, rule
-            deploy(policy, settings)
+        for k, config in enumerate(configs):
+            policy.guard, policy.rule = config.guard, SubgoalRule.of_config(config)
             report = evaluate(policy, scene, episodes=args.episodes, stream="val", **world)
             rates[c, k] = report.summary()["success"]["rate"]
         print(f"| {column} | {' | '.join(f'{r:.2f}' for r in rates[c])} |", flush=True)

@@ -65,13 +65,13 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{args.policy} on {args.scene}{humans}, {args.episodes} test episodes: share of each outcome's steps")
     print(f"| outcome | episodes | {' | '.join(KINDS)} | speed asked | executed | metres left |")
     print("|---|---|" + "---|" * (len(KINDS) + 3))
-    for outcome, rows in sorted(by_outcome.items()):
-        total = np.sum(rows, axis=0)
+    for outcome, tallies in sorted(by_outcome.items()):
+        total = np.sum(tallies, axis=0)
         steps = total[: len(KINDS)].sum()
         shares = " | ".join(f"{s:.2f}" for s in total[: len(KINDS)] / max(steps, 1))
         asked, executed = total[len(KINDS) :][:2] / max(steps, 1)
-        left = total[-1] / len(rows)
-        print(f"| {outcome} | {len(rows)} | {shares} | {asked:.2f} | {executed:.2f} | {left:.2f} |")
+        left = total[-1] / len(tallies)
+        print(f"| {outcome} | {len(tallies)} | {shares} | {asked:.2f} | {executed:.2f} | {left:.2f} |")
 
 
 if __name__ == "__main__":
