@@ -314,9 +314,19 @@ fn segment_distance_sq(a: Vec2, b: Vec2, length_sq: f64, p: Vec2) -> f64 {
 }
 
 /// Inserts after every entry with a distance not greater, as RVO2's insertion sort.
+///
+/// # Performance
+/// Walks down from the end instead of `Vec::insert`'s `memmove`, which costs more than
+/// the few entries it moves (the list holds no NaN: only distances below the range
+/// enter).
 fn insert_sorted(out: &mut Vec<(f64, usize)>, item: (f64, usize)) {
-    let at = out.partition_point(|e| e.0 <= item.0);
-    out.insert(at, item);
+    let mut at = out.len();
+    out.push(item);
+    while at > 0 && out[at - 1].0 > item.0 {
+        out[at] = out[at - 1];
+        at -= 1;
+    }
+    out[at] = item;
 }
 
 #[cfg(test)]
