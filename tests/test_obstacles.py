@@ -103,3 +103,5 @@ def test_the_mix_hierarchy_runs_on_an_obstacle_scene_from_the_command_line():
     )
     assert out.returncode == 0, out.stderr
     assert "doorway" in out.stdout and "success" in out.stdout
+    # The report names the policy asked for, not the hierarchy its file holds.
+    assert out.stdout.startswith("policy hrl-mix on doorway"), out.stdout.splitlines()[0]

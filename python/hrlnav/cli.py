@@ -351,6 +351,9 @@ def cmd_eval(args: argparse.Namespace) -> None:
 
     policy = load_policy(args.policy, args.checkpoint, args.scene, guard_flags(args), args.guarded, args.device)
     report = evaluate(policy, args.scene, episodes=args.episodes, **episode_world(args))
+    if args.policy is not None:
+        # hrl-mix's and route's files hold hierarchies, which name themselves hrl.
+        report.policy = args.policy
     report.policy_file = policy_file(args.policy, args.checkpoint, args.scene)
     print(report.table())
     if args.json:
