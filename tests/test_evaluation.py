@@ -3,6 +3,7 @@
 import json
 
 import pytest
+import torch
 
 from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.evaluation.evaluate import Episode, Report, evaluate, wilson_interval
@@ -214,6 +215,7 @@ def test_eval_reaches_any_world_setting_and_its_json_is_enough_to_rerun_it(tmp_p
     shipped = SHIPPED / "circle-hrl.pt"
     assert record["policy_file"] == {"path": str(shipped), "sha256": hashlib.sha256(shipped.read_bytes()).hexdigest()}
     assert record["hrlnav_version"] and record["units"]["nav_time"] == "s"
+    assert record["machine"]["torch"] == torch.__version__ and record["machine"]["torch_cpu_capability"]
     summary = json.loads(out.read_text())["summary"]
     assert set(summary["energy"]) == {"min", "mean", "max"}
 

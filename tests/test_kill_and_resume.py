@@ -2,6 +2,7 @@
 for its wall-clock columns), the same best.pt and checkpoint.pt, bit for bit."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -84,6 +85,18 @@ def test_a_run_cut_after_a_checkpoint_resumes_to_the_same_log_and_weights(tmp_pa
     resumed = resume(run)
     assert resumed.env_steps == int(rows(straight)[-1]["env_steps"])
     assert_same_run(straight, run)
+    # Each start records where it began and what ran it: a run's bits depend on each machine.
+    starts = json.loads((run / "provenance.json").read_text())
+    assert [s["env_steps"] for s in starts] == [0, saved]
+    assert all(s["machine"]["torch"] == torch.__version__ and s["machine"]["torch_cpu_capability"] for s in starts)
+
+
+def test_a_start_refuses_a_damaged_provenance_record_by_name(tmp_path):
+    run = tmp_path / "r"
+    Trainer(tiny(scene="squeeze", steps=40, checkpoint_every=20, val_every=1000), run).run(until=20)
+    (run / "provenance.json").write_text("[{")
+    with pytest.raises(ValueError, match="provenance.json is not the JSON list"):
+        resume(run)
 
 
 def test_a_checkpoint_without_the_logging_schedule_still_resumes(tmp_path, monkeypatch):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import json
 import math
 import signal
 import sys
@@ -25,7 +26,23 @@ from hrlnav.devices import usable_cores
 
 # What a run folder holds. A run folder is a folder holding any of these; its run reached
 # a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
-RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml")
+RUN_FILES = ("config.toml", "progress.csv", "checkpoint.pt", "best.pt", "branched_from.toml", "provenance.json")
+
+
+def write_run_config(out: Path, config_toml: str, env_steps: int) -> None:
+    """Writes a run's ``config.toml`` as it starts or resumes, and adds this start to its
+    ``provenance.json`` (a list: the env-steps it started at, the code and the machine,
+    ``hrlnav.provenance``), since a run's bits depend on every machine it ran on."""
+    from hrlnav.provenance import provenance
+
+    write_atomic(out / "config.toml", lambda tmp: Path(tmp).write_text(config_toml))
+    path = out / "provenance.json"
+    try:
+        starts = json.loads(path.read_text()) if path.exists() else []
+    except json.JSONDecodeError as e:
+        raise ValueError(f"{path} is not the JSON list a run's starts are recorded in ({e})") from None
+    starts.append({"env_steps": env_steps, **provenance()})
+    write_atomic(path, lambda tmp: Path(tmp).write_text(json.dumps(starts, indent=2) + "\n"))
 
 
 def claim_run_folder(out: Path, purpose: str, run_files: tuple[str, ...] = RUN_FILES) -> None:

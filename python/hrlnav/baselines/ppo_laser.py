@@ -36,7 +36,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from hrlnav.atomic import write_atomic
 from hrlnav.baselines.common import RUN_RANGES, UNGUARDED, BaselineRun
 from hrlnav.hrl import checkpoint
 from hrlnav.hrl.config import SCENES, WORLD_RANGES, Range, Sectioned, World
@@ -54,6 +53,7 @@ from hrlnav.runs import (
     claim_run_folder,
     resume_point,
     with_threads_resolved,
+    write_run_config,
 )
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
@@ -591,7 +591,7 @@ class PPOTrainer:
         ``until``, as an interrupted run would; ``resume`` then continues it exactly."""
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
-        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
+        write_run_config(self.out, self.config.to_toml(), self.env_steps)
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, PPO_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:

@@ -211,7 +211,7 @@ LEGACY_NAMES = {
 }
 
 # What a clone-route run folder holds.
-RUN_FILES = ("config.toml", "demo.csv", "best.pt")
+RUN_FILES = ("config.toml", "demo.csv", "best.pt", "provenance.json")
 
 
 # -- the routes ----------------------------------------------------------------------------
@@ -592,14 +592,14 @@ def clone(config: RouteConfig, out: Path) -> list[Round]:
     as wide as the start's) with the generator untouched by loading the start, as
     ``hrlnav train`` did, so it draws the minibatches that run drew."""
     from hrlnav.hrl.trainer import make_networks, validate
-    from hrlnav.runs import claim_run_folder, with_threads_resolved
+    from hrlnav.runs import claim_run_folder, with_threads_resolved, write_run_config
 
     config.validate()
     config = with_threads_resolved(config)
     out = Path(out)
     claim_run_folder(out, "new", RUN_FILES)
     out.mkdir(parents=True, exist_ok=True)
-    write_atomic(out / "config.toml", lambda tmp: Path(tmp).write_text(config.to_toml()))
+    write_run_config(out, config.to_toml(), 0)
     c, w = config, config.world
     torch.set_num_threads(c.run.torch_threads)
     torch.use_deterministic_algorithms(True)

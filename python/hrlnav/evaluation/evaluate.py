@@ -11,19 +11,17 @@ on one machine and torch build; another CPU or torch version may round different
 from __future__ import annotations
 
 import dataclasses
-import functools
 import hashlib
 import json
 import math
-import subprocess
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-import hrlnav
 from hrlnav.policies import Policy
 from hrlnav.policies.harness import Episode, episode_worlds, run_episodes
+from hrlnav.provenance import provenance
 
 
 def wilson_interval(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
@@ -107,14 +105,14 @@ class Report:
 
     def record(self) -> dict[str, Any]:
         """What reruns the result: the world and guard as numbers, the seeds and stream, the
-        policy file and its digest, the package version and git commit, and the units."""
+        policy file and its digest, the package version, git commit and machine
+        (``hrlnav.provenance``), and the units."""
         return {
             "world": self.world,
             "guard": self.guard,
             "seeds": {"stream": self.stream, "first": 0, "last": len(self.episodes) - 1},
             "policy_file": self.policy_file,
-            "hrlnav_version": hrlnav.__version__,
-            "git_commit": git_commit(),
+            **provenance(),
             "units": UNITS,
         }
 
@@ -174,20 +172,6 @@ UNITS = {
     "discomfort_share": "share of steps closer than 0.2 m",
     "rates": "share of episodes, with a Wilson 95 % interval",
 }
-
-
-@functools.cache
-def git_commit() -> str | None:
-    """The checkout's commit when hrlnav runs from a git checkout (an editable install),
-    else None: an installed copy cannot tell which commit it was built from."""
-    root = Path(__file__).resolve().parents[3]
-    if not (root / ".git").exists():
-        return None
-    try:
-        done = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return done.stdout.strip() if done.returncode == 0 else None
 
 
 def file_record(path: Path) -> dict[str, str]:

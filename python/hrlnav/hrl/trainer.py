@@ -67,6 +67,7 @@ from hrlnav.runs import (
     resume_point,
     steps_of,
     with_threads_resolved,
+    write_run_config,
 )
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.mixture import MixedBatch
@@ -538,7 +539,7 @@ class Trainer:
         an interrupted run would; ``resume`` then continues it exactly)."""
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
-        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
+        write_run_config(self.out, self.config.to_toml(), self.env_steps)
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, HRL_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:

@@ -20,8 +20,8 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-import hrlnav
 from hrlnav.atomic import write_atomic
+from hrlnav.provenance import provenance
 from hrlnav.runs import RUN_FILES
 from hrlnav.sweeps.spec import Trial
 
@@ -141,7 +141,7 @@ def finished_record(
 ) -> dict[str, Any]:
     """The marker: the trial, its files (policy digest), both summaries, the seconds this
     last start spent training and evaluating, and where it ran."""
-    from hrlnav.evaluation.evaluate import file_record, git_commit
+    from hrlnav.evaluation.evaluate import file_record
 
     return {
         "trial": trial.name,
@@ -150,8 +150,7 @@ def finished_record(
         "evaluations": {v: {"file": EVALUATIONS[v], "summary": s} for v, s in evaluations.items()},
         "seconds": {k: round(v, 1) for k, v in seconds.items()},
         "node": platform.node(),
-        "hrlnav_version": hrlnav.__version__,
-        "git_commit": git_commit(),
+        **provenance(),
     }
 
 

@@ -30,7 +30,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from hrlnav.atomic import write_atomic
 from hrlnav.baselines.common import UNGUARDED
 from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.baselines.value.config import ValueConfig
@@ -53,6 +52,7 @@ from hrlnav.runs import (
     claim_run_folder,
     resume_point,
     with_threads_resolved,
+    write_run_config,
 )
 from hrlnav.sim.batch import BatchSim
 from hrlnav.sim.guard import Guard
@@ -387,7 +387,7 @@ class ValueTrainer:
         at ``until``, as an interrupted run would)."""
         c = self.config.run
         stop = c.steps if until is None else min(until, c.steps)
-        write_atomic(self.out / "config.toml", lambda tmp: Path(tmp).write_text(self.config.to_toml()))
+        write_run_config(self.out, self.config.to_toml(), self.env_steps)
         log = ProgressLog(self.out, self.env_steps, LOG_FIELDS, c.steps, VALUE_TAGS, self.config.as_dict())
         try:
             with StopSignals() as signals:
