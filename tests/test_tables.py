@@ -5,7 +5,16 @@ import sys
 
 import pytest
 
-from hrlnav.evaluation.tables import RESILIENCE_CROWDS, STAND_IN, TABLES, format_table, grid_average, run_table
+from hrlnav.evaluation.tables import (
+    RESILIENCE_CROWDS,
+    STAND_IN,
+    TABLES,
+    format_table,
+    grid_average,
+    read_results,
+    run_table,
+    to_json,
+)
 
 
 def test_every_table_names_its_cells_and_the_papers_figures():
@@ -123,3 +132,63 @@ def test_the_varied_and_never_clearing_columns_build_their_worlds():
     assert worlds[1]["human_regoal"] is True and worlds[1]["humans"] == 20
     out = subprocess.run([sys.executable, "-m", "hrlnav.cli", "table", "4"], capture_output=True, text=True)
     assert out.returncode != 0 and "invalid choice: 4" in out.stderr
+
+
+def _write(path, number, results):
+    path.write_text(to_json(number, results))
+    return str(path)
+
+
+def test_a_table_run_in_parts_prints_from_its_saved_cells_as_one_run(tmp_path):
+    columns = ("circle, 5 humans", "square, 5 humans")
+    whole = run_table("resilience", episodes=3, methods=("wait-go", "orca"), columns=columns)
+    parts = [
+        _write(tmp_path / f"{m}.json", "resilience", run_table("resilience", episodes=3, methods=(m,), columns=columns))
+        for m in ("orca", "wait-go")
+    ]
+    results, robot_visible, world = read_results("resilience", parts)
+    assert [(c.column, c.method) for c, _ in results] == [(c.column, c.method) for c, _ in whole]
+    assert (robot_visible, world) == (False, {})
+    assert format_table("resilience", results, robot_visible, world) == format_table("resilience", whole, False)
+
+
+def test_saved_cells_that_did_not_run_alike_are_refused_by_file_and_cell(tmp_path):
+    columns = ("circle, 5 humans",)
+    plain = _write(
+        tmp_path / "a.json", "resilience", run_table("resilience", episodes=2, methods=("orca",), columns=columns)
+    )
+    slow = run_table("resilience", episodes=2, methods=("wait-go",), columns=columns, world={"human_v_pref": 0.8})
+    slow_path = _write(tmp_path / "b.json", "resilience", slow)
+    with pytest.raises(
+        ValueError,
+        match=r"a\.json \(circle, 5 humans, orca\) ran with world changes \{\}, "
+        r".*b\.json \(circle, 5 humans, wait-go\) with \{'human_v_pref': 0\.8\}",
+    ):
+        read_results("resilience", [plain, slow_path])
+    assert read_results("resilience", [slow_path])[2] == {"human_v_pref": 0.8}, "a part alone keeps its changes"
+    with pytest.raises(ValueError, match="both hold the circle, 5 humans, orca cell"):
+        read_results("resilience", [plain, plain])
+    with pytest.raises(ValueError, match="holds Table 'resilience', not 1"):
+        read_results(1, [plain])
+    longer = _write(
+        tmp_path / "c.json", "resilience", run_table("resilience", episodes=3, methods=("wait-go",), columns=columns)
+    )
+    with pytest.raises(
+        ValueError, match=r"a\.json \(circle, 5 humans, orca\) ran with episodes 2, .*c\.json .* with 3"
+    ):
+        read_results("resilience", [plain, longer])
+
+
+def test_the_command_line_prints_saved_cells_and_refuses_the_flags_of_a_run(tmp_path):
+    saved = _write(
+        tmp_path / "a.json",
+        "resilience",
+        run_table("resilience", episodes=2, methods=("orca",), columns=("circle, 5 humans",)),
+    )
+    base = [sys.executable, "-m", "hrlnav.cli", "table", "resilience", "--from", saved]
+    done = subprocess.run(base, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "2 test episodes per cell" in done.stdout and "| circle, 5 humans | orca |" in done.stdout
+    refused = subprocess.run([*base, "--episodes", "5", "--robot-visible"], capture_output=True, text=True)
+    assert refused.returncode != 0
+    assert "--from prints saved cells as they ran; --episodes, --robot-visible would run new ones" in refused.stderr

@@ -361,25 +361,38 @@ def cmd_eval(args: argparse.Namespace) -> None:
 
 
 def cmd_table(args: argparse.Namespace) -> None:
-    from hrlnav.evaluation.tables import format_table, run_table, to_json
+    from hrlnav.evaluation.tables import format_table, read_results, run_table, select_cells, to_json
 
     methods = tuple(args.row) if args.row else None
     columns = tuple(args.column) if args.column else None
-    world = world_flags(args)
-    results = run_table(
-        args.number,
-        episodes=args.episodes,
-        robot_visible=args.robot_visible,
-        methods=methods,
-        world=world,
-        columns=columns,
-        on_cell=lambda done, total, cell, s: print(
-            f"[{done}/{total}] {cell.column}, {cell.method}: success {s['success']['rate']:.3f}",
-            file=sys.stderr,
-            flush=True,
-        ),
-    )
-    print(format_table(args.number, results, args.robot_visible, world))
+    if args.saved:
+        run_flags = {
+            "--episodes": args.episodes is not None,
+            "--robot-visible": args.robot_visible,
+            "--humans": args.humans is not None,
+            "--world": bool(args.world),
+        }
+        given = [flag for flag, set_ in run_flags.items() if set_]
+        if given:
+            raise SystemExit(f"error: --from prints saved cells as they ran; {', '.join(given)} would run new ones")
+        results, robot_visible, world = read_results(args.number, args.saved)
+        results = select_cells(args.number, results, methods, columns)
+    else:
+        robot_visible, world = args.robot_visible, world_flags(args)
+        results = run_table(
+            args.number,
+            episodes=500 if args.episodes is None else args.episodes,
+            robot_visible=robot_visible,
+            methods=methods,
+            world=world,
+            columns=columns,
+            on_cell=lambda done, total, cell, s: print(
+                f"[{done}/{total}] {cell.column}, {cell.method}: success {s['success']['rate']:.3f}",
+                file=sys.stderr,
+                flush=True,
+            ),
+        )
+    print(format_table(args.number, results, robot_visible, world))
     if args.json:
         write_text(args.json, to_json(args.number, results))
 
@@ -649,8 +662,16 @@ def main(argv: list[str] | None = None) -> None:
         metavar="{1,2,3,resilience}",
         help="the paper's table, or resilience: every row in denser, varied and never-clearing crowds",
     )
-    tb.add_argument("--episodes", type=int, default=500, help="test episodes per cell")
+    tb.add_argument("--episodes", type=int, help="test episodes per cell (default: 500)")
     tb.add_argument("--json", metavar="PATH", help="also write every cell's summary here")
+    tb.add_argument(
+        "--from",
+        dest="saved",
+        action="append",
+        metavar="JSON",
+        help="print the cells that earlier --json files saved instead of running any (repeatable: a table "
+        "run in parts by --row and --column prints as one run; --row and --column then pick among them)",
+    )
     table_world = tb.add_argument_group("world")
     table_world.add_argument("--robot-visible", action="store_true", help="humans see the robot (default: they do not)")
     add_world_flags(table_world)

@@ -30,6 +30,7 @@ from __future__ import annotations
 import dataclasses
 import json
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from hrlnav.baselines.orca import OrcaPolicy
@@ -221,23 +222,7 @@ def run_table(
     if robot_visible:
         # Every human sees a visible robot: a column where only some do has no visible twin.
         cells = [c for c in cells if not c.world.get("robot_seen_share")]
-    if methods is not None:
-        rows = {c.method for c in cells}
-        unknown = [m for m in methods if m not in rows]
-        if unknown:
-            raise ValueError(
-                f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: "
-                f"{', '.join(dict.fromkeys(c.method for c in cells))}"
-            )
-        cells = [c for c in cells if c.method in methods]
-    if columns is not None:
-        known = list(dict.fromkeys(c.column for c in cells))
-        unknown = [c for c in columns if c not in known]
-        if unknown:
-            raise ValueError(
-                f"Table {number} has no column {', '.join(map(repr, unknown))}; its columns: {', '.join(known)}"
-            )
-        cells = [c for c in cells if c.column in columns]
+    cells = [cell for cell, _ in select_cells(number, [(c, {}) for c in cells], methods, columns)]
     policies = {(c.method, c.trained_on): _policy(c.method, c.trained_on) for c in cells}
     results = []
     for c in cells:
@@ -252,6 +237,31 @@ def run_table(
         results.append((c, {**report.summary(), "record": report.record()}))
         if on_cell is not None:
             on_cell(len(results), len(cells), c, results[-1][1])
+    return results
+
+
+def select_cells(
+    number: int | str,
+    results: list[tuple[Cell, dict]],
+    methods: tuple[str, ...] | None,
+    columns: tuple[str, ...] | None,
+) -> list[tuple[Cell, dict]]:
+    """The entries of ``results`` in rows ``methods`` and columns ``columns`` (None: all);
+    a ``ValueError`` names any row or column not among them."""
+    if methods is not None:
+        rows = list(dict.fromkeys(c.method for c, _ in results))
+        unknown = [m for m in methods if m not in rows]
+        if unknown:
+            raise ValueError(f"Table {number} has no row {', '.join(map(repr, unknown))}; its rows: {', '.join(rows)}")
+        results = [(c, s) for c, s in results if c.method in methods]
+    if columns is not None:
+        known = list(dict.fromkeys(c.column for c, _ in results))
+        unknown = [c for c in columns if c not in known]
+        if unknown:
+            raise ValueError(
+                f"Table {number} has no column {', '.join(map(repr, unknown))}; its columns: {', '.join(known)}"
+            )
+        results = [(c, s) for c, s in results if c.column in columns]
     return results
 
 
@@ -354,6 +364,71 @@ def grid_average(results: list[tuple[Cell, dict]]) -> dict[str, dict[str, float]
         method: {o: sum(s[o]["rate"] for s in summaries) / len(summaries) for o in OUTCOMES}
         for method, summaries in by_method.items()
     }
+
+
+def _world_changes(cell: Cell, summary: dict, path: str) -> dict[str, Any]:
+    """The world settings a saved cell ran with beyond its own (a table's ``--humans`` and
+    ``--world``): its recorded world against the world its cell and recorded guard make."""
+    from hrlnav.sim.batch import BatchSim
+
+    try:
+        ran = summary["record"]["world"]
+        guard = Guard(**summary["record"]["guard"])
+    except (KeyError, TypeError) as e:
+        raise ValueError(f"{path}: the {cell.column}, {cell.method} cell has no world or guard record ({e})") from None
+    made = BatchSim(
+        cell.scene, 1, size=cell.size, robot_visible=summary["robot_visible"], **cell.world, **guard.sim_settings()
+    ).config
+    return {k: v for k, v in ran.items() if made.get(k) != v}
+
+
+def read_results(number: int | str, paths: list[str]) -> tuple[list[tuple[Cell, dict]], bool, dict[str, Any]]:
+    """The cells that ``hrlnav table --json`` wrote to ``paths``, in the table's own order,
+    with the robot's visibility and the world changes they ran with, so that a table run
+    in parts (by ``--row`` and ``--column``) prints as one run would.
+
+    Every file must hold cells of Table ``number`` as the table defines them now, each cell
+    once, all on the same number of episodes, robot visibility and world changes (read
+    from each cell's record); a ``ValueError`` names the file and the cell otherwise."""
+    if number not in TABLES:
+        raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
+    order = {(c.column, c.method): (i, c) for i, c in enumerate(TABLES[number][1]())}
+    found: dict[tuple[str, str], tuple[str, dict]] = {}
+    for path in paths:
+        try:
+            saved = json.loads(Path(path).read_text())
+            table, rows = saved["table"], saved["rows"]
+        except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
+            raise ValueError(f"{path} cannot be read as a table's cells ({type(e).__name__}: {e})") from None
+        if table != number:
+            raise ValueError(f"{path} holds Table {table!r}, not {number!r}")
+        for row in rows:
+            key = (row["cell"]["column"], row["cell"]["method"])
+            if key not in order:
+                raise ValueError(f"{path}: {key[0]}, {key[1]} is not a cell of Table {number!r}")
+            if json.loads(json.dumps(dataclasses.asdict(order[key][1]))) != row["cell"]:
+                raise ValueError(f"{path}: the {key[0]}, {key[1]} cell was run as the table no longer defines it")
+            if key in found:
+                raise ValueError(f"{path} and {found[key][0]} both hold the {key[0]}, {key[1]} cell")
+            found[key] = (path, row["summary"])
+    if not found:
+        raise ValueError(f"{', '.join(paths)} hold no cells")
+    results = [(order[key][1], summary) for key, (_, summary) in sorted(found.items(), key=lambda kv: order[kv[0]][0])]
+    agreed: dict[str, tuple[Any, str]] = {}
+    for cell, summary in results:
+        path = found[cell.column, cell.method][0]
+        facts = {
+            "episodes": summary["episodes"],
+            "robot_visible": summary["robot_visible"],
+            "world changes": _world_changes(cell, summary, path),
+        }
+        for name, value in facts.items():
+            first = agreed.setdefault(name, (value, f"{path} ({cell.column}, {cell.method})"))
+            if value != first[0]:
+                raise ValueError(
+                    f"{path} ({cell.column}, {cell.method}) ran with {name} {value!r}, {first[1]} with {first[0]!r}"
+                )
+    return results, agreed["robot_visible"][0], agreed["world changes"][0]
 
 
 def to_json(number: int | str, results: list[tuple[Cell, dict]]) -> str:
