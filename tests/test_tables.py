@@ -170,6 +170,10 @@ def test_saved_cells_that_did_not_run_alike_are_refused_by_file_and_cell(tmp_pat
         read_results("resilience", [plain, plain])
     with pytest.raises(ValueError, match="holds Table 'resilience', not 1"):
         read_results(1, [plain])
+    broken = tmp_path / "d.json"
+    broken.write_text('{"table": "resilience", "rows": [{"cell": {"column": "circle, 5 humans"}}]}')
+    with pytest.raises(ValueError, match=r"d\.json cannot be read as a table's cells \(KeyError"):
+        read_results("resilience", [str(broken)])
     longer = _write(
         tmp_path / "c.json", "resilience", run_table("resilience", episodes=3, methods=("wait-go",), columns=columns)
     )

@@ -382,6 +382,22 @@ def _world_changes(cell: Cell, summary: dict, path: str) -> dict[str, Any]:
     return {k: v for k, v in ran.items() if made.get(k) != v}
 
 
+def _saved_rows(number: int | str, path: str) -> list[tuple[tuple[str, str], dict, dict]]:
+    """``((column, method), cell, summary)`` of each cell that ``to_json`` wrote to
+    ``path``, for Table ``number``; a ``ValueError`` names a file that holds no such list."""
+    try:
+        saved = json.loads(Path(path).read_text())
+        table, rows = saved["table"], saved["rows"]
+        out = [((row["cell"]["column"], row["cell"]["method"]), row["cell"], row["summary"]) for row in rows]
+        for _, _, summary in out:
+            _ = summary["episodes"], summary["robot_visible"]
+    except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
+        raise ValueError(f"{path} cannot be read as a table's cells ({type(e).__name__}: {e})") from None
+    if table != number:
+        raise ValueError(f"{path} holds Table {table!r}, not {number!r}")
+    return out
+
+
 def read_results(number: int | str, paths: list[str]) -> tuple[list[tuple[Cell, dict]], bool, dict[str, Any]]:
     """The cells that ``hrlnav table --json`` wrote to ``paths``, in the table's own order,
     with the robot's visibility and the world changes they ran with, so that a table run
@@ -395,22 +411,14 @@ def read_results(number: int | str, paths: list[str]) -> tuple[list[tuple[Cell, 
     order = {(c.column, c.method): (i, c) for i, c in enumerate(TABLES[number][1]())}
     found: dict[tuple[str, str], tuple[str, dict]] = {}
     for path in paths:
-        try:
-            saved = json.loads(Path(path).read_text())
-            table, rows = saved["table"], saved["rows"]
-        except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
-            raise ValueError(f"{path} cannot be read as a table's cells ({type(e).__name__}: {e})") from None
-        if table != number:
-            raise ValueError(f"{path} holds Table {table!r}, not {number!r}")
-        for row in rows:
-            key = (row["cell"]["column"], row["cell"]["method"])
+        for key, saved_cell, summary in _saved_rows(number, path):
             if key not in order:
                 raise ValueError(f"{path}: {key[0]}, {key[1]} is not a cell of Table {number!r}")
-            if json.loads(json.dumps(dataclasses.asdict(order[key][1]))) != row["cell"]:
+            if json.loads(json.dumps(dataclasses.asdict(order[key][1]))) != saved_cell:
                 raise ValueError(f"{path}: the {key[0]}, {key[1]} cell was run as the table no longer defines it")
             if key in found:
                 raise ValueError(f"{path} and {found[key][0]} both hold the {key[0]}, {key[1]} cell")
-            found[key] = (path, row["summary"])
+            found[key] = (path, summary)
     if not found:
         raise ValueError(f"{', '.join(paths)} hold no cells")
     results = [(order[key][1], summary) for key, (_, summary) in sorted(found.items(), key=lambda kv: order[kv[0]][0])]
