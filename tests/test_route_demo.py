@@ -272,7 +272,7 @@ def test_clone_route_writes_a_run_folder_whose_policy_evaluates_as_route(tmp_pat
         "4",
     )
     assert out.returncode == 0, out.stderr
-    assert sorted(p.name for p in run.iterdir()) == ["best.pt", "config.toml", "demo.csv"]
+    assert sorted(p.name for p in run.iterdir()) == ["best.pt", "config.toml", "demo.csv", "provenance.json"]
     rows = list(csv.DictReader((run / "demo.csv").open()))
     assert [row["driver"] for row in rows] == ["route"] and rows[0]["val_success"] != ""
     config = RouteConfig.from_toml(run / "config.toml")
