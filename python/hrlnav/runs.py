@@ -23,6 +23,7 @@ import torch
 
 from hrlnav.atomic import remove_orphans, write_atomic
 from hrlnav.devices import usable_cores
+from hrlnav.provenance import provenance
 
 # What a run folder holds. A run folder is a folder holding any of these; its run reached
 # a checkpoint when it holds checkpoint.pt (config.toml alone: killed before its first).
@@ -33,8 +34,6 @@ def write_run_config(out: Path, config_toml: str, env_steps: int) -> None:
     """Writes a run's ``config.toml`` as it starts or resumes, and adds this start to its
     ``provenance.json`` (a list: the env-steps it started at, the code and the machine,
     ``hrlnav.provenance``), since a run's bits depend on every machine it ran on."""
-    from hrlnav.provenance import provenance
-
     write_atomic(out / "config.toml", lambda tmp: Path(tmp).write_text(config_toml))
     path = out / "provenance.json"
     try:

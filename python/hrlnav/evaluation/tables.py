@@ -200,6 +200,13 @@ TABLES: dict[int | str, tuple[str, Any]] = {
 }
 
 
+def table_cells(number: int | str) -> list[Cell]:
+    """Table ``number``'s cells, in its order; a ``ValueError`` names an unknown table."""
+    if number not in TABLES:
+        raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
+    return TABLES[number][1]()
+
+
 def run_table(
     number: int | str,
     *,
@@ -216,9 +223,7 @@ def run_table(
     ``Report.summary()`` and ``record()``; ``on_cell(done, total, cell, summary)`` hears of
     each as it ends. With ``robot_visible`` the columns where only a share of the humans
     sees the robot are left out. A missing shipped policy raises ``ValueError``."""
-    if number not in TABLES:
-        raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
-    cells = TABLES[number][1]()
+    cells = table_cells(number)
     if robot_visible:
         # Every human sees a visible robot: a column where only some do has no visible twin.
         cells = [c for c in cells if not c.world.get("robot_seen_share")]
@@ -389,7 +394,7 @@ def _saved_rows(number: int | str, path: str) -> list[tuple[tuple[str, str], dic
         saved = json.loads(Path(path).read_text())
         table, rows = saved["table"], saved["rows"]
         out = [((row["cell"]["column"], row["cell"]["method"]), row["cell"], row["summary"]) for row in rows]
-        for _, _, summary in out:
+        for _, _, summary in out:  # read_results compares these outside this refusal
             _ = summary["episodes"], summary["robot_visible"]
     except (OSError, json.JSONDecodeError, KeyError, TypeError) as e:
         raise ValueError(f"{path} cannot be read as a table's cells ({type(e).__name__}: {e})") from None
@@ -406,9 +411,7 @@ def read_results(number: int | str, paths: list[str]) -> tuple[list[tuple[Cell, 
     Every file must hold cells of Table ``number`` as the table defines them now, each cell
     once, all on the same number of episodes, robot visibility and world changes (read
     from each cell's record); a ``ValueError`` names the file and the cell otherwise."""
-    if number not in TABLES:
-        raise ValueError(f"the tables are the paper's 1, 2 and 3 and resilience, not {number!r}")
-    order = {(c.column, c.method): (i, c) for i, c in enumerate(TABLES[number][1]())}
+    order = {(c.column, c.method): (i, c) for i, c in enumerate(table_cells(number))}
     found: dict[tuple[str, str], tuple[str, dict]] = {}
     for path in paths:
         for key, saved_cell, summary in _saved_rows(number, path):
