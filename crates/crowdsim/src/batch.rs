@@ -564,6 +564,31 @@ impl Batch {
         Ok(())
     }
 
+    /// Writes per-env human futures, `B x steps x N x 2` `f64`
+    /// ([`World::write_human_futures`]).
+    ///
+    /// # Errors
+    /// As [`World::write_human_futures`].
+    pub fn write_human_futures(&self, steps: usize, out: &mut [f64]) -> Result<(), SimError> {
+        let expected = self.human_futures_len(steps)?;
+        if out.len() != expected {
+            return Err(SimError::BufferLength { field: "human_futures", expected, got: out.len() });
+        }
+        if expected == 0 {
+            return Ok(());
+        }
+        for (w, env) in self.worlds.iter().zip(out.chunks_exact_mut(expected / self.len())) {
+            w.write_human_futures(steps, env)?;
+        }
+        Ok(())
+    }
+
+    /// The length of [`Batch::write_human_futures`]'s buffer, once `steps` and the
+    /// config are accepted ([`World::human_futures_len`]).
+    pub fn human_futures_len(&self, steps: usize) -> Result<usize, SimError> {
+        Ok(self.len() * self.worlds[0].human_futures_len(steps)?)
+    }
+
     /// Writes per-env `[time, steps]` as `B x 2` `f64`.
     ///
     /// # Errors

@@ -623,6 +623,68 @@ impl World {
     pub fn last_option(&self) -> Option<&OptionSummary> {
         self.last_option.as_ref()
     }
+
+    /// The length of [`World::write_human_futures`]'s buffer for `steps` steps, once
+    /// the world and `steps` are accepted (the same errors, buffer aside).
+    pub fn human_futures_len(&self, steps: usize) -> Result<usize, SimError> {
+        let cfg = &self.config;
+        if cfg.robot_visible {
+            let expected =
+                "false: a human that sees the robot moves with it, so the crowd's future depends on the robot";
+            return Err(SimError::InvalidField { field: "robot_visible", value: "true".into(), expected });
+        }
+        if cfg.robot_seen_share > 0.0 {
+            let value = cfg.robot_seen_share.to_string();
+            let expected = "0: a human that sees the robot moves with it, so the crowd's future depends on the robot";
+            return Err(SimError::InvalidField { field: "robot_seen_share", value, expected });
+        }
+        if cfg.human_entry_share > 0.0 {
+            let value = cfg.human_entry_share.to_string();
+            let expected = "0: an entering human waits for the robot to clear its entry point, so the crowd's \
+                            future depends on the robot";
+            return Err(SimError::InvalidField { field: "human_entry_share", value, expected });
+        }
+        if steps > self.max_steps as usize {
+            return Err(SimError::InvalidField {
+                field: "steps",
+                value: steps.to_string(),
+                expected: "at most the episode's max_steps (time_limit / dt)",
+            });
+        }
+        Ok(steps * self.humans().len() * 2)
+    }
+
+    /// Writes the humans' positions after each of the next `steps` steps, `steps x N x 2`
+    /// `f64` (NaN for a human not in the world): the crowd's future, whatever the robot
+    /// does. A planner that knows the future (an upper reference, not a method) reads it.
+    ///
+    /// It holds only while no human reacts to the robot, so worlds where one does are
+    /// refused: `robot_visible`, `robot_seen_share > 0`, and `human_entry_share > 0`
+    /// (an entering human waits for the robot to clear its entry point). Elsewhere
+    /// the robot is invisible to ORCA's neighbour search and no draw depends on it, so a
+    /// copy of the world stepped with the robot at rest gives the humans' bits exactly.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidField`] for the worlds above or `steps` past
+    /// [`World::max_steps`]; [`SimError::BufferLength`].
+    pub fn write_human_futures(&self, steps: usize, out: &mut [f64]) -> Result<(), SimError> {
+        let expected = self.human_futures_len(steps)?;
+        if out.len() != expected {
+            return Err(SimError::BufferLength { field: "human_futures", expected, got: out.len() });
+        }
+        let n = self.humans().len();
+        if n == 0 {
+            return Ok(());
+        }
+        let mut ghost = self.clone();
+        for frame in out.chunks_exact_mut(n * 2) {
+            let _ = ghost.step_unchecked(Vec2::zeros());
+            for (h, xy) in ghost.humans().iter().zip(frame.chunks_exact_mut(2)) {
+                xy.copy_from_slice(&[h.position.x, h.position.y]);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Whether ORCA agent `slot` (0 the robot, always there; `i + 1` human `i`) is in the world.
