@@ -8,7 +8,7 @@ use crowdsim::{
     HISTORY_FRAMES, HUMAN_STATE_LEN, LASER_LEN, MAX_ENVS, MAX_HUMANS, MAX_INPUT_COORDINATE, OPTION_VALUES,
     OPTION_VALUE_NAMES, PREDICTED_FRAMES, ROBOT_STATE_LEN, VECTOR_LEN,
 };
-use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArray4, PyArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 
 use pyo3::prelude::*;
@@ -227,6 +227,17 @@ impl PyBatch {
         PyArray1::from_vec(py, out).reshape([b, n, HUMAN_STATE_LEN])
     }
 
+    /// The humans' positions after each of the next `steps` steps, float64
+    /// (B, steps, N, 2), read without stepping: `World::write_human_futures`.
+    fn human_futures<'py>(&self, py: Python<'py>, steps: i64) -> PyResult<Bound<'py, PyArray4<f64>>> {
+        let steps =
+            usize::try_from(steps).map_err(|_| PyValueError::new_err(format!("steps must be >= 0, got {steps}")))?;
+        let len = self.batch.human_futures_len(steps).map_err(sim_error)?;
+        let mut out = vec![0.0; len];
+        self.batch.write_human_futures(steps, &mut out).map_err(sim_error)?;
+        PyArray1::from_vec(py, out).reshape([self.batch.len(), steps, self.batch.humans(), 2])
+    }
+
     /// Each human's radius, float64 (B, N).
     fn human_radii<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let (b, n) = (self.batch.len(), self.batch.humans());
@@ -277,6 +288,12 @@ impl PyBatch {
     }
 
     /// Humans per env, N.
+    /// Steps after which an episode times out (`time_limit / dt`, settled as the world does).
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.batch.worlds()[0].max_steps()
+    }
+
     #[getter]
     fn num_humans(&self) -> usize {
         self.batch.humans()

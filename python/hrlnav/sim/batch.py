@@ -133,6 +133,12 @@ class BatchSim:
         return self._batch.obstacles()
 
     @property
+    def max_steps(self) -> int:
+        """Steps after which an episode times out: ``time_limit / dt``, as the world settles
+        the division's rounding."""
+        return self._batch.max_steps
+
+    @property
     def subgoal_radius(self) -> float:
         """Radius of the disc sub-goal offsets are clamped to: ``option_steps * dt *
         robot_v_pref``, 5 m by default."""
@@ -253,6 +259,17 @@ class BatchSim:
             "steps": times[:, 1].astype(np.int64),
             "seed": self._batch.seeds(),
         }
+
+    def human_futures(self, steps: int) -> np.ndarray:
+        """The humans' positions after each of the next ``steps`` steps, float64 (B, steps,
+        N, 2), NaN for a human not in the world: what the crowd will do whatever the
+        robot does, read without stepping (for planners that know the future, such as
+        ``hrlnav.baselines.oracle``). Refused, naming the field, where a human reacts to
+        the robot (``robot_visible``, ``robot_seen_share``, ``human_entry_share``) and
+        past the episode's ``time_limit / dt`` steps."""
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)):
+            raise TypeError(f"steps must be an int, got {type(steps).__name__}")
+        return self._batch.human_futures(int(steps))
 
     def __repr__(self) -> str:
         return f"BatchSim({self.scene!r}, num_envs={self.num_envs}, stream={self.stream!r}, seed={self.seed})"
