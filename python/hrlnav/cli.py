@@ -84,7 +84,7 @@ def load_policy(
     from hrlnav.policies import HIERARCHICAL_KINDS, LearnedPolicy, load_policy_file, shipped_file, shipped_policy
     from hrlnav.sim.guard import Guard
 
-    if kind in ("orca", "wait-go") and checkpoint is not None:
+    if kind in ("orca", "wait-go", "oracle") and checkpoint is not None:
         raise SystemExit(f"error: --checkpoint is for learned policies, not {kind}")
     if checkpoint is None:
         kind = kind or "hrl"
@@ -591,12 +591,13 @@ def main(argv: list[str] | None = None) -> None:
         which = e.add_argument_group("policy")
         which.add_argument(
             "--policy",
-            choices=["hrl", "route", "hrl-mix", "mono", *BASELINE_KINDS, "wait-go", "orca"],
+            choices=["hrl", "route", "hrl-mix", "mono", *BASELINE_KINDS, "wait-go", "orca", "oracle"],
             metavar="NAME",
             help="hrl, route (the concentric hierarchy whose high actor began as a scripted route's copy), hrl-mix "
             "(one hierarchy trained on a mix of scenes and crowds, for any scene), mono, "
             f"{', '.join(BASELINE_KINDS)} (the learned baselines, SPEC 7), wait-go (stand still for the "
-            "scene's wait, then straight for the goal) or orca (default: what --checkpoint holds, else hrl)",
+            "scene's wait, then straight for the goal), orca, or oracle (plans with the crowd's future: an "
+            "upper reference) (default: what --checkpoint holds, else hrl)",
         )
         which.add_argument(
             "--checkpoint",

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from hrlnav.baselines.oracle import OraclePolicy
 from hrlnav.baselines.orca import OrcaPolicy
 from hrlnav.baselines.wait_go import WaitGoPolicy, read_waits
 from hrlnav.hrl.config import TrainConfig
@@ -192,12 +193,14 @@ def shipped_file(kind: str, scene: str) -> Path:
 
 
 def shipped_policy(kind: str, scene: str) -> Policy:
-    """The ORCA baseline, the wait-go floor with the scene's wait from
+    """The ORCA baseline, the oracle (``hrlnav.baselines.oracle``), the wait-go floor with the scene's wait from
     ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
     ``hrl``, ``route``, ``mono`` or a learned baseline's, ``BASELINE_KINDS``), or
     ``policies/mix-hrl.pt`` for ``hrl-mix`` on any scene."""
     if kind == "orca":
         return OrcaPolicy()
+    if kind == "oracle":
+        return OraclePolicy()
     if kind == "wait-go":
         path = SHIPPED / "wait-go.toml"
         waits = read_waits(path.read_text(), str(path))

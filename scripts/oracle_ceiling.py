@@ -1,0 +1,63 @@
+"""What the resilience grid's worlds allow: the oracle (``hrlnav.baselines.oracle``, a
+planner that knows the crowd's future) on each column it can plan, robot invisible, on
+the test episodes the table uses, as a markdown table (docs/results.md):
+
+    python scripts/oracle_ceiling.py [--episodes 500] [--margin 0.01] [--column NAME ...]
+
+Columns it cannot plan are listed with the reason: a human that sees the robot or
+enters from the edge makes the future depend on the robot. ``--margin`` is the clearance (m) the plan keeps beyond touching; 0.2 keeps out of
+SPEC's discomfort distance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from hrlnav.baselines.oracle import OraclePolicy
+from hrlnav.evaluation.evaluate import evaluate
+from hrlnav.evaluation.tables import RESILIENCE_CROWDS
+
+#: Why a column's world is out of the oracle's reach, by the setting that puts it there.
+OUT_OF_REACH = {
+    "robot_seen_share": "some humans see the robot",
+    "human_entry_share": "entering humans wait for the robot to clear their entry",
+}
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--episodes", type=int, default=500, help="test episodes a column (seeds 0 .. N-1)")
+    parser.add_argument("--margin", type=float, default=0.01, help="clearance (m) kept beyond touching")
+    parser.add_argument("--cells-per-step", type=int, default=3, help="lattice points per full-speed step")
+    parser.add_argument("--column", action="append", help="only this column (repeatable)")
+    args = parser.parse_args(argv)
+    known = [c for c, _, _ in RESILIENCE_CROWDS]
+    unknown = [c for c in args.column or [] if c not in known]
+    if unknown:
+        parser.error(f"no column {', '.join(map(repr, unknown))}; the columns: {', '.join(known)}")
+    policy = OraclePolicy(cells_per_step=args.cells_per_step, margin=args.margin)
+    print(f"oracle, margin {args.margin} m, {args.cells_per_step} lattice points a step, {args.episodes} test episodes")
+    print()
+    print("| column | success | collision | timeout | nav time (s) | mean min distance (m) |")
+    print("|---|---|---|---|---|---|")
+    skipped = []
+    for column, scene, world in RESILIENCE_CROWDS:
+        if args.column and column not in args.column:
+            continue
+        reasons = [why for key, why in OUT_OF_REACH.items() if world.get(key)]
+        if reasons:
+            skipped.append(f"{column}: {', '.join(reasons)}")
+            continue
+        start = time.perf_counter()
+        s = evaluate(policy, scene, episodes=args.episodes, **world).summary()
+        rates = " | ".join(f"{s[k]['rate']:.3f}" for k in ("success", "collision", "timeout"))
+        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
+        print(f"| {column} | {rates} | {nav} | {s['min_distance']:.3f} |  <!-- {time.perf_counter() - start:.0f} s -->")
+    if skipped:
+        print()
+        print("Not planned: " + "; ".join(skipped) + ".")
+
+
+if __name__ == "__main__":
+    main()
