@@ -5,8 +5,9 @@ the test episodes the table uses, as a markdown table (docs/results.md):
     python scripts/oracle_ceiling.py [--episodes 500] [--margin 0.01] [--column NAME ...]
 
 Columns it cannot plan are listed with the reason: a human that sees the robot or
-enters from the edge makes the future depend on the robot. ``--margin`` is the clearance (m) the plan keeps beyond touching; 0.2 keeps out of
-SPEC's discomfort distance.
+enters from the edge makes the future depend on the robot. ``--margin`` is the
+clearance (m) the plan keeps beyond touching; 0.2 keeps out of SPEC's discomfort
+distance.
 """
 
 from __future__ import annotations

@@ -193,10 +193,11 @@ def shipped_file(kind: str, scene: str) -> Path:
 
 
 def shipped_policy(kind: str, scene: str) -> Policy:
-    """The ORCA baseline, the oracle (``hrlnav.baselines.oracle``), the wait-go floor with the scene's wait from
-    ``policies/wait-go.toml``, or the policy shipped as ``policies/SCENE-KIND.pt`` (KIND
-    ``hrl``, ``route``, ``mono`` or a learned baseline's, ``BASELINE_KINDS``), or
-    ``policies/mix-hrl.pt`` for ``hrl-mix`` on any scene."""
+    """The ORCA baseline, the oracle (``hrlnav.baselines.oracle``), the wait-go floor
+    with the scene's wait from ``policies/wait-go.toml``, or the policy shipped as
+    ``policies/SCENE-KIND.pt`` (KIND ``hrl``, ``route``, ``mono`` or a learned
+    baseline's, ``BASELINE_KINDS``), or ``policies/mix-hrl.pt`` for ``hrl-mix`` on any
+    scene."""
     if kind == "orca":
         return OrcaPolicy()
     if kind == "oracle":
