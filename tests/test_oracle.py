@@ -97,6 +97,20 @@ def test_the_oracle_clears_circle_with_twenty_humans():
     assert min(e.min_distance for e in report.episodes) >= 0.01 - 1e-6, "the plan's margin holds"
 
 
+def test_each_plan_starts_where_its_episode_does_and_ends_at_its_goal():
+    sim = BatchSim("circle", 3, humans=10, **UNGUARDED.sim_settings())
+    sim.reset()
+    state = sim.state()
+    policy = OraclePolicy()
+    plans = policy.plans(sim, state)
+    for i, points in enumerate(plans):
+        assert np.array_equal(points[0], state["robot_pos"][i]), "point k is where step k ends: 0, the start"
+        assert np.linalg.norm(points[-1] - state["robot_goal"][i]) < R
+        steps = np.linalg.norm(np.diff(points, axis=0), axis=1)
+        assert steps.max() <= STEP + 1e-9, "no step is faster than v_pref"
+    assert all(a is b for a, b in zip(plans, policy.plans(sim, state))), "planned once an episode"
+
+
 def test_a_fresh_batch_gets_fresh_plans_though_its_seeds_are_the_same():
     policy = OraclePolicy()
     circle = BatchSim("circle", 2, humans=20, **UNGUARDED.sim_settings())

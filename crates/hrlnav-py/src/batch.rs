@@ -287,13 +287,13 @@ impl PyBatch {
         self.batch.len()
     }
 
-    /// Humans per env, N.
     /// Steps after which an episode times out (`time_limit / dt`, settled as the world does).
     #[getter]
     fn max_steps(&self) -> u32 {
         self.batch.worlds()[0].max_steps()
     }
 
+    /// Humans per env, N.
     #[getter]
     fn num_humans(&self) -> usize {
         self.batch.humans()

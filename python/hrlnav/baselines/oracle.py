@@ -151,16 +151,11 @@ class OraclePolicy:
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
         if sim.config["orca_protection"]:
             raise ValueError("the oracle's plan keeps its own distance: run it without a guard (protect=False)")
-        if self._sim is None or self._sim() is not sim:
-            self._plans, self._sim = {}, weakref.ref(sim)
         state = sim.state()
-        stale = [i for i in range(sim.num_envs) if not self._holds_plan(i, state)]
-        if stale:
-            self._plan(sim, state, stale)
+        plans = self.plans(sim, state)
         dt, v_pref = float(sim.config["dt"]), float(sim.config["robot_v_pref"])
         velocity = np.zeros((sim.num_envs, 2))
-        for i in range(sim.num_envs):
-            points = self._plans[i][2]
+        for i, points in enumerate(plans):
             k = int(state["steps"][i]) + 1
             if k < len(points):
                 # Aim at the next lattice point from where the robot is, which takes up the
@@ -168,6 +163,16 @@ class OraclePolicy:
                 v = (points[k] - state["robot_pos"][i]) / dt
                 velocity[i] = v * min(1.0, v_pref / max(float(np.linalg.norm(v)), 1e-12))
         return to_local(velocity, state["robot_pos"], state["subgoal"])
+
+    def plans(self, sim: BatchSim, state: dict[str, np.ndarray]) -> list[np.ndarray]:
+        """Each env's plan for its episode (``state`` is ``sim.state()``), indexed by the
+        episode's steps (point k is where step k ends), planned where an episode has none."""
+        if self._sim is None or self._sim() is not sim:
+            self._plans, self._sim = {}, weakref.ref(sim)
+        stale = [i for i in range(sim.num_envs) if not self._holds_plan(i, state)]
+        if stale:
+            self._plan(sim, state, stale)
+        return [self._plans[i][2] for i in range(sim.num_envs)]
 
     def _holds_plan(self, env: int, state: dict[str, np.ndarray]) -> bool:
         seed, planned_at, _ = self._plans.get(env, (-1, 0, None))
