@@ -15,15 +15,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from hrlnav.baselines.oracle import OraclePolicy
+from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.evaluation.tables import RESILIENCE_CROWDS
-
-#: Why a column's world is out of the oracle's reach, by the setting that puts it there.
-OUT_OF_REACH = {
-    "robot_seen_share": "some humans see the robot",
-    "human_entry_share": "entering humans wait for the robot to clear their entry",
-}
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -46,7 +40,7 @@ def main(argv: list[str] | None = None) -> None:
     for column, scene, world in RESILIENCE_CROWDS:
         if args.column and column not in args.column:
             continue
-        reasons = [why for key, why in OUT_OF_REACH.items() if world.get(key)]
+        reasons = [why for key, why in FUTURE_DEPENDS_ON_ROBOT.items() if world.get(key)]
         if reasons:
             skipped.append(f"{column}: {', '.join(reasons)}")
             continue

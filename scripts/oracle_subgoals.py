@@ -20,15 +20,13 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.baselines.oracle import OraclePolicy
+from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy
 from hrlnav.evaluation.tables import RESILIENCE_CROWDS
 from hrlnav.policies.base import option_pace
 from hrlnav.policies.harness import Episode, episode_worlds, run_episodes
 from hrlnav.policies.learned import LearnedPolicy, shipped_policy
 from hrlnav.sim.batch import BatchSim
 
-#: The settings that make a column's future depend on the robot (``BatchSim.human_futures`` refuses them).
-OUT_OF_REACH = ("robot_seen_share", "human_entry_share")
 OUTCOMES = ("success", "collision", "timeout")
 
 
@@ -101,7 +99,7 @@ def main(argv: list[str] | None = None) -> None:
     print("| column | success | collision | timeout | nav time (s) | mean distance from the plan (m) |")
     print("|---|---|---|---|---|---|")
     for column, scene, world in RESILIENCE_CROWDS:
-        if (args.column and column not in args.column) or any(world.get(k) for k in OUT_OF_REACH):
+        if (args.column and column not in args.column) or any(world.get(k) for k in FUTURE_DEPENDS_ON_ROBOT):
             continue
         shipped = shipped_policy("hrl-mix", scene)
         assert isinstance(shipped, LearnedPolicy)

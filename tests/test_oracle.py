@@ -7,7 +7,7 @@ import pytest
 
 from hrlnav import BatchSim
 from hrlnav.baselines.common import UNGUARDED
-from hrlnav.baselines.oracle import OraclePolicy, lattice_moves, plan_path, wall_clearance
+from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy, lattice_moves, plan_path, wall_clearance
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.policies import shipped_policy
 
@@ -28,16 +28,13 @@ def test_the_future_is_what_the_crowd_does_whatever_the_robot_does():
         assert np.array_equal(state["human_pos"][live], future[live, k]), f"step {k}"
 
 
-@pytest.mark.parametrize(
-    ("setting", "field"),
-    [
-        ({"robot_visible": True}, "robot_visible"),
-        ({"robot_seen_share": 0.5}, "robot_seen_share"),
-        ({"human_entry_share": 0.5}, "human_entry_share"),
-    ],
-)
-def test_a_future_that_depends_on_the_robot_is_refused_by_name(setting, field):
-    sim = BatchSim("circle", 1, humans=10, **setting)
+#: A value that turns each setting of ``FUTURE_DEPENDS_ON_ROBOT`` on.
+TURNED_ON = {"robot_visible": True, "robot_seen_share": 0.5, "human_entry_share": 0.5}
+
+
+@pytest.mark.parametrize("field", sorted(FUTURE_DEPENDS_ON_ROBOT))
+def test_a_future_that_depends_on_the_robot_is_refused_by_name(field):
+    sim = BatchSim("circle", 1, humans=10, **{field: TURNED_ON[field]})
     sim.reset()
     with pytest.raises(ValueError, match=f"{field} must be .*depends on the robot"):
         sim.human_futures(5)

@@ -16,6 +16,14 @@ from hrlnav.baselines.common import UNGUARDED
 from hrlnav.baselines.value.policy import to_local
 from hrlnav.sim.batch import BatchSim
 
+#: The world settings under which the crowd's future depends on the robot, so that no
+#: oracle can plan (``BatchSim.human_futures`` refuses them), and why.
+FUTURE_DEPENDS_ON_ROBOT = {
+    "robot_visible": "the humans see the robot",
+    "robot_seen_share": "some humans see the robot",
+    "human_entry_share": "entering humans wait for the robot to clear their entry",
+}
+
 
 def lattice_moves(cells_per_step: int) -> np.ndarray:
     """The lattice offsets (M, 2) of one step, ``(a, b)`` with ``a² + b² <= k²`` for ``k =
