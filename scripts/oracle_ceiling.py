@@ -15,9 +15,9 @@ from __future__ import annotations
 import argparse
 import time
 
-from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy
+from hrlnav.baselines.oracle import OraclePolicy, unplannable
 from hrlnav.evaluation.evaluate import evaluate
-from hrlnav.evaluation.tables import RESILIENCE_CROWDS
+from hrlnav.evaluation.tables import resilience_crowds
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -27,20 +27,18 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--cells-per-step", type=int, default=3, help="lattice points per full-speed step")
     parser.add_argument("--column", action="append", help="only this column (repeatable)")
     args = parser.parse_args(argv)
-    known = [c for c, _, _ in RESILIENCE_CROWDS]
-    unknown = [c for c in args.column or [] if c not in known]
-    if unknown:
-        parser.error(f"no column {', '.join(map(repr, unknown))}; the columns: {', '.join(known)}")
+    try:
+        crowds = resilience_crowds(args.column)
+    except ValueError as e:
+        parser.error(str(e))
     policy = OraclePolicy(cells_per_step=args.cells_per_step, margin=args.margin)
     print(f"oracle, margin {args.margin} m, {args.cells_per_step} lattice points a step, {args.episodes} test episodes")
     print()
     print("| column | success | collision | timeout | nav time (s) | mean min distance (m) |")
     print("|---|---|---|---|---|---|")
     skipped = []
-    for column, scene, world in RESILIENCE_CROWDS:
-        if args.column and column not in args.column:
-            continue
-        reasons = [why for key, why in FUTURE_DEPENDS_ON_ROBOT.items() if world.get(key)]
+    for column, scene, world in crowds:
+        reasons = unplannable(world)
         if reasons:
             skipped.append(f"{column}: {', '.join(reasons)}")
             continue

@@ -20,14 +20,13 @@ from typing import Any
 
 import numpy as np
 
-from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy
-from hrlnav.evaluation.tables import RESILIENCE_CROWDS
+from hrlnav.baselines.oracle import OraclePolicy, unplannable
+from hrlnav.evaluation.evaluate import Report
+from hrlnav.evaluation.tables import resilience_crowds
 from hrlnav.policies.base import option_pace
 from hrlnav.policies.harness import Episode, episode_worlds, run_episodes
 from hrlnav.policies.learned import LearnedPolicy, shipped_policy
 from hrlnav.sim.batch import BatchSim
-
-OUTCOMES = ("success", "collision", "timeout")
 
 
 class OracleSubgoals(LearnedPolicy):
@@ -87,10 +86,10 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     if args.ahead < 1:
         parser.error(f"--ahead must be >= 1, got {args.ahead}")
-    known = [c for c, _, _ in RESILIENCE_CROWDS]
-    unknown = [c for c in args.column or [] if c not in known]
-    if unknown:
-        parser.error(f"no column {', '.join(map(repr, unknown))}; the columns: {', '.join(known)}")
+    try:
+        crowds = resilience_crowds(args.column)
+    except ValueError as e:
+        parser.error(str(e))
     pacing = "unpaced" if args.unpaced else "paced to the plan"
     print(f"hrl-mix's low actor and guard, oracle sub-goals {args.ahead} steps on", end=" ")
     print(f"({pacing}, plan margin {args.margin} m)")
@@ -98,17 +97,17 @@ def main(argv: list[str] | None = None) -> None:
     print()
     print("| column | success | collision | timeout | nav time (s) | mean distance from the plan (m) |")
     print("|---|---|---|---|---|---|")
-    for column, scene, world in RESILIENCE_CROWDS:
-        if (args.column and column not in args.column) or any(world.get(k) for k in FUTURE_DEPENDS_ON_ROBOT):
+    for column, scene, world in crowds:
+        if unplannable(world):
             continue
         shipped = shipped_policy("hrl-mix", scene)
         assert isinstance(shipped, LearnedPolicy)
         policy = OracleSubgoals(shipped, args.ahead, args.margin, paced=not args.unpaced)
         start = time.perf_counter()
         played, strays = play_column(policy, scene, world, args.episodes)
-        rates = " | ".join(f"{sum(e.outcome == k for e in played) / len(played):.3f}" for k in OUTCOMES)
-        times = [e.time for e in played if e.outcome == "success"]
-        nav = f"{np.mean(times):.2f}" if times else "-"
+        s = Report(policy.name, scene, 8.0, "test", False, played).summary()
+        rates = " | ".join(f"{s[k]['rate']:.3f}" for k in ("success", "collision", "timeout"))
+        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
         elapsed = time.perf_counter() - start
         print(f"| {column} | {rates} | {nav} | {np.mean(strays):.2f} |  <!-- {elapsed:.0f} s -->", flush=True)
 

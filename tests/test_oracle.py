@@ -7,7 +7,14 @@ import pytest
 
 from hrlnav import BatchSim
 from hrlnav.baselines.common import UNGUARDED
-from hrlnav.baselines.oracle import FUTURE_DEPENDS_ON_ROBOT, OraclePolicy, lattice_moves, plan_path, wall_clearance
+from hrlnav.baselines.oracle import (
+    FUTURE_DEPENDS_ON_ROBOT,
+    OraclePolicy,
+    lattice_moves,
+    plan_path,
+    unplannable,
+    wall_clearance,
+)
 from hrlnav.evaluation.evaluate import evaluate
 from hrlnav.policies import shipped_policy
 
@@ -38,6 +45,12 @@ def test_a_future_that_depends_on_the_robot_is_refused_by_name(field):
     sim.reset()
     with pytest.raises(ValueError, match=f"{field} must be .*depends on the robot"):
         sim.human_futures(5)
+
+
+def test_a_world_is_unplannable_exactly_where_some_setting_makes_its_future_depend_on_the_robot():
+    assert unplannable({"humans": 20, "human_regoal": True}) == []
+    assert unplannable({"human_entry_share": 0.0}) == []
+    assert unplannable({"human_entry_share": 0.5}) == [FUTURE_DEPENDS_ON_ROBOT["human_entry_share"]]
 
 
 def test_steps_past_the_episode_or_not_an_int_are_refused():
@@ -141,5 +154,5 @@ def test_worlds_it_cannot_plan_are_refused():
         OraclePolicy(cells_per_step=0)
 
 
-def test_the_cli_names_it():
+def test_oracle_is_a_shipped_policy_name():
     assert isinstance(shipped_policy("oracle", "square"), OraclePolicy)

@@ -12,6 +12,7 @@ from hrlnav.evaluation.tables import (
     format_table,
     grid_average,
     read_results,
+    resilience_crowds,
     run_table,
     to_json,
 )
@@ -67,6 +68,14 @@ def test_rows_can_be_picked_and_an_unknown_row_is_refused():
 def test_an_unknown_table_is_refused_by_name():
     with pytest.raises(ValueError, match="the paper's 1, 2 and 3 and resilience, not 4"):
         run_table(4)
+
+
+def test_resilience_columns_are_picked_by_name_in_the_grids_order():
+    assert resilience_crowds() == list(RESILIENCE_CROWDS)
+    picked = resilience_crowds(["doorway, 5 humans", "circle, 20 humans"])
+    assert [c for c, _, _ in picked] == ["circle, 20 humans", "doorway, 5 humans"]
+    with pytest.raises(ValueError, match="no column 'circle, 99 humans'; the columns: circle, 5 humans"):
+        resilience_crowds(["circle, 20 humans", "circle, 99 humans"])
 
 
 def test_the_resilience_grid_runs_every_row_in_denser_crowds_and_averages_each_row():

@@ -25,6 +25,11 @@ FUTURE_DEPENDS_ON_ROBOT = {
 }
 
 
+def unplannable(world: dict) -> list[str]:
+    """Why no oracle can plan in a world of these ``BatchSim`` settings (none: it can)."""
+    return [why for key, why in FUTURE_DEPENDS_ON_ROBOT.items() if world.get(key)]
+
+
 def lattice_moves(cells_per_step: int) -> np.ndarray:
     """The lattice offsets (M, 2) of one step, ``(a, b)`` with ``a² + b² <= k²`` for ``k =
     cells_per_step``: every move no longer than a step at full speed, standing included."""
@@ -100,12 +105,11 @@ def plan_path(
     layers = [reach]
     best = (float(to_goal[origin]), 0, origin)
     for t, humans in enumerate(futures, start=1):
-        grown = open_floor.copy() if walls else np.ones(shape, bool)
-        reached_from = np.zeros(shape, bool)
+        grown = np.zeros(shape, bool)
         padded = np.pad(layers[-1], k)
         for a, b in moves:
-            reached_from |= padded[k + a : k + a + shape[0], k + b : k + b + shape[1]]
-        grown &= reached_from
+            grown |= padded[k + a : k + a + shape[0], k + b : k + b + shape[1]]
+        grown &= open_floor
         here = ~np.isnan(humans[:, 0])
         clear = (human_radii[here] + robot_radius + margin) ** 2
         for (hx, hy), c in zip(humans[here], clear):

@@ -181,6 +181,16 @@ RESILIENCE_CROWDS: tuple[tuple[str, str, dict[str, Any]], ...] = (
 STAND_IN = {"crossing": "square", "doorway": "circle", "pillars": "square"}
 
 
+def resilience_crowds(columns: list[str] | None = None) -> list[tuple[str, str, dict[str, Any]]]:
+    """The entries of ``RESILIENCE_CROWDS`` named in ``columns`` (None: all), in the grid's
+    order; a ``ValueError`` names any column not in the grid."""
+    known = [c for c, _, _ in RESILIENCE_CROWDS]
+    unknown = [c for c in columns or [] if c not in known]
+    if unknown:
+        raise ValueError(f"no column {', '.join(map(repr, unknown))}; the columns: {', '.join(known)}")
+    return [crowd for crowd in RESILIENCE_CROWDS if columns is None or crowd[0] in columns]
+
+
 def _resilience() -> list[Cell]:
     return [
         Cell(column, method, STAND_IN.get(scene, scene), scene, 8.0, None, world)
