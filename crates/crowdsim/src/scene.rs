@@ -89,16 +89,18 @@ pub struct Layout {
 /// Draws the layout of `config`'s scene among `obstacles` (the config's, validated).
 ///
 /// Draw order (part of the determinism contract): each human's radius in index order
-/// (only with `human_radius_max`); the robot; each human in index order (concentric:
-/// inner humans, then outer); each human's preferred speed in index order (only with
-/// `human_v_pref_max`); the standing humans' shuffle (only with some standing, see
-/// [`crate::standing_count`]); the shuffle of the humans who see the invisible robot
+/// (only with `human_radius_max`); the standing humans' shuffle (only with some
+/// standing, see [`crate::standing_count`]); the robot; each human in index order
+/// (concentric: inner humans, then outer); each human's preferred speed in index order
+/// (only with `human_v_pref_max`); the shuffle of the humans who see the invisible robot
 /// (only with some, see [`crate::seeing_count`]). At their defaults the crowd fields draw nothing,
 /// so SPEC's layouts keep their bits. Circle rule for a human on a
 /// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
 /// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,
 /// `goal = -start`. Square rule: `start.x, start.y, goal.x, goal.y` each
-/// `uniform(-size/2, size/2)`. A candidate is rejected while its start is closer than
+/// `uniform(-size/2, size/2)`. A standing human's goal is its start (its goal draws
+/// are still made), so the checks below keep where it stands clear of every start and
+/// every goal, the robot's included. A candidate is rejected while its start is closer than
 /// `r_i + r_j + separation_margin` (each agent's own radius) to an earlier start, or its goal to an earlier goal
 /// (the robot's square draw is also rejected while start and goal are closer than
 /// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails, and
@@ -158,9 +160,11 @@ pub fn generate(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -
 /// The layout of `config.humans` humans, every one of them resident (see [`generate`]).
 fn place(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Result<Layout, SimError> {
     let radii = draw_radii(config, rng);
+    let human_standing = draw_standing(config, rng);
     let mut placer = Placer {
         config,
         obstacles,
+        standing: &human_standing,
         checks: 0,
         starts: Vec::with_capacity(config.humans + 1),
         goals: Vec::with_capacity(config.humans + 1),
@@ -198,13 +202,11 @@ fn place(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Resul
     }
     let Placer { mut starts, mut goals, .. } = placer;
     let human_starts = starts.split_off(1);
-    let mut human_goals = goals.split_off(1);
+    let human_goals = goals.split_off(1);
     let mut human_v_prefs = draw_v_prefs(config, rng);
-    let human_standing = draw_standing(config, rng);
     let human_sees_robot = draw_seeing(config, rng);
-    for (i, _) in human_standing.iter().enumerate().filter(|(_, &s)| s) {
-        human_goals[i] = human_starts[i];
-        human_v_prefs[i] = 0.0;
+    for (v_pref, _) in human_v_prefs.iter_mut().zip(&human_standing).filter(|(_, &s)| s) {
+        *v_pref = 0.0;
     }
     Ok(Layout {
         robot_start: starts[0],
@@ -330,6 +332,9 @@ pub const MAX_LAYOUT_CHECKS: u64 = 1_000_000_000;
 struct Placer<'a> {
     config: &'a SceneConfig,
     obstacles: &'a Obstacles,
+    /// Which humans stand, by index: a standing human's goal is its start, so the
+    /// separation checks keep its spot clear of every start and every goal.
+    standing: &'a [bool],
     /// Separation checks spent so far (see [`MAX_LAYOUT_CHECKS`]).
     checks: u64,
     starts: Vec<Vec2>,
@@ -361,6 +366,17 @@ impl Placer<'_> {
             let min_sq = min * min;
             (start - s).norm_squared() >= min_sq && (goal - g).norm_squared() >= min_sq
         })
+    }
+
+    /// The goal of the human being placed: its start if it stands, else `goal`.
+    fn human_goal(&self, start: Vec2, goal: Vec2) -> Vec2 {
+        // The robot is placed first, so human `i` is the `(i + 1)`-th agent placed.
+        let index = self.starts.len() - 1;
+        if self.standing[index] {
+            start
+        } else {
+            goal
+        }
     }
 
     fn accept(&mut self, start: Vec2, goal: Vec2, radius: f64) {
@@ -416,7 +432,7 @@ impl Placer<'_> {
             }
             let side = if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
             let start = Vec2::new(side * rng.uniform(a, reach), rng.uniform(-w, w));
-            let goal = Vec2::new(-side * rng.uniform(a, reach), rng.uniform(-w, w));
+            let goal = self.human_goal(start, Vec2::new(-side * rng.uniform(a, reach), rng.uniform(-w, w)));
             if self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
@@ -449,7 +465,7 @@ impl Placer<'_> {
             let nx = rng.uniform(-noise, noise);
             let ny = rng.uniform(-noise, noise);
             let start = rho * u + Vec2::new(nx, ny);
-            let goal = -start;
+            let goal = self.human_goal(start, -start);
             if u.y.abs() >= min_sin && self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
@@ -464,7 +480,7 @@ impl Placer<'_> {
                 return Err(self.too_dense(tries));
             }
             let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
-            let goal = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
+            let goal = self.human_goal(start, Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)));
             if self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());

@@ -184,6 +184,40 @@ fn standing_humans_stay_near_their_start_while_the_others_walk() {
     assert!(least_walking > 3.0, "a walker moved only {least_walking} m");
 }
 
+/// The resilience grid's varied crowd (10 humans, 2 standing, radii up to 0.4 m). Before
+/// standing humans were placed as such, one stood on the robot's goal in 13 of circle's
+/// 500 test episodes and 10 of square's: nobody could win those.
+#[test]
+fn a_standing_human_stands_clear_of_every_start_and_goal_the_robots_included() {
+    let mut near_misses = 0;
+    for scene in [SceneKind::Circle, SceneKind::Square, SceneKind::Doorway] {
+        let mut c = SceneConfig::new(scene.name()).unwrap();
+        c.humans = 10;
+        c.standing_share = 0.2;
+        c.human_radius_max = Some(0.4);
+        for seed in 0..500 {
+            let w = World::new(c.clone(), Stream::Test, seed).unwrap_or_else(|e| panic!("{scene:?} {seed}: {e}"));
+            let radii: Vec<f64> = w.humans().iter().map(|h| h.params.radius).collect();
+            // Every agent's start and goal with its radius, the robot first.
+            let robot = (w.robot().position, w.robot_goal(), c.robot_radius);
+            let mut agents = vec![robot];
+            agents.extend(w.humans().iter().zip(w.human_goals()).zip(&radii).map(|((h, &g), &r)| (h.position, g, r)));
+            for (i, _) in w.human_standing().iter().enumerate().filter(|(_, &s)| s) {
+                let (spot, goal, radius) = agents[i + 1];
+                assert_eq!(goal, spot, "{scene:?} seed {seed}: standing human {i} has a goal elsewhere");
+                for (j, &(start, goal, r)) in agents.iter().enumerate().filter(|&(j, _)| j != i + 1) {
+                    let min = radius + r + c.separation_margin;
+                    let nearest = (spot - start).norm().min((spot - goal).norm());
+                    assert!(nearest >= min, "{scene:?} seed {seed}: standing human {i} {nearest} m from agent {j}");
+                    near_misses += usize::from(nearest < min + 0.5);
+                }
+            }
+        }
+    }
+    // The rule is what keeps them apart: many stand within half a metre of the limit.
+    assert!(near_misses > 100, "only {near_misses} standing humans came near a start or goal");
+}
+
 #[test]
 fn everybody_or_nobody_stands_at_the_ends_of_the_share() {
     let mut c = SceneConfig::new("square").unwrap();
