@@ -164,7 +164,6 @@ fn place(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Resul
     let mut placer = Placer {
         config,
         obstacles,
-        standing: &human_standing,
         checks: 0,
         starts: Vec::with_capacity(config.humans + 1),
         goals: Vec::with_capacity(config.humans + 1),
@@ -175,28 +174,28 @@ fn place(config: &SceneConfig, obstacles: &Obstacles, rng: &mut SimRng) -> Resul
         SceneKind::Squeeze | SceneKind::Circle | SceneKind::Doorway => {
             let min_sin = if config.scene == SceneKind::Doorway { DOORWAY_MIN_SIN } else { 0.0 };
             placer.robot_on_circle(rng, half, min_sin)?;
-            for &radius in &radii {
-                placer.human_on_circle(rng, half, radius, min_sin)?;
+            for (&radius, &stands) in radii.iter().zip(&human_standing) {
+                placer.human_on_circle(rng, half, radius, min_sin, stands)?;
             }
         }
         SceneKind::Square | SceneKind::Pillars => {
             placer.robot_in_square(rng, half)?;
-            for &radius in &radii {
-                placer.human_in_square(rng, half, radius)?;
+            for (&radius, &stands) in radii.iter().zip(&human_standing) {
+                placer.human_in_square(rng, half, radius, stands)?;
             }
         }
         SceneKind::Concentric => {
             // The robot crosses the outer circle (diameter 2 * size).
             placer.robot_on_circle(rng, config.size, 0.0)?;
             let inner = config.effective_inner_humans();
-            for (i, &radius) in radii.iter().enumerate() {
-                placer.human_on_circle(rng, if i < inner { half } else { config.size }, radius, 0.0)?;
+            for (i, (&radius, &stands)) in radii.iter().zip(&human_standing).enumerate() {
+                placer.human_on_circle(rng, if i < inner { half } else { config.size }, radius, 0.0, stands)?;
             }
         }
         SceneKind::Crossing => {
             placer.robot_in_crossing(rng, half)?;
-            for &radius in &radii {
-                placer.human_in_crossing(rng, config.size, radius)?;
+            for (&radius, &stands) in radii.iter().zip(&human_standing) {
+                placer.human_in_crossing(rng, config.size, radius, stands)?;
             }
         }
     }
@@ -329,12 +328,19 @@ fn crossing_bounds(config: &SceneConfig, radius: f64) -> (f64, f64) {
 /// otherwise be `1e6 * 1e4 * 1e4`. SPEC's scenes spend under a thousand.
 pub const MAX_LAYOUT_CHECKS: u64 = 1_000_000_000;
 
+/// A human's layout goal: its start if it stands (so the separation checks keep where it
+/// stands clear of every start and every goal), else the drawn `goal`.
+fn standing_or(stands: bool, start: Vec2, goal: Vec2) -> Vec2 {
+    if stands {
+        start
+    } else {
+        goal
+    }
+}
+
 struct Placer<'a> {
     config: &'a SceneConfig,
     obstacles: &'a Obstacles,
-    /// Which humans stand, by index: a standing human's goal is its start, so the
-    /// separation checks keep its spot clear of every start and every goal.
-    standing: &'a [bool],
     /// Separation checks spent so far (see [`MAX_LAYOUT_CHECKS`]).
     checks: u64,
     starts: Vec<Vec2>,
@@ -366,17 +372,6 @@ impl Placer<'_> {
             let min_sq = min * min;
             (start - s).norm_squared() >= min_sq && (goal - g).norm_squared() >= min_sq
         })
-    }
-
-    /// The goal of the human being placed: its start if it stands, else `goal`.
-    fn human_goal(&self, start: Vec2, goal: Vec2) -> Vec2 {
-        // The robot is placed first, so human `i` is the `(i + 1)`-th agent placed.
-        let index = self.starts.len() - 1;
-        if self.standing[index] {
-            start
-        } else {
-            goal
-        }
     }
 
     fn accept(&mut self, start: Vec2, goal: Vec2, radius: f64) {
@@ -424,7 +419,7 @@ impl Placer<'_> {
     }
 
     /// Starts and goals `a..reach` out along the crossing corridor, on opposite sides.
-    fn human_in_crossing(&mut self, rng: &mut SimRng, reach: f64, radius: f64) -> Result<(), SimError> {
+    fn human_in_crossing(&mut self, rng: &mut SimRng, reach: f64, radius: f64, stands: bool) -> Result<(), SimError> {
         let (a, w) = crossing_bounds(self.config, radius);
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
@@ -432,7 +427,7 @@ impl Placer<'_> {
             }
             let side = if rng.next_f64() < 0.5 { 1.0 } else { -1.0 };
             let start = Vec2::new(side * rng.uniform(a, reach), rng.uniform(-w, w));
-            let goal = self.human_goal(start, Vec2::new(-side * rng.uniform(a, reach), rng.uniform(-w, w)));
+            let goal = standing_or(stands, start, Vec2::new(-side * rng.uniform(a, reach), rng.uniform(-w, w)));
             if self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
@@ -455,7 +450,14 @@ impl Placer<'_> {
         Err(SimError::TooDense { field: "min_robot_travel", placed: 0, requested: 1, tries: self.config.max_tries })
     }
 
-    fn human_on_circle(&mut self, rng: &mut SimRng, rho: f64, radius: f64, min_sin: f64) -> Result<(), SimError> {
+    fn human_on_circle(
+        &mut self,
+        rng: &mut SimRng,
+        rho: f64,
+        radius: f64,
+        min_sin: f64,
+        stands: bool,
+    ) -> Result<(), SimError> {
         let noise = self.config.start_noise;
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
@@ -465,7 +467,7 @@ impl Placer<'_> {
             let nx = rng.uniform(-noise, noise);
             let ny = rng.uniform(-noise, noise);
             let start = rho * u + Vec2::new(nx, ny);
-            let goal = self.human_goal(start, -start);
+            let goal = standing_or(stands, start, -start);
             if u.y.abs() >= min_sin && self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
@@ -474,13 +476,13 @@ impl Placer<'_> {
         Err(self.too_dense(self.config.max_tries))
     }
 
-    fn human_in_square(&mut self, rng: &mut SimRng, half: f64, radius: f64) -> Result<(), SimError> {
+    fn human_in_square(&mut self, rng: &mut SimRng, half: f64, radius: f64, stands: bool) -> Result<(), SimError> {
         for tries in 0..self.config.max_tries {
             if self.exhausted() {
                 return Err(self.too_dense(tries));
             }
             let start = Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half));
-            let goal = self.human_goal(start, Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)));
+            let goal = standing_or(stands, start, Vec2::new(rng.uniform(-half, half), rng.uniform(-half, half)));
             if self.fits(start, goal, radius) {
                 self.accept(start, goal, radius);
                 return Ok(());
