@@ -318,7 +318,8 @@ scene_config! {
         human_radius_max: Option<f64> = None, [above, 0.0, 1e4];
         /// Share of the humans that stand still: `round(standing_share * humans)` of them,
         /// picked by a seeded partial shuffle. A standing human's goal is its start and
-        /// its preferred velocity zero; ORCA still moves it aside when pushed.
+        /// its preferred velocity zero, and it is placed clear of every start and goal;
+        /// ORCA still moves it aside when pushed.
         standing_share: f64 = 0.0, [closed, 0.0, 1.0];
         /// Whether a walking human that reaches its goal (within its radius) takes a new
         /// one by its scene's goal rule, so that the crowd never clears.
