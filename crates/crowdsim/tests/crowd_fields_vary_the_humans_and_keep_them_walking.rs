@@ -185,12 +185,13 @@ fn standing_humans_stay_near_their_start_while_the_others_walk() {
 }
 
 /// The resilience grid's varied crowd (10 humans, 2 standing, radii up to 0.4 m). Before
-/// standing humans were placed as such, one stood on the robot's goal in 13 of circle's
-/// 500 test episodes and 10 of square's: nobody could win those.
+/// standing humans were placed as such, one stood on or beside the robot's goal often
+/// enough that even an oracle found no way to it in 13 of circle's 500 test episodes.
 #[test]
 fn a_standing_human_stands_clear_of_every_start_and_goal_the_robots_included() {
     let mut near_misses = 0;
-    for scene in [SceneKind::Circle, SceneKind::Square, SceneKind::Doorway] {
+    let scenes = [SceneKind::Circle, SceneKind::Square, SceneKind::Doorway, SceneKind::Crossing, SceneKind::Pillars];
+    for scene in scenes {
         let mut c = SceneConfig::new(scene.name()).unwrap();
         c.humans = 10;
         c.standing_share = 0.2;
@@ -206,9 +207,14 @@ fn a_standing_human_stands_clear_of_every_start_and_goal_the_robots_included() {
                 let (spot, goal, radius) = agents[i + 1];
                 assert_eq!(goal, spot, "{scene:?} seed {seed}: standing human {i} has a goal elsewhere");
                 for (j, &(start, goal, r)) in agents.iter().enumerate().filter(|&(j, _)| j != i + 1) {
+                    // The layout's own test: squared distances against the squared minimum.
                     let min = radius + r + c.separation_margin;
-                    let nearest = (spot - start).norm().min((spot - goal).norm());
-                    assert!(nearest >= min, "{scene:?} seed {seed}: standing human {i} {nearest} m from agent {j}");
+                    let nearest_sq = (spot - start).norm_squared().min((spot - goal).norm_squared());
+                    let nearest = nearest_sq.sqrt();
+                    assert!(
+                        nearest_sq >= min * min,
+                        "{scene:?} seed {seed}: standing human {i} {nearest} m from agent {j}"
+                    );
                     near_misses += usize::from(nearest < min + 0.5);
                 }
             }
