@@ -98,9 +98,10 @@ pub struct Layout {
 /// circle of radius `rho`: a uniform unit vector `u` ([`SimRng::unit_vector`]), noise
 /// `nx, ny = uniform(-start_noise, start_noise)`, `start = rho * u + (nx, ny)`,
 /// `goal = -start`. Square rule: `start.x, start.y, goal.x, goal.y` each
-/// `uniform(-size/2, size/2)`. A standing human's goal is its start (its goal draws
-/// are still made), so the checks below keep where it stands clear of every start and
-/// every goal, the robot's included. A candidate is rejected while its start is closer than
+/// `uniform(-size/2, size/2)`. A standing human's goal is its start (each try still
+/// draws what a walker's would), so the checks below keep where it stands clear of
+/// every start and every goal, the robot's included. A candidate is rejected while its
+/// start is closer than
 /// `r_i + r_j + separation_margin` (each agent's own radius) to an earlier start, or its goal to an earlier goal
 /// (the robot's square draw is also rejected while start and goal are closer than
 /// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails, and
