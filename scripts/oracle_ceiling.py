@@ -17,7 +17,7 @@ import time
 
 from hrlnav.baselines.oracle import OraclePolicy, unplannable
 from hrlnav.evaluation.evaluate import evaluate
-from hrlnav.evaluation.tables import resilience_crowds
+from hrlnav.evaluation.tables import outcome_cells, resilience_crowds
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -44,9 +44,8 @@ def main(argv: list[str] | None = None) -> None:
             continue
         start = time.perf_counter()
         s = evaluate(policy, scene, episodes=args.episodes, **world).summary()
-        rates = " | ".join(f"{s[k]['rate']:.3f}" for k in ("success", "collision", "timeout"))
-        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
-        print(f"| {column} | {rates} | {nav} | {s['min_distance']:.3f} |  <!-- {time.perf_counter() - start:.0f} s -->")
+        outcomes = " | ".join(outcome_cells(s))
+        print(f"| {column} | {outcomes} | {s['min_distance']:.3f} |  <!-- {time.perf_counter() - start:.0f} s -->")
     if skipped:
         print()
         print("Not planned: " + "; ".join(skipped) + ".")

@@ -22,7 +22,7 @@ import numpy as np
 
 from hrlnav.baselines.oracle import OraclePolicy, unplannable
 from hrlnav.evaluation.evaluate import Report
-from hrlnav.evaluation.tables import resilience_crowds
+from hrlnav.evaluation.tables import outcome_cells, resilience_crowds
 from hrlnav.policies.base import option_pace
 from hrlnav.policies.harness import Episode, episode_worlds, run_episodes
 from hrlnav.policies.learned import LearnedPolicy, shipped_policy
@@ -47,12 +47,12 @@ class OracleSubgoals(LearnedPolicy):
             if k < len(plans[i]):
                 targets[i] = plans[i][k]
         sim.set_subgoals(targets, mask)
-        if self.pace is None or len(self.pace) != sim.num_envs:
-            self.pace = np.ones(sim.num_envs, np.float32)
         if self.paced:
-            offsets = targets - state["robot_pos"]
             distance = np.linalg.norm(state["robot_goal"] - state["robot_pos"], axis=1)
-            self.pace[mask] = option_pace(offsets, distance, sim.subgoal_radius)[mask]
+            pace = option_pace(targets - state["robot_pos"], distance, sim.subgoal_radius)
+        else:
+            pace = np.ones(sim.num_envs, np.float32)
+        self.keep_pace(sim, mask, pace)
 
     def strays(self, sim: BatchSim) -> list[float]:
         """How far each robot is from where its plan has it at this step (after the
@@ -105,11 +105,9 @@ def main(argv: list[str] | None = None) -> None:
         policy = OracleSubgoals(shipped, args.ahead, args.margin, paced=not args.unpaced)
         start = time.perf_counter()
         played, strays = play_column(policy, scene, world, args.episodes)
-        s = Report(policy.name, scene, 8.0, "test", False, played).summary()
-        rates = " | ".join(f"{s[k]['rate']:.3f}" for k in ("success", "collision", "timeout"))
-        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
+        outcomes = " | ".join(outcome_cells(Report(policy.name, scene, 8.0, "test", False, played).summary()))
         elapsed = time.perf_counter() - start
-        print(f"| {column} | {rates} | {nav} | {np.mean(strays):.2f} |  <!-- {elapsed:.0f} s -->", flush=True)
+        print(f"| {column} | {outcomes} | {np.mean(strays):.2f} |  <!-- {elapsed:.0f} s -->", flush=True)
 
 
 if __name__ == "__main__":

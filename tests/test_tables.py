@@ -11,6 +11,7 @@ from hrlnav.evaluation.tables import (
     TABLES,
     format_table,
     grid_average,
+    outcome_cells,
     read_results,
     resilience_crowds,
     run_table,
@@ -205,3 +206,9 @@ def test_the_command_line_prints_saved_cells_and_refuses_the_flags_of_a_run(tmp_
     refused = subprocess.run([*base, "--episodes", "5", "--robot-visible"], capture_output=True, text=True)
     assert refused.returncode != 0
     assert "--from prints saved cells as they ran; --episodes, --robot-visible would run new ones" in refused.stderr
+
+
+def test_outcome_cells_are_three_rates_and_the_nav_time_or_a_dash():
+    summary = {"success": {"rate": 0.9}, "collision": {"rate": 0.0621}, "timeout": {"rate": 0.0379}, "nav_time": 9.876}
+    assert outcome_cells(summary) == ["0.900", "0.062", "0.038", "9.88"]
+    assert outcome_cells({**summary, "nav_time": None})[-1] == "-"

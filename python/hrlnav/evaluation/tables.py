@@ -298,6 +298,17 @@ def _policy(method: str, trained_on: str) -> Policy:
     return shipped_policy(method, trained_on)
 
 
+def nav_cell(summary: dict[str, Any]) -> str:
+    """A report summary's mean nav time over its successes (s, two decimals), or "-"."""
+    return f"{summary['nav_time']:.2f}" if summary["nav_time"] is not None else "-"
+
+
+def outcome_cells(summary: dict[str, Any]) -> list[str]:
+    """A report summary's success, collision and timeout rates (three decimals) and its
+    nav time, as markdown table cells."""
+    return [f"{summary[k]['rate']:.3f}" for k in ("success", "collision", "timeout")] + [nav_cell(summary)]
+
+
 def format_table(
     number: int | str, results: list[tuple[Cell, dict]], robot_visible: bool, world: dict[str, Any] | None = None
 ) -> str:
@@ -315,7 +326,7 @@ def format_table(
     ]
     for cell, s in results:
         ci = s["success"]["ci95"]
-        nav = f"{s['nav_time']:.2f}" if s["nav_time"] is not None else "-"
+        nav = nav_cell(s)
         energy = "({min:.1f}, {mean:.1f}, {max:.1f})".format(**s["energy"]) if s["energy"] is not None else "-"
         p = cell.paper
         paper = (

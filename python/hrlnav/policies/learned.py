@@ -75,6 +75,11 @@ class LearnedPolicy:
         start = self._start_distance(sim, distance, mask) if self.rule.opening_distance > 0 else None
         offsets, pace = self.rule.options(self.offsets(sim, obs, mask), distance, sim.subgoal_radius, start)
         sim.set_subgoal_offsets(offsets, mask)
+        self.keep_pace(sim, mask, pace)
+
+    def keep_pace(self, sim: BatchSim, mask: np.ndarray, pace: np.ndarray) -> None:
+        """Keeps the new options' speed caps (shares of ``v_pref``, (B,)) for the envs in
+        ``mask``; ``act`` scales the low actor's velocity by them until the next option."""
         if self.pace is None or len(self.pace) != sim.num_envs:
             self.pace = np.ones(sim.num_envs, np.float32)
         self.pace[mask] = pace[mask]
