@@ -111,8 +111,7 @@ def plan_path(
             grown |= padded[k + a : k + a + shape[0], k + b : k + b + shape[1]]
         grown &= open_floor
         here = ~np.isnan(humans[:, 0])
-        radii = human_radii[t - 1] if human_radii.ndim == 2 else human_radii
-        clear = (radii[here] + robot_radius + margin) ** 2
+        clear = (human_radii[here] + robot_radius + margin) ** 2
         for (hx, hy), c in zip(humans[here], clear):
             grown &= (x - hx) ** 2 + (y - hy) ** 2 >= c
         layers.append(grown)
