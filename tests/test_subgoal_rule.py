@@ -1,7 +1,8 @@
 """``SubgoalRule``: how a hierarchy turns its high actor's offsets into options, the same
 in training and at evaluation. Near the goal (``goal_snap_distance``), or, at evaluation,
 once the robot is on its way (``opening_distance``), the option aims at the goal itself
-at full pace; elsewhere the offsets stand, paced or not."""
+at full pace; elsewhere the offsets stand, paced or not. At evaluation the robot may also
+stand for the first seconds of each episode (``opening_wait``)."""
 
 import numpy as np
 import pytest
@@ -49,11 +50,45 @@ def test_an_opening_distance_snaps_once_the_robot_is_that_much_nearer_than_it_st
         rule.options(offsets, goal_distance, 5.0)
 
 
-def test_training_refuses_an_opening_distance_by_name(tmp_path):
+@pytest.mark.parametrize("name", ["opening_distance", "opening_wait"])
+def test_training_refuses_an_opening_setting_by_name(tmp_path, name):
     from hrlnav.hrl.trainer import Trainer
 
-    with pytest.raises(ValueError, match=r"high.opening_distance = 0.5: a deployment setting"):
-        Trainer(TrainConfig().updated({"high": {"opening_distance": 0.5}}, "test"), tmp_path)
+    with pytest.raises(ValueError, match=rf"high.{name} = 0.5: a deployment setting"):
+        Trainer(TrainConfig().updated({"high": {name: 0.5}}, "test"), tmp_path)
+
+
+def test_an_opening_wait_holds_every_episode_still_for_that_long_then_lets_it_go():
+    """A 1 s wait at 0.25 s a step: four standing steps in each episode of a batch that
+    resets, the first a second episode's too; the guard stays free to move the robot."""
+    import dataclasses
+
+    from hrlnav.policies import shipped_policy
+    from hrlnav.policies.harness import play
+    from hrlnav.sim.batch import BatchSim
+
+    def waiting(seconds: float):
+        policy = shipped_policy("hrl-mix", "squeeze")
+        policy.rule = dataclasses.replace(policy.rule, opening_wait=seconds)
+        return policy
+
+    policy = waiting(1.0)
+    sim = BatchSim("squeeze", 3, stream="test", humans=0)
+    obs = sim.reset()
+    standing = []
+    for _ in range(8):
+        policy.begin_options(sim, np.ones(3, bool))
+        velocity = policy.act(sim, obs)
+        standing.append(bool((velocity == 0).all()))
+        obs, *_ = sim.step(velocity)
+    assert standing == [True] * 4 + [False] * 4
+    waited = play(policy, "squeeze", episodes=4, stream="test", num_envs=2, humans=0)
+    plain = play(waiting(0.0), "squeeze", episodes=4, stream="test", num_envs=2, humans=0)
+    # Every episode, the second of each env's too, arrives about the four steps later
+    # (its options then fall differently, so within a step).
+    assert all(3 <= w.steps - p.steps <= 5 for w, p in zip(waited, plain)), (waited, plain)
+    with pytest.raises(ValueError, match="high.opening_wait must be finite and >= 0"):
+        TrainConfig().updated({"high": {"opening_wait": -1.0}}, "test")
 
 
 def test_a_runs_rule_comes_from_its_saved_config_and_old_runs_keep_theirs():

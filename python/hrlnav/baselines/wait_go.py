@@ -20,6 +20,14 @@ from hrlnav.sim.guard import Guard
 WAITS = tuple(float(t) for t in range(9))
 
 
+def stand_until(velocity: np.ndarray, times: np.ndarray, wait: float) -> np.ndarray:
+    """``velocity`` (B, 2) with the envs whose episode has run less than ``wait`` seconds
+    (``times``, (B,)) held at zero, in place; the guard still moves a standing robot out of
+    a human's way."""
+    velocity[times < wait] = 0.0
+    return velocity
+
+
 class WaitGoPolicy(OrcaPolicy):
     """The ORCA baseline held at zero preferred velocity until an episode has run
     ``wait`` seconds; the guard still dodges a human that comes close meanwhile."""
@@ -33,9 +41,7 @@ class WaitGoPolicy(OrcaPolicy):
         self.wait = float(wait)
 
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        forward = super().act(sim, obs)
-        forward[sim.state()["time"] < self.wait] = 0.0
-        return forward
+        return stand_until(super().act(sim, obs), sim.state()["time"], self.wait)
 
 
 def read_waits(text: str, source: str) -> dict[str, float]:

@@ -142,11 +142,12 @@ class Trainer:
         """``device``: where torch runs (``hrlnav.devices``); a run's own setting, not its
         config's, as it changes the bits but not what the run is."""
         config.validate()  # a config made without ``updated`` is checked here
-        if config.high.opening_distance > 0:
-            raise ValueError(
-                f"high.opening_distance = {config.high.opening_distance:g}: a deployment setting "
-                "(hrlnav export --deploy high.opening_distance=D); training plays every option"
-            )
+        for name in ("opening_distance", "opening_wait"):
+            if getattr(config.high, name) > 0:
+                raise ValueError(
+                    f"high.{name} = {getattr(config.high, name):g}: a deployment setting "
+                    f"(hrlnav export --deploy high.{name}=V); training plays every option"
+                )
         self.config = c = with_threads_resolved(config)
         self.out = Path(out)
         self.out.mkdir(parents=True, exist_ok=True)

@@ -32,15 +32,17 @@ class SubgoalRule:
     """How a hierarchical policy turns its high actor's offsets into options, the same
     in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``),
     ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``) and, at evaluation
-    only, ``opening_distance`` (``TrainConfig.high.opening_distance``)."""
+    only, ``opening_distance`` and ``opening_wait`` (``TrainConfig.high``'s)."""
 
     paced: bool = True
     goal_snap_distance: float = 2.0
     opening_distance: float = 0.0
+    opening_wait: float = 0.0
 
     @classmethod
     def of_config(cls, config: TrainConfig) -> SubgoalRule:
-        return cls(config.high.subgoal_pace, config.high.goal_snap_distance, config.high.opening_distance)
+        high = config.high
+        return cls(high.subgoal_pace, high.goal_snap_distance, high.opening_distance, high.opening_wait)
 
     def options(
         self,

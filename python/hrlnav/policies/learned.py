@@ -11,7 +11,7 @@ import torch
 
 from hrlnav.baselines.oracle import OraclePolicy
 from hrlnav.baselines.orca import OrcaPolicy
-from hrlnav.baselines.wait_go import WaitGoPolicy, read_waits
+from hrlnav.baselines.wait_go import WaitGoPolicy, read_waits, stand_until
 from hrlnav.hrl.config import TrainConfig
 from hrlnav.hrl.nets import KERNELS, WIDTH, Actor, subgoal_actor, vector_of
 from hrlnav.policies.base import Policy, SubgoalRule
@@ -103,7 +103,11 @@ class LearnedPolicy:
 
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
         velocity = infer(self.low, obs)
-        return velocity * self.pace[:, None] if self.pace is not None else velocity
+        if self.pace is not None:
+            velocity = velocity * self.pace[:, None]
+        if self.rule.opening_wait > 0:
+            stand_until(velocity, sim.state()["time"], self.rule.opening_wait)
+        return velocity
 
     def to(self, device: torch.device) -> LearnedPolicy:
         """Runs the actors on ``device`` (CPU: the same bits on every run; CUDA: faster)."""
@@ -228,6 +232,7 @@ DEPLOYMENT_SETTINGS = (
     "guard.orca_imminent_horizon",
     "high.goal_snap_distance",
     "high.opening_distance",
+    "high.opening_wait",
 )
 
 

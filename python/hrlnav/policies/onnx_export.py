@@ -377,6 +377,7 @@ def export_onnx(source: Path, out: Path) -> OnnxExport:
             "paced": policy.rule.paced,
             "goal_snap_distance": policy.rule.goal_snap_distance,
             "opening_distance": policy.rule.opening_distance,
+            "opening_wait": policy.rule.opening_wait,
             "ends": "after option_steps steps, when the robot's centre comes within robot_radius of the "
             "sub-goal, or with the episode",
         }
