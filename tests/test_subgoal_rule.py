@@ -59,8 +59,8 @@ def test_training_refuses_an_opening_setting_by_name(tmp_path, name):
 
 
 def test_an_opening_wait_holds_every_episode_still_for_that_long_then_lets_it_go():
-    """A 1 s wait at 0.25 s a step: four standing steps in each episode of a batch that
-    resets, the first a second episode's too; the guard stays free to move the robot."""
+    """A 1 s wait at 0.25 s a step: the first four steps stand, then the robot drives, and
+    every episode of a batch that resets arrives about four steps later than without it."""
     import dataclasses
 
     from hrlnav.policies import shipped_policy
