@@ -20,7 +20,8 @@ def test_ci_runs_the_readme_test_command():
     test_command = readme_commands()[1]
     assert "cargo test --workspace" in test_command and "pytest" in test_command
     ci_lines = (ROOT / ".ci" / "run").read_text().splitlines()
-    assert test_command in ci_lines
+    # `|| exit 1`: under `set -e` a failure inside an `&&` list would not stop the script.
+    assert test_command + " || exit 1" in ci_lines
 
 
 def test_readme_is_a_front_door_of_at_most_200_lines():
