@@ -101,12 +101,12 @@ pub struct Layout {
 /// `uniform(-size/2, size/2)`. A standing human's goal is its start (each try still
 /// draws what a walker's would), so the checks below keep where it stands clear of
 /// every start and every goal, the robot's included. A candidate is rejected while its
-/// start is closer than
-/// `r_i + r_j + separation_margin` (each agent's own radius) to an earlier start, or its goal to an earlier goal
-/// (the robot's square draw is also rejected while start and goal are closer than
-/// `min_robot_travel`). After `max_tries` rejections of one agent the layout fails, and
-/// so it does once the layout has spent [`MAX_LAYOUT_CHECKS`] separation checks in all
-/// (each try checks every agent placed before it), so that no config makes it hang.
+/// start is closer than `r_i + r_j + separation_margin` (each agent's own radius) to an
+/// earlier start, or its goal to an earlier goal (the robot's square draw is also
+/// rejected while start and goal are closer than `min_robot_travel`). After
+/// `max_tries` rejections of one agent the layout fails, and so it does once the layout
+/// has spent [`MAX_LAYOUT_CHECKS`] separation checks in all (each try checks every agent
+/// placed before it), so that no config makes it hang.
 ///
 /// Obstacles: a start or goal is also rejected while its disc, grown by
 /// `separation_margin`, reaches an obstacle (the robot too, which without obstacles is

@@ -106,7 +106,7 @@ class LearnedPolicy:
         if self.pace is not None:
             velocity = velocity * self.pace[:, None]
         if self.rule.opening_wait > 0:
-            stand_until(velocity, sim.state()["time"], self.rule.opening_wait)
+            velocity = stand_until(velocity, sim.state()["time"], self.rule.opening_wait)
         return velocity
 
     def to(self, device: torch.device) -> LearnedPolicy:
