@@ -1,7 +1,7 @@
 """``TrainConfig.validate``: every field has a type and a range, and a value outside
 them is refused where it comes in (TOML, flags, a branch, a Trainer), naming the
 field (``low.tau``), the value and what it may be. And the config's shape: nested
-sections, at most 48 fields (the last two the deployment-only opening snap and wait),
+sections, at most 49 fields (the last three the deployment-only opening snap, wait and time),
 one docstring line each, old flat files migrated."""
 
 import dataclasses
@@ -24,9 +24,9 @@ def replaced(config, name, value):
     return dataclasses.replace(config, **{section: dataclasses.replace(getattr(config, section), **{leaf: value})})
 
 
-def test_the_config_is_nested_in_five_sections_of_at_most_48_fields_with_one_line_docs():
+def test_the_config_is_nested_in_five_sections_of_at_most_49_fields_with_one_line_docs():
     assert list(TrainConfig.sections()) == ["world", "guard", "low", "high", "run"]
-    assert len(TYPES) <= 48, f"{len(TYPES)} fields"
+    assert len(TYPES) <= 49, f"{len(TYPES)} fields"
     for section, kind in TrainConfig.sections().items():
         docs = field_docs(kind)
         for field in dataclasses.fields(kind):

@@ -138,7 +138,8 @@ def test_the_sidecar_describes_the_layout_the_guard_and_the_source(hrl_export):
     }
     assert sidecar["options"]["paced"] == policy.rule.paced
     assert sidecar["options"]["goal_snap_distance"] == policy.rule.goal_snap_distance
-    assert sidecar["options"]["opening_distance"] == policy.rule.opening_distance
+    for name in ("opening_distance", "opening_wait", "opening_time"):
+        assert sidecar["options"][name] == getattr(policy.rule, name)
     assert [i["name"] for i in sidecar["inputs"]] == list(INPUTS)
     assert [i["shape"] for i in sidecar["inputs"]] == [["batch", 9, 360], ["batch", 2], ["batch", 2], ["batch", 1]]
     levels = {level["name"]: level for level in sidecar["levels"]}

@@ -1,8 +1,9 @@
 """``SubgoalRule``: how a hierarchy turns its high actor's offsets into options, the same
 in training and at evaluation. Near the goal (``goal_snap_distance``), or, at evaluation,
-once the robot is on its way (``opening_distance``), the option aims at the goal itself
-at full pace; elsewhere the offsets stand, paced or not. At evaluation the robot may also
-stand for the first seconds of each episode (``opening_wait``)."""
+once the robot is on its way (``opening_distance``) or the episode has run a while
+(``opening_time``), the option aims at the goal itself at full pace; elsewhere the
+offsets stand, paced or not. At evaluation the robot may also stand for the first
+seconds of each episode (``opening_wait``)."""
 
 import numpy as np
 import pytest
@@ -50,7 +51,55 @@ def test_an_opening_distance_snaps_once_the_robot_is_that_much_nearer_than_it_st
         rule.options(offsets, goal_distance, 5.0)
 
 
-@pytest.mark.parametrize("name", ["opening_distance", "opening_wait"])
+def test_an_opening_time_snaps_every_option_that_begins_that_late_in_its_episode():
+    offsets = np.array([[1.0, 0.5], [1.0, 0.5], [1.0, 0.5]], np.float32)
+    goal_distance = np.array([7.8, 7.8, 7.8], np.float32)
+    time = np.array([0.0, 2.75, 3.0], np.float32)
+    rule = SubgoalRule(paced=True, goal_snap_distance=7.5, opening_time=3.0)
+    snapped, pace = rule.options(offsets, goal_distance, 5.0, time=time)
+    np.testing.assert_array_equal(snapped[:2], offsets[:2])  # the episode's first option, and one begun early
+    np.testing.assert_array_equal(snapped[2], [0.0, 5.0])  # the threshold itself snaps
+    assert pace[0] == pace[1] < 1.0 and pace[2] == 1.0
+    with pytest.raises(ValueError, match="opening_time needs each episode's time"):
+        rule.options(offsets, goal_distance, 5.0)
+
+
+def test_with_an_opening_time_only_the_high_levels_early_options_are_its_own():
+    """In play, a hierarchy under a 0.1 s opening time keeps the sub-goal of each
+    episode's first option and aims every later one at the goal."""
+    import dataclasses
+
+    from hrlnav.policies import shipped_policy
+    from hrlnav.policies.base import replan_mask
+    from hrlnav.sim.batch import BatchSim
+
+    policy = shipped_policy("hrl-mix", "circle")
+    policy.rule = dataclasses.replace(policy.rule, opening_time=0.1, goal_snap_distance=0.0, opening_distance=0.0)
+    sim = BatchSim("circle", 4, stream="val", humans=10, **policy.guard.sim_settings())
+
+    def off_the_way(mask: np.ndarray) -> np.ndarray:
+        """How far each env's sub-goal in ``mask`` lies from the point straight at its goal."""
+        state = sim.state()
+        robot, goal = state["robot_pos"][mask], state["robot_goal"][mask]
+        distance = np.linalg.norm(goal - robot, axis=1, keepdims=True)
+        on_the_way = robot + (goal - robot) / distance * np.minimum(distance, sim.subgoal_radius)
+        return np.linalg.norm(state["subgoal"][mask] - on_the_way, axis=1)
+
+    obs = sim.reset()
+    policy.begin_options(sim, np.ones(4, bool))
+    assert (off_the_way(np.ones(4, bool)) > 0.1).all(), "the first options are the high actor's"
+    later = 0
+    for _ in range(60):
+        obs, _, terminated, truncated, info = sim.step(policy.act(sim, obs), local=True)
+        replan = replan_mask(terminated, truncated, info) & (info["event"] != "reset")
+        if replan.any():
+            policy.begin_options(sim, replan)
+            np.testing.assert_array_less(off_the_way(replan), 1e-4)
+            later += int(replan.sum())
+    assert later >= 4
+
+
+@pytest.mark.parametrize("name", ["opening_distance", "opening_wait", "opening_time"])
 def test_training_refuses_an_opening_setting_by_name(tmp_path, name):
     from hrlnav.hrl.trainer import Trainer
 

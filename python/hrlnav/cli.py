@@ -721,7 +721,8 @@ def main(argv: list[str] | None = None) -> None:
         metavar="NAME=VALUE",
         help="run the policy with this setting instead of the one it trained with (repeatable; "
         "protect, orca_safety_margin, orca_margin_scales_with_speed, orca_imminent_horizon, "
-        "goal_snap_distance, or their section.field names; high.opening_distance, high.opening_wait)",
+        "goal_snap_distance, or their section.field names; "
+        "high.opening_distance, high.opening_wait, high.opening_time)",
     )
     sw = sub.add_parser(
         "sweep",

@@ -205,6 +205,8 @@ class High:
     """Deployment only: an option starting this much (m) nearer the goal than the episode did aims at it (0: never)."""
     opening_wait: float = 0.0
     """Deployment only: the robot stands this many seconds at each episode's start, the guard still on (0: never)."""
+    opening_time: float = 0.0
+    """Deployment only: an option starting once the episode has run this many seconds aims at the goal (0: never)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -364,6 +366,7 @@ RANGES: dict[str, Range] = {
     "high.goal_snap_distance": _AT_LEAST_0,
     "high.opening_distance": _AT_LEAST_0,
     "high.opening_wait": _AT_LEAST_0,
+    "high.opening_time": _AT_LEAST_0,
     "run.seed": Range(0, SEEDS - 1, note=" (numpy, torch and the world's u64 episode seeds from seed * 1e6)"),
     "run.width": Range(1, 4096),
     "run.steps": Range(1, 10**12),

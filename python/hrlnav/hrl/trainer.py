@@ -142,7 +142,7 @@ class Trainer:
         """``device``: where torch runs (``hrlnav.devices``); a run's own setting, not its
         config's, as it changes the bits but not what the run is."""
         config.validate()  # a config made without ``updated`` is checked here
-        for name in ("opening_distance", "opening_wait"):
+        for name in ("opening_distance", "opening_wait", "opening_time"):
             if getattr(config.high, name) > 0:
                 raise ValueError(
                     f"high.{name} = {getattr(config.high, name):g}: a deployment setting "

@@ -32,17 +32,20 @@ class SubgoalRule:
     """How a hierarchical policy turns its high actor's offsets into options, the same
     in training and at evaluation: ``paced`` (``TrainConfig.high.subgoal_pace``),
     ``goal_snap_distance`` (``TrainConfig.high.goal_snap_distance``) and, at evaluation
-    only, ``opening_distance`` and ``opening_wait`` (``TrainConfig.high``'s)."""
+    only, ``opening_distance``, ``opening_wait`` and ``opening_time`` (``TrainConfig.high``'s)."""
 
     paced: bool = True
     goal_snap_distance: float = 2.0
     opening_distance: float = 0.0
     opening_wait: float = 0.0
+    opening_time: float = 0.0
 
     @classmethod
     def of_config(cls, config: TrainConfig) -> SubgoalRule:
         high = config.high
-        return cls(high.subgoal_pace, high.goal_snap_distance, high.opening_distance, high.opening_wait)
+        return cls(
+            high.subgoal_pace, high.goal_snap_distance, high.opening_distance, high.opening_wait, high.opening_time
+        )
 
     def options(
         self,
@@ -50,17 +53,23 @@ class SubgoalRule:
         goal_distance: np.ndarray,
         subgoal_radius: float,
         start_distance: np.ndarray | None = None,
+        time: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """(sub-goal offsets in the goal frame, speed caps as shares of ``v_pref``) for
         new options from the high actor's ``offsets``: the goal itself, at full pace,
         where it is within ``goal_snap_distance``, or, with an ``opening_distance``,
-        where it is that much nearer than at the episode's start (``start_distance``)."""
+        where it is that much nearer than at the episode's start (``start_distance``), or,
+        with an ``opening_time``, where the episode has run that long (``time``, s)."""
         offsets = offsets.copy()
         near = goal_distance <= self.goal_snap_distance
         if self.opening_distance > 0:
             if start_distance is None:
                 raise ValueError("an opening_distance needs each episode's start_distance to the goal")
             near |= start_distance - goal_distance >= self.opening_distance
+        if self.opening_time > 0:
+            if time is None:
+                raise ValueError("an opening_time needs each episode's time")
+            near |= time >= self.opening_time
         offsets[near, 0] = 0.0
         offsets[near, 1] = np.minimum(goal_distance[near], subgoal_radius)
         if not self.paced:

@@ -73,7 +73,8 @@ class LearnedPolicy:
         obs = sim.observe()
         distance = obs["goal_distance"][:, 0]
         start = self._start_distance(sim, distance, mask) if self.rule.opening_distance > 0 else None
-        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), distance, sim.subgoal_radius, start)
+        time = sim.state()["time"] if self.rule.opening_time > 0 else None
+        offsets, pace = self.rule.options(self.offsets(sim, obs, mask), distance, sim.subgoal_radius, start, time)
         sim.set_subgoal_offsets(offsets, mask)
         self.keep_pace(sim, mask, pace)
 
@@ -233,6 +234,7 @@ DEPLOYMENT_SETTINGS = (
     "high.goal_snap_distance",
     "high.opening_distance",
     "high.opening_wait",
+    "high.opening_time",
 )
 
 

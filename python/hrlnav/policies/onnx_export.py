@@ -378,6 +378,7 @@ def export_onnx(source: Path, out: Path) -> OnnxExport:
             "goal_snap_distance": policy.rule.goal_snap_distance,
             "opening_distance": policy.rule.opening_distance,
             "opening_wait": policy.rule.opening_wait,
+            "opening_time": policy.rule.opening_time,
             "ends": "after option_steps steps, when the robot's centre comes within robot_radius of the "
             "sub-goal, or with the episode",
         }
