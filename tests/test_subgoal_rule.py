@@ -91,11 +91,12 @@ def test_with_an_opening_time_only_the_high_levels_early_options_are_its_own():
     later = 0
     for _ in range(60):
         obs, _, terminated, truncated, info = sim.step(policy.act(sim, obs), local=True)
-        replan = replan_mask(terminated, truncated, info) & (info["event"] != "reset")
+        replan = replan_mask(terminated, truncated, info)
         if replan.any():
             policy.begin_options(sim, replan)
-            np.testing.assert_array_less(off_the_way(replan), 1e-4)
-            later += int(replan.sum())
+            later_option = replan & (info["event"] != "reset")  # not an episode's first
+            np.testing.assert_array_less(off_the_way(later_option), 1e-4)
+            later += int(later_option.sum())
     assert later >= 4
 
 
