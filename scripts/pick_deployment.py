@@ -1,11 +1,13 @@
 """The val success of a learned policy file under each of several deployments (the
 settings between its actors and the world: its guard and, for a hierarchy, its goal
-and opening snaps and its opening wait) on every column of the resilience grid:
+and opening snaps, its opening wait and its opening time) on every column of the
+resilience grid:
 
     python scripts/pick_deployment.py [POLICY] --vary high.goal_snap_distance=2,5,6,7,7.5,8
     python scripts/pick_deployment.py --vary guard.orca_safety_margin=0.4,0.6 --vary guard.orca_imminent_horizon=0.5,1
     python scripts/pick_deployment.py --vary high.opening_distance=0,0.5,1 --scene concentric
     python scripts/pick_deployment.py --vary high.opening_wait=0,0.5,1 --episodes 500
+    python scripts/pick_deployment.py --vary high.opening_time=0,0.1,5,10 --episodes 500
 
 Each ``--vary NAME=V1,V2,...`` names one setting of ``DEPLOYMENT_SETTINGS`` and its
 values; the deployments tried are every combination, one column each (POLICY defaults

@@ -121,6 +121,20 @@ def test_next_step_autoreset_reports_the_end_then_the_reset():
     assert sim.state()["seed"][0] == 1, "the next episode takes the next seed"
 
 
+def test_the_clock_is_the_states_time_and_steps_and_restarts_with_each_episode():
+    sim = BatchSim("squeeze", 2, humans=0)
+    sim.reset()
+    for step in range(1, 40):
+        sim.step(toward_goal(sim))
+        time, steps = sim.clock()
+        state = sim.state()
+        np.testing.assert_array_equal(time, state["time"])
+        np.testing.assert_array_equal(steps, state["steps"])
+        assert steps.dtype == np.int64 and (steps <= step).all()
+    assert (steps < 39).any(), "an episode ended and its env's clock began again"
+    np.testing.assert_allclose(time, 0.25 * steps)
+
+
 def test_option_components_arrive_when_an_option_ends():
     sim = BatchSim("circle", 2, option_steps=5)
     sim.reset()

@@ -41,7 +41,7 @@ class WaitGoPolicy(OrcaPolicy):
         self.wait = float(wait)
 
     def act(self, sim: BatchSim, obs: dict[str, np.ndarray]) -> np.ndarray:
-        return stand_until(super().act(sim, obs), sim.state()["time"], self.wait)
+        return stand_until(super().act(sim, obs), sim.clock()[0], self.wait)
 
 
 def read_waits(text: str, source: str) -> dict[str, float]:

@@ -44,7 +44,11 @@ class SubgoalRule:
     def of_config(cls, config: TrainConfig) -> SubgoalRule:
         high = config.high
         return cls(
-            high.subgoal_pace, high.goal_snap_distance, high.opening_distance, high.opening_wait, high.opening_time
+            paced=high.subgoal_pace,
+            goal_snap_distance=high.goal_snap_distance,
+            opening_distance=high.opening_distance,
+            opening_wait=high.opening_wait,
+            opening_time=high.opening_time,
         )
 
     def options(

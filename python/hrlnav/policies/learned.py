@@ -73,7 +73,7 @@ class LearnedPolicy:
         obs = sim.observe()
         distance = obs["goal_distance"][:, 0]
         start = self._start_distance(sim, distance, mask) if self.rule.opening_distance > 0 else None
-        time = sim.state()["time"] if self.rule.opening_time > 0 else None
+        time = sim.clock()[0] if self.rule.opening_time > 0 else None
         offsets, pace = self.rule.options(self.offsets(sim, obs, mask), distance, sim.subgoal_radius, start, time)
         sim.set_subgoal_offsets(offsets, mask)
         self.keep_pace(sim, mask, pace)
@@ -90,7 +90,7 @@ class LearnedPolicy:
         an env in ``mask`` at step 0 starts an episode and its distance is kept."""
         if self.start_distance is None or len(self.start_distance) != sim.num_envs:
             self.start_distance = np.full(sim.num_envs, np.nan, np.float32)
-        starting = mask & (sim.state()["steps"] == 0)
+        starting = mask & (sim.clock()[1] == 0)
         self.start_distance[starting] = distance[starting]
         if np.isnan(self.start_distance[mask]).any():
             raise ValueError("an opening_distance needs options begun at every episode's first step")
@@ -107,7 +107,7 @@ class LearnedPolicy:
         if self.pace is not None:
             velocity = velocity * self.pace[:, None]
         if self.rule.opening_wait > 0:
-            velocity = stand_until(velocity, sim.state()["time"], self.rule.opening_wait)
+            velocity = stand_until(velocity, sim.clock()[0], self.rule.opening_wait)
         return velocity
 
     def to(self, device: torch.device) -> LearnedPolicy:

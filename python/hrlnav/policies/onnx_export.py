@@ -374,11 +374,7 @@ def export_onnx(source: Path, out: Path) -> OnnxExport:
     if isinstance(policy, LearnedPolicy) and policy.high is not None:
         sidecar["options"] = {
             "subgoal_radius": levels[0].radius,
-            "paced": policy.rule.paced,
-            "goal_snap_distance": policy.rule.goal_snap_distance,
-            "opening_distance": policy.rule.opening_distance,
-            "opening_wait": policy.rule.opening_wait,
-            "opening_time": policy.rule.opening_time,
+            **dataclasses.asdict(policy.rule),  # paced, the goal snap and the opening settings
             "ends": "after option_steps steps, when the robot's centre comes within robot_radius of the "
             "sub-goal, or with the episode",
         }

@@ -233,6 +233,12 @@ class BatchSim:
         float64 (B, 2)); at each env's final goal when None (the high level's frame)."""
         return _observation(*self._batch.observe(targets))
 
+    def clock(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each env's episode time in s and steps taken, ``state()``'s ``time`` and
+        ``steps``, without reading the rest of the world (policies ask every step)."""
+        times = self._batch.times()
+        return times[:, 0], times[:, 1].astype(np.int64)
+
     def state(self) -> dict[str, np.ndarray]:
         """The world state, fresh float64 arrays: ``robot_pos``, ``robot_vel``,
         ``robot_goal``, ``subgoal`` (B, 2), ``theta`` (B,), ``human_pos``, ``human_vel``,
@@ -243,7 +249,7 @@ class BatchSim:
         human array but ``human_present``; a waiting one keeps its radius."""
         robot = self._batch.robot_states()
         humans = self._batch.human_states()
-        times = self._batch.times()
+        time, steps = self.clock()
         return {
             "robot_pos": robot[:, 0:2],
             "robot_vel": robot[:, 2:4],
@@ -255,8 +261,8 @@ class BatchSim:
             "human_goal": humans[:, :, 4:6],
             "human_radius": self._batch.human_radii(),
             "human_present": ~np.isnan(humans[:, :, 0]),
-            "time": times[:, 0],
-            "steps": times[:, 1].astype(np.int64),
+            "time": time,
+            "steps": steps,
             "seed": self._batch.seeds(),
         }
 
